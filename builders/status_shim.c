@@ -1,0 +1,160 @@
+/*
+ * FMI 2.0 co-simulation status adapter for pythonfmu FMUs (uams-cosim).
+ *
+ * pythonfmu's binary reports every Python exception as fmi2Fatal and then leaves the Python
+ * object of that instance released, so an FMU cannot return fmi2Error through it. Our slaves
+ * never let an exception escape: they log the problem at fmi2Error status instead. This
+ * library is the FMU's binary. It loads pythonfmu's binary (shipped beside it as
+ * pythonfmu-export.so), forwards every fmi2 call, watches the messages logged at
+ * fmi2Error/fmi2Fatal during a call and then returns at least fmi2Error from that call.
+ * Errors and warnings always reach the importer's logger; other messages only when the
+ * importer switched logging on.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <libgen.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+typedef struct {
+    void *handle;
+#define FMI2_FN(name) name##TYPE *name;
+#include "status_shim_functions.h"
+#undef FMI2_FN
+} Inner;
+
+static Inner inner;
+static int inner_loaded = 0;
+
+typedef struct {
+    fmi2Component component;             /* pythonfmu's instance */
+    fmi2CallbackFunctions callbacks;     /* what pythonfmu gets: our logger */
+    fmi2CallbackLogger user_logger;
+    fmi2ComponentEnvironment user_env;
+    fmi2Boolean user_logging;
+    int failed_in_call;                  /* an Error/Fatal message was logged in this call */
+} Wrapper;
+
+static int load_inner(void) {
+    Dl_info info;
+    char path[4096];
+    if (inner_loaded) return 1;
+    if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) return 0;
+    strncpy(path, info.dli_fname, sizeof(path) - 64);
+    path[sizeof(path) - 64] = '\0';
+    strcat(dirname(path), "/pythonfmu-export.so");
+    inner.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!inner.handle) return 0;
+#define FMI2_FN(name) inner.name = (name##TYPE *)dlsym(inner.handle, #name); if (!inner.name) return 0;
+#include "status_shim_functions.h"
+#undef FMI2_FN
+    inner_loaded = 1;
+    return 1;
+}
+
+static void shim_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                        fmi2String category, fmi2String message, ...) {
+    Wrapper *w = (Wrapper *)env;
+    char text[8192];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(text, sizeof(text), message ? message : "", args);
+    va_end(args);
+    if (status >= fmi2Error) w->failed_in_call = 1;
+    if (w->user_logger && (status >= fmi2Warning || w->user_logging))
+        w->user_logger(w->user_env, instance, status, category, "%s", text);
+}
+
+static fmi2Status finish(Wrapper *w, fmi2Status status) {
+    if (w->failed_in_call && status < fmi2Error) status = fmi2Error;
+    w->failed_in_call = 0;
+    return status;
+}
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String guid,
+                              fmi2String resourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    Wrapper *w;
+    if (!load_inner()) {
+        if (functions && functions->logger)
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                              "cannot load pythonfmu-export.so beside this FMU's binary: %s", dlerror());
+        return NULL;
+    }
+    w = (Wrapper *)calloc(1, sizeof(Wrapper));
+    if (!w) return NULL;
+    if (functions) {
+        w->callbacks = *functions;
+        w->user_logger = functions->logger;
+        w->user_env = functions->componentEnvironment;
+    }
+    w->user_logging = loggingOn;
+    w->callbacks.logger = shim_logger;
+    w->callbacks.componentEnvironment = w;
+    w->component = inner.fmi2Instantiate(instanceName, fmuType, guid, resourceLocation, &w->callbacks,
+                                         visible, fmi2True);
+    if (!w->component || w->failed_in_call) {
+        if (w->component) inner.fmi2FreeInstance(w->component);
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Wrapper *w = (Wrapper *)c;
+    if (!w) return;
+    inner.fmi2FreeInstance(w->component);
+    free(w);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String categories[]) {
+    Wrapper *w = (Wrapper *)c;
+    w->user_logging = loggingOn;
+    return finish(w, inner.fmi2SetDebugLogging(w->component, fmi2True, loggingOn ? n : 0,
+                                               loggingOn ? categories : NULL));
+}
+
+#define FORWARD(name, params, args) \
+    fmi2Status name params { Wrapper *w = (Wrapper *)c; return finish(w, inner.name args); }
+
+FORWARD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0, fmi2Boolean sd, fmi2Real t1),
+        (w->component, td, tol, t0, sd, t1))
+FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (w->component))
+FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (w->component))
+FORWARD(fmi2Terminate, (fmi2Component c), (w->component))
+FORWARD(fmi2Reset, (fmi2Component c), (w->component))
+FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]), (w->component, vr, n, v))
+FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]), (w->component, vr, n, v))
+FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]), (w->component, vr, n, v))
+FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]), (w->component, vr, n, v))
+FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]), (w->component, vr, n, v))
+FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]), (w->component, vr, n, v))
+FORWARD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]), (w->component, vr, n, v))
+FORWARD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]), (w->component, vr, n, v))
+FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (w->component, s))
+FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (w->component, s))
+FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (w->component, s))
+FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate s, size_t *n), (w->component, s, n))
+FORWARD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n), (w->component, s, b, n))
+FORWARD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s), (w->component, b, n, s))
+FORWARD(fmi2GetDirectionalDerivative, (fmi2Component c, const fmi2ValueReference u[], size_t nu, const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]),
+        (w->component, u, nu, z, nz, dv, dz))
+FORWARD(fmi2SetRealInputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], const fmi2Real v[]),
+        (w->component, vr, n, o, v))
+FORWARD(fmi2GetRealOutputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer o[], fmi2Real v[]),
+        (w->component, vr, n, o, v))
+FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior), (w->component, t, h, noSetPrior))
+FORWARD(fmi2CancelStep, (fmi2Component c), (w->component))
+FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Status *v), (w->component, k, v))
+FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Real *v), (w->component, k, v))
+FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Integer *v), (w->component, k, v))
+FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v), (w->component, k, v))
+FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind k, fmi2String *v), (w->component, k, v))

@@ -1,0 +1,76 @@
+"""SRV02 DC motor with planetary gearbox, seen from the load shaft (thesis eq. 2.46, app. D).
+
+With the armature inductance neglected (D.3), the current is
+``I_m = (V_m - km Kg omega) / Rm`` [A] and the torque on the load shaft is::
+
+    tau = eta_g Kg eta_m kt (V_m - Kg km omega) / Rm                       (2.46)
+
+where omega [rad/s] is the load-shaft speed (the motor shaft turns Kg times faster, D.14),
+eta_g, eta_m the gearbox and motor efficiencies, kt [N m/A] the current-torque constant, km
+[V s/rad] the back-emf constant and Rm [ohm] the armature resistance. The applied voltage is
+the commanded one clipped to +-V_max when the limit is on (the amplifier's +-10 V range).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .validation import EFFICIENCY, NON_NEGATIVE, POSITIVE, Rule, check_all
+
+#: Table 4.3 of the thesis, motor-gearbox part (SI units), and the amplifier's range.
+TABLE_4_3_MOTOR: dict[str, float] = dict(
+    eta_g=0.90, eta_m=0.69, Kg=70.0, kt=7.68e-3, km=7.68e-3, Rm=2.6, V_max=10.0,
+)
+
+RULES: dict[str, Rule] = dict(
+    eta_g=EFFICIENCY, eta_m=EFFICIENCY, Kg=POSITIVE, kt=POSITIVE, km=NON_NEGATIVE,
+    Rm=POSITIVE, V_max=POSITIVE,
+)
+
+
+@dataclass(frozen=True)
+class MotorGearboxParameters:
+    """Efficiencies, gear ratio, motor constants, resistance and voltage limit (see module)."""
+
+    eta_g: float
+    eta_m: float
+    Kg: float
+    kt: float
+    km: float
+    Rm: float
+    V_max: float = 10.0
+    limit_voltage: bool = True
+
+    def __post_init__(self) -> None:
+        check_all(RULES, {k: v for k, v in self.__dict__.items() if k != "limit_voltage"})
+
+    @classmethod
+    def table_4_3(cls) -> "MotorGearboxParameters":
+        """The motor-gearbox parameters of thesis Table 4.3 with the +-10 V limit on."""
+        return cls(**TABLE_4_3_MOTOR)
+
+    @property
+    def voltage_gain(self) -> float:
+        """Lambda = eta_g Kg eta_m kt / Rm [N m / V], eq. (2.48)."""
+        return self.eta_g * self.Kg * self.eta_m * self.kt / self.Rm
+
+    @property
+    def back_emf_damping(self) -> float:
+        """eta_g eta_m Kg^2 kt km / Rm [N m s/rad], the electrical part of B_eq (section 2.4.4)."""
+        return self.voltage_gain * self.Kg * self.km
+
+
+def applied_voltage(p: MotorGearboxParameters, V: float) -> float:
+    """The commanded voltage after the amplifier's limit [V]."""
+    if p.limit_voltage:
+        return min(max(V, -p.V_max), p.V_max)
+    return V
+
+
+def armature_current(p: MotorGearboxParameters, V: float, omega: float) -> float:
+    """I_m = (V_m - km Kg omega) / Rm [A], eq. (D.4) with (D.14)."""
+    return (applied_voltage(p, V) - p.km * p.Kg * omega) / p.Rm
+
+
+def load_torque(p: MotorGearboxParameters, V: float, omega: float) -> float:
+    """Torque on the load shaft [N m], eq. (2.46), for commanded voltage V and speed omega."""
+    return p.eta_g * p.Kg * p.eta_m * p.kt * armature_current(p, V, omega)

@@ -1,0 +1,129 @@
+"""Rotary inverted pendulum (Furuta), Quanser ROTPEN on the SRV02 (thesis section 2.4.4).
+
+Equations of motion, thesis eq. (2.44)-(2.45), written as D(q) q'' + C + G + F = [tau, 0]^T
+with q = (theta, alpha)::
+
+    D11 = De1 + De2 sin^2 alpha      D12 = D21 = -De3 cos alpha      D22 = De4
+    C1  = 2 De2 sin alpha cos alpha theta' alpha' + De3 sin alpha alpha'^2
+    C2  = -De2 sin alpha cos alpha theta'^2
+    G1  = 0                          G2  = -De5 g sin alpha
+    F1  = Br theta'                  F2  = Bp alpha'
+
+    De1 = mp Lr^2 + Jr   De2 = mp Lp^2 / 4   De3 = mp Lp Lr / 2   De4 = mp Lp^2 / 4 + Jp
+    De5 = mp Lp / 2
+
+theta [rad] is the arm angle, alpha [rad] the pendulum angle, alpha = 0 upright. The pendulum is
+a uniform link of length Lp with its centre of mass at Lp/2.
+
+Inertia convention. ``Jr`` is the moment of inertia of the arm about the motor (pivot) axis:
+it enters D11 as it stands. ``Jp`` is the pendulum's moment of inertia about its own centre
+of mass for rotation about the arm axis, so D22 = Jp + mp (Lp/2)^2 is its inertia about the
+hinge. Like the thesis and the Quanser workbook this model neglects the pendulum's centroidal
+inertia about the vertical axis, which a slender-rod Lagrangian adds to D11 as Jp sin^2 alpha
+(reports/errata.md quantifies it). The thesis value Jr = 9.9829e-4 kg m^2 equals mr Lr^2 / 12
+for the Quanser arm (mr = 0.257 kg), i.e. a centroidal value; it is used as the pivot inertia
+here because the thesis's controllers were designed with it in this place.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+from .validation import NON_NEGATIVE, POSITIVE, ParameterError, Rule, check_all
+
+#: Table 4.3 of the thesis, mechanical part (SI units); g as in the appendix code.
+TABLE_4_3: dict[str, float] = dict(
+    mp=0.1270, Lr=0.2159, Lp=0.3365, Jr=9.9829e-4, Jp=0.0012, Br=0.0024, Bp=0.0024, g=9.81,
+)
+
+RULES: dict[str, Rule] = dict(
+    mp=POSITIVE, Lr=POSITIVE, Lp=POSITIVE, Jr=NON_NEGATIVE, Jp=NON_NEGATIVE,
+    Br=NON_NEGATIVE, Bp=NON_NEGATIVE, g=NON_NEGATIVE,
+)
+
+UPRIGHT: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+HANGING: tuple[float, float, float, float] = (0.0, math.pi, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class RotaryPendulumParameters:
+    """Pendulum mass mp [kg], arm and pendulum lengths Lr, Lp [m], inertias Jr (arm about the
+    pivot), Jp (pendulum about its centre of mass) [kg m^2], viscous friction Br, Bp
+    [N m s/rad], gravity g [m/s^2].
+
+    Construction validates the values and that D(q) is positive definite for every alpha
+    (its determinant is smallest at alpha = 0, where it is De1 De4 - De3^2).
+    """
+
+    mp: float
+    Lr: float
+    Lp: float
+    Jr: float
+    Jp: float
+    Br: float
+    Bp: float
+    g: float
+    deltas: tuple[float, float, float, float, float] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_all(RULES, self.__dict__)
+        d1 = self.mp * self.Lr ** 2 + self.Jr
+        d2 = 0.25 * self.mp * self.Lp ** 2
+        d3 = 0.5 * self.mp * self.Lp * self.Lr
+        d4 = d2 + self.Jp
+        d5 = 0.5 * self.mp * self.Lp
+        if d1 * d4 - d3 * d3 <= 1e-12 * d1 * d4:
+            raise ParameterError(
+                "Jr", self.Jr, "Jr > 0 or Jp > 0 (with Jr = Jp = 0 the inertia matrix D(q) "
+                "is singular at alpha = 0, not positive definite)")
+        object.__setattr__(self, "deltas", (d1, d2, d3, d4, d5))
+
+    @classmethod
+    def table_4_3(cls) -> "RotaryPendulumParameters":
+        """The mechanical parameters of thesis Table 4.3."""
+        return cls(**TABLE_4_3)
+
+
+def mass_matrix(p: RotaryPendulumParameters, alpha: float) -> tuple[float, float, float]:
+    """Entries (D11, D12, D22) of the inertia matrix [kg m^2]."""
+    d1, d2, d3, d4, _ = p.deltas
+    s = math.sin(alpha)
+    return d1 + d2 * s * s, -d3 * math.cos(alpha), d4
+
+
+def bias_torques(p: RotaryPendulumParameters, x: Sequence[float]) -> tuple[float, float]:
+    """C + G + F at state x = (theta, alpha, theta', alpha') [N m]."""
+    _, d2, d3, _, d5 = p.deltas
+    _, alpha, dth, dal = x
+    s, c = math.sin(alpha), math.cos(alpha)
+    h1 = 2.0 * d2 * s * c * dth * dal + d3 * s * dal * dal + p.Br * dth
+    h2 = -d2 * s * c * dth * dth - d5 * p.g * s + p.Bp * dal
+    return h1, h2
+
+
+def derivative(p: RotaryPendulumParameters, x: Sequence[float], tau1: float,
+               tau2: float = 0.0) -> tuple[float, float, float, float]:
+    """State derivative for torques tau1 at the arm and tau2 at the pendulum hinge [N m]."""
+    d11, d12, d22 = mass_matrix(p, x[1])
+    h1, h2 = bias_torques(p, x)
+    r1, r2 = tau1 - h1, tau2 - h2
+    det = d11 * d22 - d12 * d12
+    return x[2], x[3], (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
+
+
+def kinetic_energy(p: RotaryPendulumParameters, x: Sequence[float]) -> float:
+    """0.5 q'^T D(q) q' [J]."""
+    d11, d12, d22 = mass_matrix(p, x[1])
+    dth, dal = x[2], x[3]
+    return 0.5 * (d11 * dth * dth + 2.0 * d12 * dth * dal + d22 * dal * dal)
+
+
+def potential_energy(p: RotaryPendulumParameters, x: Sequence[float]) -> float:
+    """mp g (Lp/2) cos alpha [J], zero with the pendulum horizontal."""
+    return p.deltas[4] * p.g * math.cos(x[1])
+
+
+def energy(p: RotaryPendulumParameters, x: Sequence[float]) -> float:
+    """Total mechanical energy [J]."""
+    return kinetic_energy(p, x) + potential_energy(p, x)

@@ -1,0 +1,204 @@
+"""Common FMI behaviour of every uams-cosim slave.
+
+* Variables are declared with a unit and a description; the builder writes both into
+  modelDescription.xml (pythonfmu itself writes no units).
+* Nothing raises into pythonfmu's binary (it would report fmi2Fatal and release the instance).
+  Every entry point catches the problem, logs one message at fmi2Error status naming the FMU,
+  the instance, the variable and the value, and the builder's status adapter turns that
+  message into an fmi2Error return. After an error the instance stays failed: later steps
+  log the first error again and leave the outputs at their last finite values.
+* Non-finite inputs and parameters are refused at fmi2SetReal; a parameter's physical rule
+  (from the FMI-free model) is applied there too, and the cross-checks at
+  fmi2ExitInitializationMode.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, ClassVar
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+from ..models.validation import ParameterError, Rule
+
+
+class SlaveError(Exception):
+    """A problem to report to the importer as fmi2Error (message names what and why)."""
+
+
+class UamsSlave(Fmi2Slave):
+    """Base class: declaration helpers, input checks and the error discipline (see module)."""
+
+    author = "uams-cosim"
+    license = "MIT"
+    #: For each output, the inputs it depends on directly (direct feedthrough); the builder
+    #: writes them to ModelStructure. An output that is not listed depends on no input.
+    output_dependencies: ClassVar[dict[str, tuple[str, ...]]] = {}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.units: dict[str, str] = {}
+        self.failure: str | None = None
+        self.initialized = False
+        self.by_reference: dict[int, str] = {}
+
+    # -- declarations -------------------------------------------------------------------
+    def _declare(self, kind, name: str, start, causality: Fmi2Causality,
+                 variability: Fmi2Variability, description: str, unit: str | None,
+                 setter: Callable | None, initial: Fmi2Initial | None = None) -> None:
+        setattr(self, name, start)
+        var = kind(name, causality=causality, variability=variability, description=description,
+                   setter=setter, initial=initial)
+        self.register_variable(var)
+        self.by_reference[var.value_reference] = name
+        if unit:
+            self.units[name] = unit
+
+    def real_input(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
+        """A continuous Real input; non-finite values are refused."""
+        self._declare(Real, name, float(start), Fmi2Causality.input, Fmi2Variability.continuous,
+                      description, unit, self._real_setter(name, unit, None, parameter=False))
+
+    def real_output(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
+        """A continuous Real output (initial = calculated)."""
+        self._declare(Real, name, float(start), Fmi2Causality.output, Fmi2Variability.continuous,
+                      description, unit, None)
+
+    def real_parameter(self, name: str, start: float, unit: str | None, description: str,
+                       rule: Rule | None = None) -> None:
+        """A fixed Real parameter; ``rule`` is checked when it is set."""
+        self._declare(Real, name, float(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
+                      description, unit, self._real_setter(name, unit, rule, parameter=True),
+                      Fmi2Initial.exact)
+
+    def boolean_parameter(self, name: str, start: bool, description: str) -> None:
+        """A fixed Boolean parameter."""
+        def setter(value, name=name):
+            self._refuse_after_init(name, value)
+            setattr(self, name, bool(value))
+        self._declare(Boolean, name, bool(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
+                      description, None, setter, Fmi2Initial.exact)
+
+    def _real_setter(self, name: str, unit: str | None, rule: Rule | None, parameter: bool):
+        kind = "parameter" if parameter else "input"
+        where = f" [{unit}]" if unit else ""
+
+        def setter(value: float) -> None:
+            if parameter:
+                self._refuse_after_init(name, value)
+            if not math.isfinite(value):
+                raise SlaveError(f"{kind} {name} = {value!r} refused: expected a finite value{where}")
+            if rule is not None:
+                try:
+                    rule.check(name, value)
+                except ParameterError as err:
+                    raise SlaveError(f"{kind} {name} = {value!r} refused: expected "
+                                     f"{err.expected}{where}") from None
+            setattr(self, name, value)
+        return setter
+
+    def _refuse_after_init(self, name: str, value) -> None:
+        if self.initialized:
+            raise SlaveError(f"parameter {name} = {value!r} refused: it is fixed and can only "
+                             "be set before fmi2ExitInitializationMode")
+
+    # -- error discipline ----------------------------------------------------------------
+    def report(self, message: str) -> None:
+        """Log ``message`` at fmi2Error status, prefixed with the FMU and instance names."""
+        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.error)
+
+    def fail(self, message: str) -> None:
+        """Report ``message`` and put the instance in the failed state."""
+        if self.failure is None:
+            self.failure = message
+        self.report(message)
+
+    def _guarded(self, what: str, action: Callable[[], object], default=None):
+        if self.failure is not None and what in ("fmi2DoStep", "fmi2ExitInitializationMode"):
+            self.report(f"{what} refused: the instance failed earlier: {self.failure}")
+            return default
+        try:
+            return action()
+        except (SlaveError, ParameterError) as err:
+            self.fail(str(err) if isinstance(err, SlaveError) else f"{err}")
+        except Exception as err:  # an internal fault must still not escape into pythonfmu
+            self.fail(f"internal error in {what}: {type(err).__name__}: {err}")
+        return default
+
+    def _lookup(self, vr: int, type_: type):
+        var = self.vars.get(vr)
+        if var is None:
+            raise SlaveError(f"unknown value reference {vr}: this FMU has value references "
+                             f"0..{len(self.vars) - 1}")
+        if not isinstance(var, type_):
+            raise SlaveError(f"value reference {vr} ({var.name}) is a {type(var).__name__}, "
+                             f"not a {type_.__name__}")
+        return var
+
+    def _get(self, type_, convert, what, vrs):
+        values = []
+        for vr in vrs:
+            value = self._guarded(what, lambda vr=vr: convert(self._lookup(vr, type_).getter()))
+            values.append(convert(0) if value is None else value)
+        return values
+
+    def _set(self, type_, what, vrs, values):
+        for vr, value in zip(vrs, values):
+            self._guarded(what, lambda vr=vr, value=value: self._lookup(vr, type_).setter(value))
+
+    def get_real(self, vrs):
+        return self._get(Real, float, "fmi2GetReal", vrs)
+
+    def get_boolean(self, vrs):
+        return self._get(Boolean, bool, "fmi2GetBoolean", vrs)
+
+    def get_integer(self, vrs):
+        self._guarded("fmi2GetInteger", lambda: self._lookup(vrs[0], int) if vrs else None)
+        return [0] * len(vrs)
+
+    def get_string(self, vrs):
+        self._guarded("fmi2GetString", lambda: self._lookup(vrs[0], str) if vrs else None)
+        return [""] * len(vrs)
+
+    def set_real(self, vrs, values):
+        self._set(Real, "fmi2SetReal", vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._set(Boolean, "fmi2SetBoolean", vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._guarded("fmi2SetInteger", lambda: self._lookup(vrs[0], int) if vrs else None)
+
+    def set_string(self, vrs, values):
+        self._guarded("fmi2SetString", lambda: self._lookup(vrs[0], str) if vrs else None)
+
+    def exit_initialization_mode(self):
+        self._guarded("fmi2ExitInitializationMode", self._initialize)
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        self._guarded("fmi2DoStep", lambda: self._step(current_time, step_size))
+        return True  # a failure has been logged at error status: the adapter returns fmi2Error
+
+    def _initialize(self) -> None:
+        self.initialize()
+        self.initialized = True
+
+    def _step(self, t: float, h: float) -> None:
+        if not (math.isfinite(h) and h > 0.0):
+            raise SlaveError(f"communication step {h!r} at t = {t!r} refused: expected a "
+                             "finite step > 0 s")
+        self.step(t, h)
+
+    def initialize(self) -> None:
+        """Build the model from the parameters (called at fmi2ExitInitializationMode)."""
+
+    def step(self, t: float, h: float) -> None:
+        """Advance from t by h seconds; raise SlaveError on failure."""
+        raise NotImplementedError
+
+    def check_finite(self, t: float, named: dict[str, float]) -> None:
+        """Raise SlaveError naming the first non-finite value in ``named``."""
+        for name, value in named.items():
+            if not math.isfinite(value):
+                raise SlaveError(f"{name} became {value!r} at t = {t!r} s; the outputs keep their "
+                                 "last finite values")

@@ -1,0 +1,76 @@
+"""SRV02 motor-gearbox co-simulation FMU (model: :mod:`fmus.models.motor_gearbox`)."""
+from __future__ import annotations
+
+from pythonfmu.default_experiment import DefaultExperiment
+
+from ..models import motor_gearbox as model
+
+from .base import UamsSlave
+
+_PARAMETERS = dict(
+    eta_g=(None, "gearbox efficiency"), eta_m=(None, "motor efficiency"),
+    Kg=(None, "total gear ratio (motor turns per load-shaft turn)"),
+    kt=("N.m/A", "motor current-torque constant"), km=("V.s/rad", "motor back-emf constant"),
+    Rm=("Ohm", "armature resistance"), V_max=("V", "amplifier voltage limit (+-V_max)"),
+)
+
+
+class MotorGearbox(UamsSlave):
+    """SRV02 DC motor and gearbox without inductance (thesis eq. 2.46, appendix D): load-shaft
+    torque from the commanded voltage and the load-shaft speed. Outputs follow the inputs
+    directly (direct feedthrough, no state)."""
+
+    description = __doc__
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+    output_dependencies = {"tau": ("V", "omega"), "I_m": ("V", "omega"), "V_applied": ("V",)}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.params: model.MotorGearboxParameters | None = None
+        self.real_input("V", "V", "commanded motor voltage")
+        self.real_input("omega", "rad/s", "load-shaft angular velocity")
+        for name in ("tau", "I_m", "V_applied"):
+            setattr(self, name, 0.0)
+        self.real_output("tau", "N.m", "torque on the load shaft")
+        self.real_output("I_m", "A", "armature current")
+        self.real_output("V_applied", "V", "voltage applied after the amplifier's limit")
+        for name, (unit, text) in _PARAMETERS.items():
+            self.real_parameter(name, model.TABLE_4_3_MOTOR[name], unit, text, model.RULES[name])
+        self.boolean_parameter("limit_voltage", True, "clip the commanded voltage to +-V_max")
+
+    @property
+    def tau(self) -> float:
+        return model.load_torque(self._parameters(), self.V, self.omega)
+
+    @tau.setter
+    def tau(self, value: float) -> None:  # pythonfmu's declaration writes the start value
+        pass
+
+    @property
+    def I_m(self) -> float:
+        return model.armature_current(self._parameters(), self.V, self.omega)
+
+    @I_m.setter
+    def I_m(self, value: float) -> None:
+        pass
+
+    @property
+    def V_applied(self) -> float:
+        return model.applied_voltage(self._parameters(), self.V)
+
+    @V_applied.setter
+    def V_applied(self, value: float) -> None:
+        pass
+
+    def _parameters(self) -> model.MotorGearboxParameters:
+        if self.params is None or not self.initialized:
+            self.params = model.MotorGearboxParameters(
+                **{n: getattr(self, n) for n in _PARAMETERS}, limit_voltage=self.limit_voltage)
+        return self.params
+
+    def initialize(self) -> None:
+        self.params = None
+        self._parameters()
+
+    def step(self, t: float, h: float) -> None:
+        """No state: the outputs are functions of the present inputs."""

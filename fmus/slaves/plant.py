@@ -1,0 +1,62 @@
+"""Shared FMI behaviour of the two-degree-of-freedom plants (Pendubot, rotary pendulum)."""
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+from ..models.integration import advance
+from ..models.validation import POSITIVE
+
+from .base import SlaveError, UamsSlave
+
+Derivative = Callable[[Sequence[float]], tuple[float, ...]]
+
+
+class PlantSlave(UamsSlave):
+    """A plant integrated inside fmi2DoStep with RK4 on sub-steps <= ``max_substep``.
+
+    Subclasses name the four state outputs in ``state_names`` (positions then velocities),
+    declare parameters and inputs, and implement :meth:`build` and :meth:`derivative_at`.
+    """
+
+    state_names: tuple[str, str, str, str]
+    state_units = ("rad", "rad", "rad/s", "rad/s")
+
+    def declare_state(self, descriptions: Sequence[str], initial: Sequence[float]) -> None:
+        """Outputs for the state and ``<name>_0`` parameters for the initial state."""
+        for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
+            self.real_output(name, unit, text, x0)
+        for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
+            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}")
+        self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
+        self.real_parameter("max_substep", 1e-3, "s",
+                            "longest internal RK4 step taken inside one communication step",
+                            POSITIVE)
+
+    def build(self):
+        """Return the model parameter object (raises ParameterError when invalid)."""
+        raise NotImplementedError
+
+    def derivative_at(self, params) -> Derivative:
+        """Return x -> dx/dt for the inputs held over the coming step."""
+        raise NotImplementedError
+
+    def energy_of(self, params, x: Sequence[float]) -> float:
+        raise NotImplementedError
+
+    def initialize(self) -> None:
+        self.params = self.build()
+        x = tuple(getattr(self, f"{name}_0") for name in self.state_names)
+        self.publish(x)
+
+    def publish(self, x: Sequence[float]) -> None:
+        self.x = tuple(x)
+        for name, value in zip(self.state_names, x):
+            setattr(self, name, value)
+        self.energy = self.energy_of(self.params, x)
+
+    def step(self, t: float, h: float) -> None:
+        if not self.initialized:
+            raise SlaveError("fmi2DoStep before fmi2ExitInitializationMode")
+        x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
+        self.check_finite(t + h, dict(zip(self.state_names, x)))
+        self.publish(x)
