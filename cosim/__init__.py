@@ -1,0 +1,1 @@
+"""Co-simulation of uams-cosim FMUs: runners, results and the command line."""

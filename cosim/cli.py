@@ -1,0 +1,124 @@
+"""The ``cosim`` command line: build FMUs, validate them, simulate one FMU."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .fmu_info import FmuInputError
+
+DEFAULT_FMU_DIR = Path("build") / "fmus"
+
+
+def _resolve_fmu(name_or_path: str, fmu_dir: Path) -> Path:
+    path = Path(name_or_path)
+    if path.suffix == ".fmu" or path.exists():
+        return path
+    built = fmu_dir / f"{name_or_path}.fmu"
+    if not built.exists():
+        raise FmuInputError(f"{built}: no built FMU named {name_or_path!r}; run `cosim build` "
+                            "first or give the path of an .fmu file")
+    return built
+
+
+def _parse_value(text: str) -> float | bool:
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    return float(text)
+
+
+def _parse_sets(items: list[str]) -> dict[str, float | bool]:
+    values = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name:
+            raise FmuInputError(f"--set {item!r}: expected NAME=VALUE")
+        try:
+            values[name] = _parse_value(text)
+        except ValueError:
+            raise FmuInputError(f"--set {item!r}: {text!r} is not a number or true/false") from None
+    return values
+
+
+def cmd_build(args) -> int:
+    from builders.build import build_all
+    for path in build_all(Path(args.out), args.only or None):
+        print(path)
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from fmpy.validation import validate_fmu
+    path = _resolve_fmu(args.fmu, Path(args.fmu_dir))
+    problems = validate_fmu(str(path))
+    for problem in problems:
+        print(f"{path}: {problem}")
+    if not problems:
+        print(f"{path}: valid")
+    return 1 if problems else 0
+
+
+def cmd_simulate(args) -> int:
+    from .csv_recorder import CsvRecorder
+    from .fmu_info import read_fmu
+    from .single_fmu import SingleRun, run_with_fmpy
+
+    fmu = read_fmu(_resolve_fmu(args.fmu, Path(args.fmu_dir)))
+    if not (args.step > 0 and args.stop_time > 0):
+        raise FmuInputError(f"--step {args.step} and --stop-time {args.stop_time}: expected both > 0 s")
+    steps = round(args.stop_time / args.step)
+    if abs(steps * args.step - args.stop_time) > 1e-9 * args.stop_time:
+        raise FmuInputError(f"--stop-time {args.stop_time} is not a whole number of --step {args.step}")
+    outputs = tuple(args.outputs.split(",")) if args.outputs else tuple(
+        v.name for v in fmu.description.modelVariables if v.causality == "output")
+    run = SingleRun(fmu, outputs, args.step, steps, _parse_sets(args.set))
+    out = Path(args.out) if args.out else Path("results") / f"{fmu.name}.csv"
+    with CsvRecorder(out, ("time", *outputs), ("s", *(fmu.unit(n) for n in outputs))) as rec:
+        rows = run_with_fmpy(run, on_row=rec.write)
+    print(f"{out}: {len(rows)} rows, t = 0..{rows[-1, 0]:g} s")
+    for name, value in zip(outputs, rows[-1, 1:]):
+        print(f"  {name} = {value:.6g} {fmu.unit(name)}")
+    return 0
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cosim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("build", help="build every FMU into build/fmus/<Name>.fmu")
+    p.add_argument("--out", default=str(DEFAULT_FMU_DIR), help="output folder (default %(default)s)")
+    p.add_argument("--only", nargs="*", help="build only these FMUs")
+    p.set_defaults(func=cmd_build)
+
+    p = sub.add_parser("validate", help="check an FMU with FMPy's validation")
+    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("simulate", help="run one FMU on its own and record its outputs to CSV")
+    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    p.add_argument("--stop-time", type=float, default=5.0, help="[s] (default %(default)s)")
+    p.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default %(default)s)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="start value of a parameter or input (repeatable)")
+    p.add_argument("--outputs", help="comma-separated outputs to record (default: all)")
+    p.add_argument("--out", help="CSV file (default results/<Name>.csv)")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    p.set_defaults(func=cmd_simulate)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except FmuInputError as err:
+        print(f"cosim: error: {err}", file=sys.stderr)
+        return 2
+    except RuntimeError as err:  # FmuRunError, BuildError: already name the file and FMU
+        print(f"cosim: error: {err}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

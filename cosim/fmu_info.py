@@ -1,0 +1,53 @@
+"""Read what a run needs from an FMU's modelDescription.xml (through FMPy)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmpy import read_model_description
+from fmpy.model_description import ModelDescription, ScalarVariable
+
+
+class FmuInputError(ValueError):
+    """Bad input naming the file, the FMU, the variable and what was expected."""
+
+
+@dataclass(frozen=True)
+class FmuInfo:
+    """An FMU's path, its model description and its variables by name."""
+
+    path: Path
+    description: ModelDescription
+    variables: dict[str, ScalarVariable]
+
+    @property
+    def name(self) -> str:
+        return self.description.modelName
+
+    def variable(self, name: str) -> ScalarVariable:
+        """The variable ``name``, or FmuInputError listing the variables there are."""
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise FmuInputError(
+                f"{self.path}: FMU {self.name} has no variable {name!r}; it has: "
+                f"{', '.join(self.variables)}") from None
+
+    def unit(self, name: str) -> str:
+        return self.variable(name).unit or ""
+
+
+def read_fmu(path: str | Path) -> FmuInfo:
+    """Read ``path``; FmuInputError if it is missing or not an FMI 2.0 co-simulation FMU."""
+    path = Path(path)
+    if not path.is_file():
+        raise FmuInputError(f"{path}: FMU file not found")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as err:
+        raise FmuInputError(f"{path}: not a readable FMU: {err}") from None
+    if md.fmiVersion != "2.0":
+        raise FmuInputError(f"{path}: FMU {md.modelName} is FMI {md.fmiVersion}; expected FMI 2.0")
+    if md.coSimulation is None:
+        raise FmuInputError(f"{path}: FMU {md.modelName} has no co-simulation interface")
+    return FmuInfo(path, md, {v.name: v for v in md.modelVariables})

@@ -1,0 +1,55 @@
+"""Drive one FMU instance through FMPy with its log messages captured (test helper)."""
+from __future__ import annotations
+
+import shutil
+from contextlib import contextmanager
+
+from fmpy import extract
+from fmpy.fmi2 import FMU2Slave
+
+from cosim.fmu_info import read_fmu
+from cosim.fmu_logging import LogSink, callbacks_for
+
+
+class Instance:
+    """An instantiated FMU with name-based access and the messages it logged."""
+
+    def __init__(self, path, instance_name="under_test"):
+        self.info = read_fmu(path)
+        self.sink = LogSink()
+        self._callbacks = callbacks_for(self.sink)
+        self._dir = extract(str(path))
+        md = self.info.description
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
+                               modelIdentifier=md.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+        self.slave.instantiate(callbacks=self._callbacks)
+        self.slave.setupExperiment(startTime=0.0)
+
+    def ref(self, name):
+        return self.info.variable(name).valueReference
+
+    def set(self, **values):
+        for name, value in values.items():
+            if isinstance(value, bool):
+                self.slave.setBoolean([self.ref(name)], [value])
+            else:
+                self.slave.setReal([self.ref(name)], [value])
+
+    def get(self, *names):
+        return self.slave.getReal([self.ref(n) for n in names])
+
+    def close(self):
+        try:
+            self.slave.freeInstance()
+        finally:
+            shutil.rmtree(self._dir, ignore_errors=True)
+
+
+@contextmanager
+def instance(path, **kwargs):
+    inst = Instance(path, **kwargs)
+    try:
+        yield inst
+    finally:
+        inst.close()

@@ -1,0 +1,132 @@
+"""Built FMUs: valid, self-contained, equal in two importers, and several per process."""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from cosim.fmu_info import read_fmu
+from cosim.single_fmu import SingleRun, run_with_fmpy, run_with_libcosim
+
+# A run of each FMU with inputs that make every output move.
+RUNS = {
+    "Pendubot": (("q1", "q2", "dq1", "dq2", "energy"), {"q1_0": -1.2, "tau": 0.05, "tau_d2": -0.01}),
+    "RotaryPendulum": (("theta", "alpha", "dtheta", "dalpha", "energy"), {"alpha_0": 3.0, "tau": 0.01}),
+    "MotorGearbox": (("tau", "I_m", "V_applied"), {"V": 12.0, "omega": 1.0}),
+}
+
+
+@pytest.mark.parametrize("name", list(RUNS))
+def test_fmu_passes_fmpy_validation(fmu_paths, name):
+    assert validate_fmu(str(fmu_paths[name])) == []
+
+
+@pytest.mark.parametrize("name", list(RUNS))
+def test_model_description_carries_units_structure_and_capabilities(fmu_paths, name):
+    with zipfile.ZipFile(fmu_paths[name]) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+        names = z.namelist()
+        assert z.read("resources/requirements.txt").decode().split() == ["numpy", "scipy"]
+    assert root.find("CoSimulation").get("needsExecutionTool") == "false"
+    defined = {u.get("name") for u in root.find("UnitDefinitions")}
+    reals = [v for v in root.iter("ScalarVariable") if v.find("Real") is not None]
+    for var in reals:
+        unit = var.find("Real").get("unit")
+        assert unit is None or unit in defined, var.get("name")
+        assert var.get("description"), var.get("name")
+    for var in root.iter("ScalarVariable"):
+        assert var.get("variability") is not None, var.get("name")
+    outputs = [i + 1 for i, v in enumerate(root.iter("ScalarVariable")) if v.get("causality") == "output"]
+    structure = root.find("ModelStructure")
+    assert [int(u.get("index")) for u in structure.find("Outputs")] == outputs
+    assert [int(u.get("index")) for u in structure.find("InitialUnknowns")] == outputs
+    assert f"binaries/linux64/{name}.so" in names and "binaries/linux64/pythonfmu-export.so" in names
+
+
+def test_feedthrough_declared_only_where_outputs_follow_inputs(fmu_paths):
+    plant = read_fmu(fmu_paths["Pendubot"]).description
+    motor = read_fmu(fmu_paths["MotorGearbox"]).description
+    assert all(out.dependencies == [] for out in plant.outputs)
+    deps = {out.variable.name: sorted(d.name for d in out.dependencies) for out in motor.outputs}
+    assert deps == {"tau": ["V", "omega"], "I_m": ["V", "omega"], "V_applied": ["V"]}
+
+
+@pytest.mark.parametrize("name", list(RUNS))
+def test_fmpy_and_libcosim_agree_over_1000_steps(fmu_paths, name):
+    outputs, start = RUNS[name]
+    run = SingleRun(read_fmu(fmu_paths[name]), outputs, 1e-3, 1000, start)
+    a, b = run_with_fmpy(run), run_with_libcosim(run)
+    assert np.ptp(a[:, 1:], axis=0).min() > 0 or name == "MotorGearbox"  # the run is not trivial
+    assert np.max(np.abs(a[1:] - b[1:])) <= 1e-12
+
+
+def test_fmu_runs_from_an_empty_folder_without_this_repository(fmu_paths, tmp_path):
+    """The FMU carries our code: a copy runs where `fmus`, `builders`, `cosim` cannot be imported."""
+    for name in RUNS:
+        shutil.copy(fmu_paths[name], tmp_path / f"{name}.fmu")
+    script = textwrap.dedent(f"""
+        import importlib.abc, sys
+        class Block(importlib.abc.MetaPathFinder):
+            def find_spec(self, name, path=None, target=None):
+                if name.split(".")[0] in ("fmus", "builders", "cosim", "tests"):
+                    raise ImportError("blocked: " + name)
+        sys.meta_path.insert(0, Block())
+        sys.path = [p for p in sys.path if p not in ("", {os.getcwd()!r})]
+        try:
+            import fmus
+        except ImportError:
+            pass
+        else:
+            raise SystemExit("repository importable")
+        from fmpy import simulate_fmu
+        for name in {list(RUNS)!r}:
+            r = simulate_fmu(name + ".fmu", stop_time=0.1, output_interval=0.01)
+            assert len(r) > 5, name
+            loaded = [m.__file__ for k, m in sys.modules.items() if k.startswith("uams_")]
+            assert loaded, "no bundled package loaded"
+        print("OK", len(loaded))
+    """)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    result = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.strip().startswith("OK")
+
+
+def test_all_fmus_and_a_second_instance_in_one_process(fmu_paths):
+    """Two Pendubots, a rotary pendulum and a motor stepped interleaved in one process give
+    the same results as each alone."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    cases = [("Pendubot", {"q1_0": -1.2}), ("Pendubot", {"q1_0": -1.0, "tau": 0.02}),
+             ("RotaryPendulum", {"alpha_0": 3.0}), ("MotorGearbox", {"V": 2.0, "omega": 1.0})]
+    slaves, refs, alone = [], [], []
+    for k, (name, start) in enumerate(cases):
+        info = read_fmu(fmu_paths[name])
+        outputs = RUNS[name][0]
+        alone.append(run_with_fmpy(SingleRun(info, outputs, 1e-3, 200, start)))
+        s = FMU2Slave(guid=info.description.guid, unzipDirectory=extract(str(info.path)),
+                      modelIdentifier=name, instanceName=f"{name}{k}")
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.setReal([info.variable(n).valueReference for n in start], list(start.values()))
+        s.exitInitializationMode()
+        slaves.append(s)
+        refs.append([info.variable(n).valueReference for n in outputs])
+    for step in range(200):
+        for s in slaves:
+            s.doStep(step * 1e-3, 1e-3)
+    for s, r, a in zip(slaves, refs, alone):
+        assert np.array_equal(np.array(s.getReal(r)), a[-1, 1:])
+        s.terminate()
+        s.freeInstance()
