@@ -5,4 +5,6 @@ CATALOG: dict[str, str] = {
     "Pendubot": "fmus.slaves.pendubot:Pendubot",
     "RotaryPendulum": "fmus.slaves.rotary_pendulum:RotaryPendulum",
     "MotorGearbox": "fmus.slaves.motor_gearbox:MotorGearbox",
+    "StateFeedback": "fmus.slaves.state_feedback:StateFeedback",
+    "Sine": "fmus.slaves.sine:Sine",
 }

@@ -1,0 +1,48 @@
+"""Open an FMU file safely: checks before extraction, then FMPy's model description."""
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path, PurePosixPath
+
+from .fmu_info import FmuInfo, FmuInputError, read_fmu
+
+PLATFORM = "linux64"
+
+
+def check_archive(path: Path) -> None:
+    """FmuInputError unless ``path`` is a zip with a modelDescription.xml and safe entries."""
+    if not path.is_file():
+        raise FmuInputError(f"{path}: FMU file not found")
+    if not zipfile.is_zipfile(path):
+        raise FmuInputError(f"{path}: not an FMU: the file is not a zip archive")
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    for name in names:
+        parts = PurePosixPath(name).parts
+        if "\\" in name or name.startswith("/") or ":" in name or ".." in parts:
+            raise FmuInputError(f"{path}: zip entry {name!r} would escape the extraction folder")
+    if "modelDescription.xml" not in names:
+        raise FmuInputError(f"{path}: not an FMU: no modelDescription.xml at the archive's root")
+
+
+def open_fmu(path: str | Path) -> tuple[FmuInfo, Path]:
+    """Check, read and extract an FMI 2.0 co-simulation FMU; returns (info, unzip folder).
+
+    The caller removes the folder (:func:`remove_extracted`) when the FMU is freed.
+    """
+    path = Path(path)
+    check_archive(path)
+    info = read_fmu(path)
+    binary = f"binaries/{PLATFORM}/{info.description.coSimulation.modelIdentifier}.so"
+    with zipfile.ZipFile(path) as z:
+        if binary not in z.namelist():
+            raise FmuInputError(f"{path}: FMU {info.name} has no binary for {PLATFORM} ({binary})")
+        unzipdir = Path(tempfile.mkdtemp(prefix=f"uams_{info.name}_"))
+        z.extractall(unzipdir)
+    return info, unzipdir
+
+
+def remove_extracted(unzipdir: Path) -> None:
+    shutil.rmtree(unzipdir, ignore_errors=True)

@@ -1,0 +1,291 @@
+"""The co-simulation master: fixed communication steps over FMPy's FMU2Slave.
+
+``run(scenario)`` instantiates every FMU, sets its start values, initialises with values
+propagated through the connections, then steps with the chosen algorithm:
+
+* ``jacobi``: every due FMU takes its inputs from the outputs of the previous communication
+  point, then all step;
+* ``gauss-seidel``: FMUs step one after another in :func:`cosim.wiring.gauss_seidel_order`,
+  each taking the outputs its producers have just computed.
+
+Each instance steps every ``m`` base steps (``m`` = its step / the base step) with step ``m h``
+and holds its inputs over that step (zero-order hold). The loop uses preallocated ctypes
+arrays and the FMUs' own fmi2 functions: no allocation, name lookup or dict building per step.
+A failing FMI call, an FMU error message or a non-finite output stops the run with a
+MasterError naming the instance (and variable); what was recorded stays on disk.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+
+from .csv_recorder import CsvRecorder
+from .fmu_archive import open_fmu, remove_extracted
+from .fmu_info import FmuInfo, FmuInputError
+from .fmu_logging import LogSink, callbacks_for
+from .results import Result, scenario_dict, sha256, versions, write_metadata
+from .scenario import Scenario, check_experiment, multiple
+from .wiring import Link, check_links, gauss_seidel_order
+
+FMI_OK_OR_WARNING = 1
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+Real = ctypes.c_double
+VR = ctypes.c_uint
+
+
+class MasterError(RuntimeError):
+    """A run failed; the message names the instance, the call or variable, and the time."""
+
+
+def _array(kind, values):
+    return (kind * max(1, len(values)))(*values)
+
+
+@dataclass
+class Slave:
+    """A running instance: its FMU, its due period and the arrays its loop reuses."""
+
+    name: str
+    info: FmuInfo
+    unzipdir: Path
+    fmu: FMU2Slave
+    period: int
+    out_names: list[str] = field(default_factory=list)
+    # per input: (source slave, position in its outputs, factor, offset)
+    sources: list[tuple["Slave", int, float, float]] = field(default_factory=list)
+    in_refs: object = None
+    in_values: object = None
+    out_refs: object = None
+    out_values: object = None
+
+    def bind(self, inputs: list[int]) -> None:
+        """Fix the arrays and the raw fmi2 functions used in the loop."""
+        self.n_in, self.n_out = len(inputs), len(self.out_names)
+        self.in_refs, self.in_values = _array(VR, inputs), _array(Real, [0.0] * self.n_in)
+        self.out_refs = _array(VR, [self.info.variable(n).valueReference for n in self.out_names])
+        self.out_values = _array(Real, [0.0] * self.n_out)
+        dll, self.c = self.fmu.dll, self.fmu.component
+        self.set_real, self.get_real, self.do_step = dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
+        self.set_real.restype = self.get_real.restype = self.do_step.restype = ctypes.c_int
+        self.do_step.argtypes = [ctypes.c_void_p, Real, Real, ctypes.c_int]
+
+
+def run(scenario: Scenario, out_dir: str | Path | None = None,
+        progress: Callable[[int, int], None] | None = None, echo_log: bool = False) -> Result:
+    """Run ``scenario``; record to ``out_dir`` (results.csv, run.json) when given.
+
+    Returns the recorded values as data. ``progress(done, total)`` is called every 1000 base
+    steps. Raises FmuInputError for a bad scenario or FMU, MasterError when the run fails.
+    """
+    check_experiment(scenario)
+    out = Path(out_dir) if out_dir is not None else None
+    sink = LogSink(echo=echo_log)
+    callbacks = callbacks_for(sink)
+    slaves: dict[str, Slave] = {}
+    meta = {"status": "starting", "scenario": scenario_dict(scenario), "versions": versions(),
+            "algorithm": scenario.algorithm, "fmus": {}}
+    recorder = None
+    started = time.perf_counter()
+    try:
+        for inst in scenario.instances:
+            info, unzipdir = open_fmu(inst.fmu)
+            period = 1 if inst.step is None else multiple(
+                scenario.source, f"instance {inst.name}: step", inst.step, scenario.step)
+            fmu = FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
+                            modelIdentifier=info.description.coSimulation.modelIdentifier,
+                            instanceName=inst.name)
+            slaves[inst.name] = Slave(inst.name, info, unzipdir, fmu, period)
+            meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
+                                       "sha256": sha256(inst.fmu), "model": info.name}
+            _call(sink, inst.name, "fmi2Instantiate",
+                  lambda: fmu.instantiate(callbacks=callbacks))
+        infos = {n: s.info for n, s in slaves.items()}
+        links = check_links(scenario, infos)
+        order = gauss_seidel_order(list(slaves), links, scenario.source)
+        _wire(slaves, links)
+        record = _record_plan(scenario, slaves)
+        columns = ["time", *(f"{n}.{v}" for n, refs in record for v in refs[0])]
+        units = ["s", *(slaves[n].info.unit(v) for n, refs in record for v in refs[0])]
+        if out is not None:
+            write_metadata(out / "run.json", meta | {"status": "running"})
+            recorder = CsvRecorder(out / "results.csv", columns, units)
+        rows = _execute(scenario, slaves, order, record, recorder, sink, progress)
+        meta["status"] = "completed"
+        return Result(np.rec.fromarrays(np.array(rows).T, names=columns), meta,
+                      recorder.path if recorder else None)
+    except (FmuInputError, MasterError) as err:
+        meta["status"], meta["error"] = "failed", str(err)
+        raise
+    finally:
+        meta["wall_time_s"] = time.perf_counter() - started
+        if recorder is not None:
+            recorder.close()
+        if out is not None and (out / "run.json").exists():
+            write_metadata(out / "run.json", meta)
+        for slave in slaves.values():
+            try:
+                if slave.fmu.component is not None:
+                    slave.fmu.freeInstance()
+            except Exception:
+                pass
+            remove_extracted(slave.unzipdir)
+
+
+def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None = None):
+    try:
+        return action()
+    except FMICallException as err:
+        raise MasterError(_failure(sink, name, what, _status_name(err.status), t)) from None
+    except Exception as err:
+        raise MasterError(_failure(sink, name, what, str(err), t)) from None
+
+
+def _failure(sink: LogSink, name: str, what: str, status: str, t: float | None) -> str:
+    when = "" if t is None else f" at t = {t:.9g} s"
+    messages = "; ".join(sink.errors(name)) or "the FMU logged no message"
+    return f"instance {name}: {what} returned {status}{when}: {messages}"
+
+
+def _wire(slaves: dict[str, Slave], links: list[Link]) -> None:
+    for slave in slaves.values():
+        slave.out_names = sorted({l.connection.source[1] for l in links
+                                  if l.connection.source[0] == slave.name},
+                                 key=lambda n: slave.info.variable(n).valueReference)
+    for slave in slaves.values():
+        inputs = []
+        for link in links:
+            if link.connection.target[0] != slave.name:
+                continue
+            src = slaves[link.connection.source[0]]
+            inputs.append(link.target.valueReference)
+            slave.sources.append((src, src.out_names.index(link.source.name),
+                                  link.connection.factor, link.connection.offset))
+        slave.bind(inputs)
+
+
+def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
+    """Per instance, the recorded variables' names and a ctypes ref/value array pair."""
+    wanted = scenario.record or tuple(f"{n}.{v}" for n, s in slaves.items() for v in
+                                      (x.name for x in s.info.description.modelVariables
+                                       if x.causality == "output" and x.type == "Real"))
+    plan: dict[str, list[str]] = {}
+    for text in wanted:
+        inst, _, var = text.partition(".")
+        if inst not in slaves:
+            raise FmuInputError(f"{scenario.source}: record variable {text!r}: unknown instance {inst!r}")
+        v = slaves[inst].info.variable(var)
+        if v.type != "Real":
+            raise FmuInputError(f"{scenario.source}: record variable {text!r} is {v.type}; only Real is recorded")
+        plan.setdefault(inst, []).append(var)
+    return [(inst, (names, _array(VR, [slaves[inst].info.variable(v).valueReference for v in names]),
+                    _array(Real, [0.0] * len(names)))) for inst, names in plan.items()]
+
+
+def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave], sink: LogSink) -> None:
+    for inst in scenario.instances:
+        s = slaves[inst.name]
+        _call(sink, s.name, "fmi2SetupExperiment", lambda: s.fmu.setupExperiment(
+            startTime=scenario.start_time, stopTime=scenario.stop_time))
+        _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
+        for name, value in inst.parameters.items():
+            var = s.info.variable(name)
+            if var.causality not in ("parameter", "input") or var.variability == "constant":
+                raise FmuInputError(f"{scenario.source}: instance {s.name}: {name} is "
+                                    f"{var.causality}/{var.variability}; only parameters and inputs take values")
+            setter = {"Real": s.fmu.setReal, "Boolean": s.fmu.setBoolean,
+                      "Integer": s.fmu.setInteger}.get(var.type)
+            if setter is None or (var.type == "Boolean") != isinstance(value, bool):
+                raise FmuInputError(f"{scenario.source}: instance {s.name}: {name} is {var.type}; "
+                                    f"value {value!r} does not fit")
+            _call(sink, s.name, f"setting {name} = {value!r}",
+                  lambda: setter([var.valueReference], [int(value) if var.type == "Integer" else value]))
+    _propagate(order, sink, None)  # initial unknowns, in initialisation mode
+    for s in order:
+        _call(sink, s.name, "fmi2ExitInitializationMode", s.fmu.exitInitializationMode)
+    _propagate(order, sink, scenario.start_time)  # the values at the start time
+
+
+def _propagate(order: list[Slave], sink: LogSink, t: float | None) -> None:
+    for s in order:
+        _exchange_in(s, sink, t)
+        _exchange_out(s, sink, t)
+
+
+def _exchange_in(s: Slave, sink: LogSink, t) -> None:
+    values = s.in_values
+    for j, (src, pos, factor, offset) in enumerate(s.sources):
+        values[j] = factor * src.out_values[pos] + offset
+    if s.n_in and s.set_real(s.c, s.in_refs, s.n_in, values) > FMI_OK_OR_WARNING:
+        raise MasterError(_failure(sink, s.name, "fmi2SetReal", "Error", t))
+
+
+def _exchange_out(s: Slave, sink: LogSink, t) -> None:
+    if not s.n_out:
+        return
+    if s.get_real(s.c, s.out_refs, s.n_out, s.out_values) > FMI_OK_OR_WARNING:
+        raise MasterError(_failure(sink, s.name, "fmi2GetReal", "Error", t))
+    for k in range(s.n_out):
+        v = s.out_values[k]
+        if v != v or v in (math.inf, -math.inf):
+            raise MasterError(f"instance {s.name}: output {s.out_names[k]} became {v!r}"
+                              + ("" if t is None else f" at t = {t:.9g} s"))
+
+
+def _sample(t: float, record, slaves: dict[str, Slave], sink: LogSink) -> list[float]:
+    row = [t]
+    for inst, (names, refs, values) in record:
+        s = slaves[inst]
+        if s.get_real(s.c, refs, len(names), values) > FMI_OK_OR_WARNING:
+            raise MasterError(_failure(sink, inst, "fmi2GetReal (recording)", "Error", t))
+        row.extend(values[:len(names)])
+    return row
+
+
+def _execute(scenario, slaves, order_names, record, recorder, sink, progress) -> list[list[float]]:
+    order = [slaves[n] for n in order_names]
+    _initialise(scenario, slaves, order, sink)
+    h, t0 = scenario.step, scenario.start_time
+    n_steps = multiple(scenario.source, "experiment stop_time", scenario.stop_time - t0, h)
+    every = 1 if scenario.record_interval is None else multiple(
+        scenario.source, "record interval", scenario.record_interval, h)
+    rows = [_sample(t0, record, slaves, sink)]
+    if recorder:
+        recorder.write(rows[0])
+    jacobi = scenario.algorithm == "jacobi"
+    for k in range(n_steps):
+        t = t0 + k * h
+        due = [s for s in order if k % s.period == 0]
+        if jacobi:
+            for s in due:
+                _exchange_in(s, sink, t)
+        for s in due:
+            if not jacobi:
+                _exchange_in(s, sink, t)
+            status = s.do_step(s.c, t, s.period * h, 1)
+            if status > FMI_OK_OR_WARNING:
+                raise MasterError(_failure(sink, s.name, "fmi2DoStep", _status_name(status), t))
+            if not jacobi:
+                _exchange_out(s, sink, t + s.period * h)
+        if jacobi:
+            for s in due:
+                _exchange_out(s, sink, t + s.period * h)
+        if (k + 1) % every == 0:
+            row = _sample(t0 + (k + 1) * h, record, slaves, sink)
+            rows.append(row)
+            if recorder:
+                recorder.write(row)
+        if progress and (k + 1) % 1000 == 0:
+            progress(k + 1, n_steps)
+    return rows
+
+
+def _status_name(status: int) -> str:
+    return STATUS[status] if 0 <= status < len(STATUS) else f"illegal status {status}"

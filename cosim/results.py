@@ -1,0 +1,65 @@
+"""Results of a run as data (a numpy structured array) and on disk (CSV + JSON metadata).
+
+The CSV has a ``name [unit]`` header and is flushed row by row; the JSON beside it records the
+scenario, each FMU's GUID and SHA-256, package versions, the algorithm, the wall time and the
+run's status, and is written when the run starts and again when it ends or fails.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import platform
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from .csv_recorder import read_csv
+
+PACKAGES = ("uams-cosim", "fmpy", "pythonfmu", "numpy", "scipy", "libcosimpy")
+
+
+@dataclass
+class Result:
+    """Recorded values (field ``time`` and one field per ``instance.variable``) and metadata."""
+
+    data: np.ndarray
+    metadata: dict
+    csv_path: Path | None = None
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def scenario_dict(scenario) -> dict:
+    """The scenario as JSON-ready data."""
+    return json.loads(json.dumps(dataclasses.asdict(scenario), default=str))
+
+
+def write_metadata(path: Path, meta: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_suffix(".json.partial")
+    partial.write_text(json.dumps(meta, indent=2, default=str))
+    partial.replace(path)
+
+
+def load_results(folder: str | Path) -> Result:
+    """Read a run folder (results.csv, run.json) back; ``data`` works with fmpy.util.plot_result."""
+    folder = Path(folder)
+    csv_path = folder / "results.csv"
+    meta_path = folder / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    return Result(read_csv(csv_path), meta, csv_path)

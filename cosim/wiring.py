@@ -1,0 +1,126 @@
+"""Check a scenario's connections against the FMUs and order the instances.
+
+* A connection goes from an output to an input of the same type; an input is fed once.
+* Units must agree unless the scenario declares the conversion (factor/offset); a variable
+  without a unit (common in FMUs of other tools) is taken as compatible with any unit.
+* Gauss-Seidel order: instance B follows instance A when A feeds an input of B that has
+  direct feedthrough to an output of B (ModelStructure/Outputs dependencies; no dependency
+  list means every input). Edges into inputs without feedthrough are where cycles break; a
+  cycle made only of feedthrough edges is an algebraic loop, reported with its connections.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from fmpy.model_description import ScalarVariable
+
+from .fmu_info import FmuInfo, FmuInputError
+from .scenario import Connection, Scenario
+
+
+@dataclass(frozen=True)
+class Link:
+    """A checked connection with the variables at both ends."""
+
+    connection: Connection
+    source: ScalarVariable
+    target: ScalarVariable
+    feedthrough: bool  # the target input reaches an output of its FMU directly
+
+
+def feedthrough_inputs(info: FmuInfo) -> set[str]:
+    """Names of the inputs on which some output depends directly."""
+    inputs = {v.name for v in info.description.modelVariables if v.causality == "input"}
+    direct: set[str] = set()
+    for unknown in info.description.outputs:
+        if unknown.dependencies is None:
+            return inputs
+        direct |= {d.name for d in unknown.dependencies if d.causality == "input"}
+    return direct
+
+
+def check_links(scenario: Scenario, infos: dict[str, FmuInfo]) -> list[Link]:
+    """Validate every connection; FmuInputError names the scenario, instance and variable."""
+    src = scenario.source
+    links, fed = [], {}
+    direct = {name: feedthrough_inputs(info) for name, info in infos.items()}
+    for conn in scenario.connections:
+        ends = []
+        for role, (inst, var) in (("from", conn.source), ("to", conn.target)):
+            if inst not in infos:
+                raise FmuInputError(f"{src}: connection {conn}: unknown instance {inst!r}; "
+                                    f"instances are {', '.join(infos)}")
+            info = infos[inst]
+            if var not in info.variables:
+                raise FmuInputError(f"{src}: connection {conn}: {info.path}: FMU {info.name} "
+                                    f"(instance {inst}) has no variable {var!r}")
+            ends.append(info.variables[var])
+        source, target = ends
+        if source.causality != "output":
+            raise FmuInputError(f"{src}: connection {conn}: {'.'.join(conn.source)} is "
+                                f"{source.causality}; a connection must start at an output")
+        if target.causality != "input":
+            raise FmuInputError(f"{src}: connection {conn}: {'.'.join(conn.target)} is "
+                                f"{target.causality}; a connection must end at an input")
+        if target.name in fed.get(conn.target[0], {}):
+            raise FmuInputError(f"{src}: input {'.'.join(conn.target)} is connected twice "
+                                f"(from {fed[conn.target[0]][target.name]} and {'.'.join(conn.source)})")
+        fed.setdefault(conn.target[0], {})[target.name] = ".".join(conn.source)
+        if source.type != target.type:
+            raise FmuInputError(f"{src}: connection {conn}: type mismatch, {source.type} "
+                                f"output to {target.type} input")
+        if source.type != "Real" and conn.converts:
+            raise FmuInputError(f"{src}: connection {conn}: a factor/offset needs Real variables")
+        if source.unit and target.unit and source.unit != target.unit and not conn.converts:
+            raise FmuInputError(
+                f"{src}: connection {conn}: unit mismatch, {source.unit or 'no unit'} output "
+                f"to {target.unit or 'no unit'} input; declare the conversion with "
+                "factor = ... (and offset = ...) on the connection")
+        links.append(Link(conn, source, target, target.name in direct[conn.target[0]]))
+    return links
+
+
+def gauss_seidel_order(names: list[str], links: list[Link], source: str) -> list[str]:
+    """Instances in an order where every feedthrough consumer follows its producers.
+
+    Ties keep the scenario's order. FmuInputError names an algebraic loop if there is one.
+    """
+    edges = {n: [] for n in names}
+    for link in links:
+        a, b = link.connection.source[0], link.connection.target[0]
+        if link.feedthrough and a != b:
+            edges[a].append((b, link))
+        elif link.feedthrough:
+            raise FmuInputError(f"{source}: algebraic loop: {link.connection} feeds instance "
+                                f"{a}'s own output through its direct feedthrough")
+    indegree = {n: 0 for n in names}
+    for a in names:
+        for b, _ in edges[a]:
+            indegree[b] += 1
+    order, ready = [], [n for n in names if indegree[n] == 0]
+    while ready:
+        n = ready.pop(0)
+        order.append(n)
+        for b, _ in edges[n]:
+            indegree[b] -= 1
+            if indegree[b] == 0:
+                ready.append(b)
+                ready.sort(key=names.index)
+    if len(order) < len(names):
+        loop = _find_cycle([n for n in names if n not in order], edges)
+        raise FmuInputError(f"{source}: algebraic loop of direct-feedthrough FMUs: "
+                            + "; ".join(str(link.connection) for link in loop)
+                            + " (break it with an FMU without direct feedthrough)")
+    return order
+
+
+def _find_cycle(remaining: list[str], edges) -> list[Link]:
+    """One cycle among ``remaining`` (all of which lie on or after a cycle)."""
+    start, path, seen = remaining[0], [], {}
+    node = start
+    while node not in seen:
+        seen[node] = len(path)
+        nxt = next((b, link) for b, link in edges[node] if b in remaining)
+        path.append(nxt[1])
+        node = nxt[0]
+    return path[seen[node]:]
