@@ -7,4 +7,5 @@ CATALOG: dict[str, str] = {
     "MotorGearbox": "fmus.slaves.motor_gearbox:MotorGearbox",
     "StateFeedback": "fmus.slaves.state_feedback:StateFeedback",
     "Sine": "fmus.slaves.sine:Sine",
+    "FirstOrderLag": "fmus.slaves.first_order_lag:FirstOrderLag",
 }

@@ -1,4 +1,4 @@
-"""The ``cosim`` command line: build FMUs, validate them, simulate one FMU."""
+"""The ``cosim`` command line: build, inspect and validate FMUs; run scenarios."""
 from __future__ import annotations
 
 import argparse
@@ -81,6 +81,62 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _scenario_path(text: str) -> Path:
+    """A scenario file, or the name of one shipped in cosim/scenarios/."""
+    path = Path(text)
+    if path.suffix or path.exists():
+        return path
+    return Path(__file__).parent / "scenarios" / f"{text}.toml"
+
+
+def cmd_run(args) -> int:
+    from tqdm import tqdm
+
+    from . import scenario as scenarios
+    from .master import run
+
+    path = _scenario_path(args.scenario)
+    s = scenarios.load(path, Path(args.fmu_dir)).with_overrides(
+        args.stop_time, args.step, args.algorithm, _parse_sets(args.set))
+    out = Path(args.out) if args.out else Path("results") / path.stem
+    total = round((s.stop_time - s.start_time) / s.step)
+    with tqdm(total=total, delay=1.0, unit="step", file=sys.stderr, leave=False) as bar:
+        result = run(s, out, progress=lambda done, _: bar.update(done - bar.n))
+    wall = result.metadata["wall_time_s"]
+    print(f"{out}/results.csv: {len(result.data)} rows, t = {s.start_time:g}..{s.stop_time:g} s, "
+          f"{s.algorithm}, {wall:.2f} s wall ({(s.stop_time - s.start_time) / wall:.1f}x real time)")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .fmu_archive import check_archive
+    from .fmu_info import read_fmu
+
+    path = _resolve_fmu(args.fmu, Path(args.fmu_dir))
+    check_archive(path)
+    info = read_fmu(path)
+    md = info.description
+    print(f"{path}: {md.modelName} (FMI {md.fmiVersion} co-simulation, {md.generationTool})")
+    if md.description:
+        print(f"  {md.description}")
+    for v in md.modelVariables:
+        unit = f" [{v.unit}]" if v.unit else ""
+        start = f" = {v.start}" if v.start is not None else ""
+        print(f"  {v.causality:<10} {v.type:<8} {v.name}{unit}{start}  {v.description or ''}")
+    return 0
+
+
+def cmd_export_ssp(args) -> int:
+    from . import scenario as scenarios
+    from .ssp import export_ssp
+
+    path = _scenario_path(args.scenario)
+    s = scenarios.load(path, Path(args.fmu_dir))
+    out = Path(args.out) if args.out else Path("results") / f"{path.stem}.ssp"
+    print(export_ssp(s, out))
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -94,6 +150,29 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
     p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
     p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("run", help="run a co-simulation scenario (TOML or .ssp/.ssd)")
+    p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
+    p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
+    p.add_argument("--step", type=float, help="override the base communication step [s]")
+    p.add_argument("--algorithm", choices=("jacobi", "gauss-seidel"))
+    p.add_argument("--out", help="result folder (default results/<scenario>)")
+    p.add_argument("--set", action="append", default=[], metavar="INSTANCE.NAME=VALUE",
+                   help="start value of a parameter or input (repeatable)")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR),
+                   help="where FMUs named without a path are (default %(default)s)")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("info", help="print an FMU's variables")
+    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("export-ssp", help="export a scenario with its FMUs to an SSP 1.0 file")
+    p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
+    p.add_argument("--out", help="the .ssp file (default results/<scenario>.ssp)")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    p.set_defaults(func=cmd_export_ssp)
 
     p = sub.add_parser("simulate", help="run one FMU on its own and record its outputs to CSV")
     p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")

@@ -1,6 +1,8 @@
 """Read what a run needs from an FMU's modelDescription.xml (through FMPy)."""
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,11 +39,23 @@ class FmuInfo:
         return self.variable(name).unit or ""
 
 
+def _fmi_version(path: Path) -> str:
+    try:
+        with zipfile.ZipFile(path) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+    except (zipfile.BadZipFile, KeyError, ET.ParseError) as err:
+        raise FmuInputError(f"{path}: not a readable FMU: {err}") from None
+    return root.get("fmiVersion", "unknown")
+
+
 def read_fmu(path: str | Path) -> FmuInfo:
     """Read ``path``; FmuInputError if it is missing or not an FMI 2.0 co-simulation FMU."""
     path = Path(path)
     if not path.is_file():
         raise FmuInputError(f"{path}: FMU file not found")
+    version = _fmi_version(path)
+    if version != "2.0":
+        raise FmuInputError(f"{path}: the FMU is FMI {version}; expected FMI 2.0")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as err:

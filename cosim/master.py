@@ -9,7 +9,8 @@ propagated through the connections, then steps with the chosen algorithm:
   each taking the outputs its producers have just computed.
 
 Each instance steps every ``m`` base steps (``m`` = its step / the base step) with step ``m h``
-and holds its inputs over that step (zero-order hold). The loop uses preallocated ctypes
+and holds its inputs over that step (zero-order hold); its outputs reach the others when the
+global time reaches the end of its step (see :func:`_execute`). The loop uses preallocated ctypes
 arrays and the FMUs' own fmi2 functions: no allocation, name lookup or dict building per step.
 A failing FMI call, an FMU error message or a non-finite output stops the run with a
 MasterError naming the instance (and variable); what was recorded stays on disk.
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,11 +69,14 @@ class Slave:
     out_values: object = None
 
     def bind(self, inputs: list[int]) -> None:
-        """Fix the arrays and the raw fmi2 functions used in the loop."""
+        """Fix the arrays used in the loop."""
         self.n_in, self.n_out = len(inputs), len(self.out_names)
         self.in_refs, self.in_values = _array(VR, inputs), _array(Real, [0.0] * self.n_in)
         self.out_refs = _array(VR, [self.info.variable(n).valueReference for n in self.out_names])
         self.out_values = _array(Real, [0.0] * self.n_out)
+
+    def bind_functions(self) -> None:
+        """After instantiation: the component and the raw fmi2 functions the loop calls."""
         dll, self.c = self.fmu.dll, self.fmu.component
         self.set_real, self.get_real, self.do_step = dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
         self.set_real.restype = self.get_real.restype = self.do_step.restype = ctypes.c_int
@@ -90,30 +95,35 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     sink = LogSink(echo=echo_log)
     callbacks = callbacks_for(sink)
     slaves: dict[str, Slave] = {}
+    opened: dict[str, tuple[FmuInfo, Path]] = {}
     meta = {"status": "starting", "scenario": scenario_dict(scenario), "versions": versions(),
             "algorithm": scenario.algorithm, "fmus": {}}
     recorder = None
     started = time.perf_counter()
     try:
+        opened = {}
+        for inst in scenario.instances:  # everything is checked before anything is instantiated
+            opened[inst.name] = open_fmu(inst.fmu)
+            slaves[inst.name] = None
+        infos = {name: info for name, (info, _) in opened.items()}
+        links = check_links(scenario, infos)
+        order = gauss_seidel_order(list(infos), links, scenario.source)
         for inst in scenario.instances:
-            info, unzipdir = open_fmu(inst.fmu)
+            info, unzipdir = opened[inst.name]
             period = 1 if inst.step is None else multiple(
                 scenario.source, f"instance {inst.name}: step", inst.step, scenario.step)
-            fmu = FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
-                            modelIdentifier=info.description.coSimulation.modelIdentifier,
-                            instanceName=inst.name)
+            fmu = _load_binary(info, unzipdir, inst.name)
             slaves[inst.name] = Slave(inst.name, info, unzipdir, fmu, period)
             meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
                                        "sha256": sha256(inst.fmu), "model": info.name}
-            _call(sink, inst.name, "fmi2Instantiate",
-                  lambda: fmu.instantiate(callbacks=callbacks))
-        infos = {n: s.info for n, s in slaves.items()}
-        links = check_links(scenario, infos)
-        order = gauss_seidel_order(list(slaves), links, scenario.source)
         _wire(slaves, links)
         record = _record_plan(scenario, slaves)
         columns = ["time", *(f"{n}.{v}" for n, refs in record for v in refs[0])]
         units = ["s", *(slaves[n].info.unit(v) for n, refs in record for v in refs[0])]
+        for slave in slaves.values():
+            _call(sink, slave.name, "fmi2Instantiate",
+                  lambda: slave.fmu.instantiate(callbacks=callbacks))
+            slave.bind_functions()
         if out is not None:
             write_metadata(out / "run.json", meta | {"status": "running"})
             recorder = CsvRecorder(out / "results.csv", columns, units)
@@ -131,12 +141,27 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         if out is not None and (out / "run.json").exists():
             write_metadata(out / "run.json", meta)
         for slave in slaves.values():
-            try:
-                if slave.fmu.component is not None:
+            if slave is not None and getattr(slave.fmu, "component", None) is not None:
+                try:
                     slave.fmu.freeInstance()
-            except Exception:
-                pass
-            remove_extracted(slave.unzipdir)
+                except Exception:  # freeing a failed instance must not hide the first error
+                    pass
+        for _, unzipdir in opened.values():
+            remove_extracted(unzipdir)
+
+
+def _load_binary(info: FmuInfo, unzipdir: Path, name: str) -> FMU2Slave:
+    """Load the FMU's shared library (FMPy changes the working folder while it does)."""
+    cwd = os.getcwd()
+    try:
+        return FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
+                         modelIdentifier=info.description.coSimulation.modelIdentifier,
+                         instanceName=name)
+    except Exception as err:
+        raise MasterError(f"instance {name}: {info.path}: FMU {info.name}: cannot load its "
+                          f"binary (fmi2Instantiate not reached): {err}") from None
+    finally:
+        os.chdir(cwd)
 
 
 def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None = None):
@@ -239,30 +264,63 @@ def _exchange_out(s: Slave, sink: LogSink, t) -> None:
                               + ("" if t is None else f" at t = {t:.9g} s"))
 
 
-def _sample(t: float, record, slaves: dict[str, Slave], sink: LogSink) -> list[float]:
+def _sample(t: float, record, slaves: dict[str, Slave], sink: LogSink, fresh: bool) -> list[float]:
+    """One recorded row. An instance stepping slower than the base step is read when its
+    outputs are published (see :func:`_execute`) and held in between, unless ``fresh``."""
     row = [t]
     for inst, (names, refs, values) in record:
         s = slaves[inst]
-        if s.get_real(s.c, refs, len(names), values) > FMI_OK_OR_WARNING:
-            raise MasterError(_failure(sink, inst, "fmi2GetReal (recording)", "Error", t))
+        if fresh or s.period == 1:
+            _read_record(s, names, refs, values, sink, t)
         row.extend(values[:len(names)])
     return row
 
 
+def _read_record(s: Slave, names, refs, values, sink: LogSink, t) -> None:
+    if s.get_real(s.c, refs, len(names), values) > FMI_OK_OR_WARNING:
+        raise MasterError(_failure(sink, s.name, "fmi2GetReal (recording)", "Error", t))
+
+
+def _publish(slow: list[Slave], publish_at: dict[str, int], k: int, slow_record, sink, t) -> None:
+    for s in slow:
+        if publish_at[s.name] == k:
+            _exchange_out(s, sink, t)
+            if s.name in slow_record:
+                _read_record(s, *slow_record[s.name], sink, t)
+
+
+def _schedule(order: list[Slave]) -> list[list[Slave]]:
+    """The instances due at each phase k mod L of the base steps (L: lcm of the periods)."""
+    cycle = math.lcm(*(s.period for s in order))
+    return [[s for s in order if k % s.period == 0] for k in range(cycle)]
+
+
 def _execute(scenario, slaves, order_names, record, recorder, sink, progress) -> list[list[float]]:
+    """The stepping loop. Outputs of an instance become visible to the others when the
+    global time reaches the end of its step: at once (Gauss-Seidel, to the instances after it
+    in the order) or from the next communication point on (Jacobi). An instance with a longer
+    step (period m > 1) is therefore published at the start (Gauss-Seidel) or the end
+    (Jacobi) of the (m-1)-th base step after the one it stepped in; until then the others,
+    and the recorder, see its previous values."""
     order = [slaves[n] for n in order_names]
     _initialise(scenario, slaves, order, sink)
     h, t0 = scenario.step, scenario.start_time
     n_steps = multiple(scenario.source, "experiment stop_time", scenario.stop_time - t0, h)
     every = 1 if scenario.record_interval is None else multiple(
         scenario.source, "record interval", scenario.record_interval, h)
-    rows = [_sample(t0, record, slaves, sink)]
+    rows = [_sample(t0, record, slaves, sink, fresh=True)]
     if recorder:
         recorder.write(rows[0])
     jacobi = scenario.algorithm == "jacobi"
+    schedule, cycle = _schedule(order), math.lcm(*(s.period for s in order))
+    slow = [s for s in order if s.period > 1]
+    slow_record = {inst: plan for inst, plan in record if slaves[inst].period > 1}
+    publish_at = {s.name: -1 for s in slow}
     for k in range(n_steps):
         t = t0 + k * h
-        due = [s for s in order if k % s.period == 0]
+        if not jacobi:
+            _publish(slow, publish_at, k, slow_record, sink, t)
+        due = schedule[k % cycle]
         if jacobi:
             for s in due:
                 _exchange_in(s, sink, t)
@@ -272,13 +330,17 @@ def _execute(scenario, slaves, order_names, record, recorder, sink, progress) ->
             status = s.do_step(s.c, t, s.period * h, 1)
             if status > FMI_OK_OR_WARNING:
                 raise MasterError(_failure(sink, s.name, "fmi2DoStep", _status_name(status), t))
-            if not jacobi:
-                _exchange_out(s, sink, t + s.period * h)
+            if s.period > 1:
+                publish_at[s.name] = k + s.period - 1
+            elif not jacobi:
+                _exchange_out(s, sink, t + h)
         if jacobi:
             for s in due:
-                _exchange_out(s, sink, t + s.period * h)
+                if s.period == 1:
+                    _exchange_out(s, sink, t + h)
+            _publish(slow, publish_at, k, slow_record, sink, t + h)
         if (k + 1) % every == 0:
-            row = _sample(t0 + (k + 1) * h, record, slaves, sink)
+            row = _sample(t0 + (k + 1) * h, record, slaves, sink, fresh=False)
             rows.append(row)
             if recorder:
                 recorder.write(row)

@@ -40,7 +40,8 @@ class UamsSlave(Fmi2Slave):
         self.units: dict[str, str] = {}
         self.failure: str | None = None
         self.initialized = False
-        self.by_reference: dict[int, str] = {}
+        self._getters: dict | None = None
+        self._setters: dict = {}
 
     # -- declarations -------------------------------------------------------------------
     def _declare(self, kind, name: str, start, causality: Fmi2Causality,
@@ -50,7 +51,6 @@ class UamsSlave(Fmi2Slave):
         var = kind(name, causality=causality, variability=variability, description=description,
                    setter=setter, initial=initial)
         self.register_variable(var)
-        self.by_reference[var.value_reference] = name
         if unit:
             self.units[name] = unit
 
@@ -146,8 +146,19 @@ class UamsSlave(Fmi2Slave):
         for vr, value in zip(vrs, values):
             self._guarded(what, lambda vr=vr, value=value: self._lookup(vr, type_).setter(value))
 
+    def _real_accessors(self) -> tuple[dict, dict]:
+        if self._getters is None:
+            reals = {vr: v for vr, v in self.vars.items() if isinstance(v, Real)}
+            self._getters = {vr: v.getter for vr, v in reals.items()}
+            self._setters = {vr: v.setter for vr, v in reals.items() if v.setter is not None}
+        return self._getters, self._setters
+
     def get_real(self, vrs):
-        return self._get(Real, float, "fmi2GetReal", vrs)
+        getters = self._getters or self._real_accessors()[0]
+        try:  # fast path; any problem is reported item by item below
+            return [float(getters[vr]()) for vr in vrs]
+        except Exception:
+            return self._get(Real, float, "fmi2GetReal", vrs)
 
     def get_boolean(self, vrs):
         return self._get(Boolean, bool, "fmi2GetBoolean", vrs)
@@ -161,7 +172,12 @@ class UamsSlave(Fmi2Slave):
         return [""] * len(vrs)
 
     def set_real(self, vrs, values):
-        self._set(Real, "fmi2SetReal", vrs, values)
+        setters = self._setters if self._getters is not None else self._real_accessors()[1]
+        try:  # fast path; setters are idempotent, so a problem is redone item by item below
+            for vr, value in zip(vrs, values):
+                setters[vr](value)
+        except Exception:
+            self._set(Real, "fmi2SetReal", vrs, values)
 
     def set_boolean(self, vrs, values):
         self._set(Boolean, "fmi2SetBoolean", vrs, values)
@@ -200,5 +216,5 @@ class UamsSlave(Fmi2Slave):
         """Raise SlaveError naming the first non-finite value in ``named``."""
         for name, value in named.items():
             if not math.isfinite(value):
-                raise SlaveError(f"{name} became {value!r} at t = {t!r} s; the outputs keep their "
+                raise SlaveError(f"{name} became {value!r} at t = {t:.9g} s; the outputs keep their "
                                  "last finite values")
