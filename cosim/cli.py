@@ -96,8 +96,12 @@ def cmd_run(args) -> int:
     from .master import run
 
     path = _scenario_path(args.scenario)
-    s = scenarios.load(path, Path(args.fmu_dir)).with_overrides(
-        args.stop_time, args.step, args.algorithm, _parse_sets(args.set))
+    if path.suffix.lower() in (".ssp", ".ssd"):
+        from .ssp import import_ssp
+        loaded = import_ssp(path)
+    else:
+        loaded = scenarios.load(path, Path(args.fmu_dir))
+    s = loaded.with_overrides(args.stop_time, args.step, args.algorithm, _parse_sets(args.set))
     out = Path(args.out) if args.out else Path("results") / path.stem
     total = round((s.stop_time - s.start_time) / s.step)
     with tqdm(total=total, delay=1.0, unit="step", file=sys.stderr, leave=False) as bar:

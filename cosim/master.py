@@ -75,12 +75,47 @@ class Slave:
         self.out_refs = _array(VR, [self.info.variable(n).valueReference for n in self.out_names])
         self.out_values = _array(Real, [0.0] * self.n_out)
 
-    def bind_functions(self) -> None:
-        """After instantiation: the component and the raw fmi2 functions the loop calls."""
-        dll, self.c = self.fmu.dll, self.fmu.component
-        self.set_real, self.get_real, self.do_step = dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
-        self.set_real.restype = self.get_real.restype = self.do_step.restype = ctypes.c_int
-        self.do_step.argtypes = [ctypes.c_void_p, Real, Real, ctypes.c_int]
+    def bind_functions(self, sink: LogSink, h: float) -> None:
+        """After instantiation: closures over the raw fmi2 functions and the arrays, so the
+        loop does no attribute or name lookup: ``pull`` (inputs from the producers' outputs),
+        ``advance`` (fmi2DoStep over this instance's step) and ``push`` (read the outputs)."""
+        dll, c = self.fmu.dll, self.fmu.component
+        set_real, get_real, do_step = dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
+        set_real.restype = get_real.restype = do_step.restype = ctypes.c_int
+        do_step.argtypes = [ctypes.c_void_p, Real, Real, ctypes.c_int]
+        self.c, self.get_real = c, get_real
+        name, n_in, n_out, step = self.name, self.n_in, self.n_out, self.period * h
+        in_refs, in_values, out_refs, out_values = self.in_refs, self.in_values, self.out_refs, self.out_values
+        copies = [(j, src.out_values, pos) for j, (src, pos, f, o) in enumerate(self.sources)
+                  if f == 1.0 and o == 0.0]
+        scaled = [(j, src.out_values, pos, f, o) for j, (src, pos, f, o) in enumerate(self.sources)
+                  if not (f == 1.0 and o == 0.0)]
+
+        def pull(t):
+            for j, values, pos in copies:
+                in_values[j] = values[pos]
+            for j, values, pos, factor, offset in scaled:
+                in_values[j] = factor * values[pos] + offset
+            if n_in and set_real(c, in_refs, n_in, in_values) > FMI_OK_OR_WARNING:
+                raise MasterError(_failure(sink, name, "fmi2SetReal", "Error", t))
+
+        def advance(t):
+            status = do_step(c, t, step, 1)
+            if status > FMI_OK_OR_WARNING:
+                raise MasterError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
+
+        def push(t):
+            if not n_out:
+                return
+            if get_real(c, out_refs, n_out, out_values) > FMI_OK_OR_WARNING:
+                raise MasterError(_failure(sink, name, "fmi2GetReal", "Error", t))
+            total = sum(out_values)
+            if total - total != 0.0:  # some output is NaN or infinite
+                bad = next(k for k in range(n_out) if not math.isfinite(out_values[k]))
+                raise MasterError(f"instance {name}: output {self.out_names[bad]} became "
+                                  f"{out_values[bad]!r}" + ("" if t is None else f" at t = {t:.9g} s"))
+
+        self.pull, self.advance, self.push = pull, advance, push
 
 
 def run(scenario: Scenario, out_dir: str | Path | None = None,
@@ -123,7 +158,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         for slave in slaves.values():
             _call(sink, slave.name, "fmi2Instantiate",
                   lambda: slave.fmu.instantiate(callbacks=callbacks))
-            slave.bind_functions()
+            slave.bind_functions(sink, scenario.step)
         if out is not None:
             write_metadata(out / "run.json", meta | {"status": "running"})
             recorder = CsvRecorder(out / "results.csv", columns, units)
@@ -232,36 +267,16 @@ def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave]
                                     f"value {value!r} does not fit")
             _call(sink, s.name, f"setting {name} = {value!r}",
                   lambda: setter([var.valueReference], [int(value) if var.type == "Integer" else value]))
-    _propagate(order, sink, None)  # initial unknowns, in initialisation mode
+    _propagate(order, None)  # initial unknowns, in initialisation mode
     for s in order:
         _call(sink, s.name, "fmi2ExitInitializationMode", s.fmu.exitInitializationMode)
-    _propagate(order, sink, scenario.start_time)  # the values at the start time
+    _propagate(order, scenario.start_time)  # the values at the start time
 
 
-def _propagate(order: list[Slave], sink: LogSink, t: float | None) -> None:
+def _propagate(order: list[Slave], t: float | None) -> None:
     for s in order:
-        _exchange_in(s, sink, t)
-        _exchange_out(s, sink, t)
-
-
-def _exchange_in(s: Slave, sink: LogSink, t) -> None:
-    values = s.in_values
-    for j, (src, pos, factor, offset) in enumerate(s.sources):
-        values[j] = factor * src.out_values[pos] + offset
-    if s.n_in and s.set_real(s.c, s.in_refs, s.n_in, values) > FMI_OK_OR_WARNING:
-        raise MasterError(_failure(sink, s.name, "fmi2SetReal", "Error", t))
-
-
-def _exchange_out(s: Slave, sink: LogSink, t) -> None:
-    if not s.n_out:
-        return
-    if s.get_real(s.c, s.out_refs, s.n_out, s.out_values) > FMI_OK_OR_WARNING:
-        raise MasterError(_failure(sink, s.name, "fmi2GetReal", "Error", t))
-    for k in range(s.n_out):
-        v = s.out_values[k]
-        if v != v or v in (math.inf, -math.inf):
-            raise MasterError(f"instance {s.name}: output {s.out_names[k]} became {v!r}"
-                              + ("" if t is None else f" at t = {t:.9g} s"))
+        s.pull(t)
+        s.push(t)
 
 
 def _sample(t: float, record, slaves: dict[str, Slave], sink: LogSink, fresh: bool) -> list[float]:
@@ -284,7 +299,7 @@ def _read_record(s: Slave, names, refs, values, sink: LogSink, t) -> None:
 def _publish(slow: list[Slave], publish_at: dict[str, int], k: int, slow_record, sink, t) -> None:
     for s in slow:
         if publish_at[s.name] == k:
-            _exchange_out(s, sink, t)
+            s.push(t)
             if s.name in slow_record:
                 _read_record(s, *slow_record[s.name], sink, t)
 
@@ -323,22 +338,23 @@ def _execute(scenario, slaves, order_names, record, recorder, sink, progress) ->
         due = schedule[k % cycle]
         if jacobi:
             for s in due:
-                _exchange_in(s, sink, t)
-        for s in due:
-            if not jacobi:
-                _exchange_in(s, sink, t)
-            status = s.do_step(s.c, t, s.period * h, 1)
-            if status > FMI_OK_OR_WARNING:
-                raise MasterError(_failure(sink, s.name, "fmi2DoStep", _status_name(status), t))
-            if s.period > 1:
-                publish_at[s.name] = k + s.period - 1
-            elif not jacobi:
-                _exchange_out(s, sink, t + h)
-        if jacobi:
+                s.pull(t)
+            for s in due:
+                s.advance(t)
+                if s.period > 1:
+                    publish_at[s.name] = k + s.period - 1
             for s in due:
                 if s.period == 1:
-                    _exchange_out(s, sink, t + h)
+                    s.push(t + h)
             _publish(slow, publish_at, k, slow_record, sink, t + h)
+        else:
+            for s in due:
+                s.pull(t)
+                s.advance(t)
+                if s.period > 1:
+                    publish_at[s.name] = k + s.period - 1
+                else:
+                    s.push(t + h)
         if (k + 1) % every == 0:
             row = _sample(t0 + (k + 1) * h, record, slaves, sink, fresh=False)
             rows.append(row)

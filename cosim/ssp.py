@@ -1,4 +1,4 @@
-"""SSP 1.0 import and export of scenarios, and running an .ssp in libcosim.
+"""SSP 1.0 import and export of scenarios (running an .ssp in libcosim: cosim.libcosim_run).
 
 An exported ``.ssp`` is a zip holding ``SystemStructure.ssd`` and the FMUs under
 ``resources/``. What SSP 1.0 standardises is written in its own terms:
@@ -37,15 +37,12 @@ All bad input raises FmuInputError naming the file and what was expected.
 from __future__ import annotations
 
 import math
-import os
 import shutil
 import zipfile
 from pathlib import Path, PurePosixPath
 from urllib.parse import quote, unquote, urlparse
 from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
-
-import numpy as np
 
 from .fmu_info import FmuInfo, FmuInputError, read_fmu
 from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment, multiple
@@ -316,7 +313,8 @@ def _parse_xml(file: Path, label: str) -> ET.Element:
 
 
 class _Reader:
-    """Reads one SSD; ``label`` names it in messages, ``base`` is where its sources live."""
+    """Reads one SSD: ``label`` names it in messages, sources are relative to ``ssd_dir`` and,
+    for an .ssp, must stay inside ``confine`` (the extraction folder)."""
 
     def __init__(self, label: str, ssd_dir: Path, confine: Path | None):
         self.label, self.ssd_dir, self.confine = label, ssd_dir, confine
@@ -583,96 +581,3 @@ def _read_osp_annotations(reader: _Reader, experiment: ET.Element | None, system
                 value = reader.number(hint, "value", f"component {name}: osp:StepSizeHint")
                 inst = instances[name]
                 instances[name] = Instance(name, inst.fmu, inst.parameters, value)
-
-
-# ---------------------------------------------------------------------------------------- libcosim
-
-def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
-                        record: list[tuple[str, str]]) -> np.ndarray:
-    """Run an .ssp (or .ssd) in libcosim; rows (t, recorded values...) after each base step.
-
-    Rows are at t = start + step, start + 2 step, ..., stop_time (libcosim shows no values
-    before its first step, which is also when it initialises). ``step`` [s] must be a whole
-    number of nanoseconds; it replaces the file's OSP base step, while each component's
-    ``osp:StepSizeHint`` still sets its own step (decimation factor).
-
-    What libcosim does, read from its sources (ssp_loader.cpp, ssp_parser.cpp,
-    fixed_step_algorithm.cpp, slave_simulator.cpp) and checked against our master:
-
-    * Start values from the first parameter set of each component are set in the
-      instantiated state, before fmi2SetupExperiment/fmi2EnterInitializationMode (ours set
-      them in initialisation mode; our FMUs give the same result either way).
-    * Initialisation: in initialisation mode it runs N rounds (N = number of FMUs plus
-      functions) of "set inputs, get outputs, transfer along every connection", then sets
-      the inputs once more, calls fmi2ExitInitializationMode, gets the outputs and transfers
-      them. Our master makes one Gauss-Seidel pass in initialisation mode and another after
-      leaving it; for FMUs whose initial outputs settle within those passes (no algebraic
-      loop, as the master requires) both hand the same inputs to the first step.
-    * Stepping is Jacobi: every due FMU receives the values transferred after the previous
-      step (inputs are cached and set just before fmi2DoStep), all step in parallel, then the
-      outputs are read and transferred. A linear transformation is a libcosim function
-      computed right after the transfer, in the same step, so it adds no delay. With equal
-      steps this is our master's "jacobi", call for call.
-    * Times are integer nanoseconds, and fmi2DoStep gets ``currentCommunicationPoint =
-      double(t_k)`` and ``communicationStepSize = double(t_k + h) - double(t_k)``: a
-      difference of two rounded times, not h. From t = 8 ms on (at h = 1 ms) this step size
-      is h +- 1 ulp of t (e.g. 0.0009999999999999992), whereas our master passes h itself.
-      That is the only difference from our master: the results are bit-identical up to the
-      first step where the two step sizes differ and then agree to ~1e-15 (the RK4 plants
-      integrate over a step size 1e-16 off).
-    * Multi-rate (StepSizeHint = m base steps): an FMU steps once every m base steps with
-      step m h; a connection is transferred only at multiples of lcm(m_source, m_target)
-      base steps, and only from an FMU that has finished its step. When the periods divide
-      one another (1 and 2, 2 and 4) this equals our master, which publishes a slow FMU's
-      outputs at the end of its step. When they do not (2 and 3), libcosim holds the value
-      until the lcm (6 base steps) although the target steps at 3, while our master hands it
-      over at the target's next step; the results then differ from the first lcm on.
-    * Seconds in the SSD are converted to ns with truncation (see the module docstring).
-    """
-    from libcosimpy.CosimEnums import CosimExecutionState
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy._internal import get_last_error_message
-
-    ssp_path = Path(ssp_path)
-    if not ssp_path.exists():
-        raise FmuInputError(f"{ssp_path}: SSP file not found")
-    step_ns = round(step * 1e9)
-    if step_ns < 1 or abs(step_ns * 1e-9 - step) > 1e-15 * max(1.0, step):
-        raise FmuInputError(f"{ssp_path}: step {step!r} s is not a whole number of nanoseconds "
-                            "(libcosim counts time in ns)")
-    log_output_level(CosimLogLevel.ERROR)
-    try:
-        execution = CosimExecution.from_ssp_file(str(ssp_path), step_ns)
-    except AssertionError:
-        raise FmuInputError(f"{ssp_path}: libcosim could not load it: "
-                            f"{get_last_error_message()}") from None
-    start = execution.status().current_time * 1e-9
-    n_steps = multiple(str(ssp_path), "stop_time - start time", stop_time - start, step)
-    plan: list[tuple[int, list[int]]] = []
-    for inst, var in record:
-        index = execution.slave_index_from_instance_name(inst)
-        if index is None:
-            raise FmuInputError(f"{ssp_path}: record {inst}.{var}: libcosim has no component {inst!r}")
-        refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
-        if var not in refs:
-            raise FmuInputError(f"{ssp_path}: record {inst}.{var}: component {inst} has no "
-                                f"variable {var!r}")
-        if plan and plan[-1][0] == index:
-            plan[-1][1].append(refs[var])
-        else:
-            plan.append((index, [refs[var]]))
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer)
-    rows = np.empty((n_steps, 1 + len(record)))
-    for k in range(n_steps):
-        if not execution.step(1):
-            raise RuntimeError(f"{ssp_path}: libcosim step {k + 1} failed: {get_last_error_message()}")
-        row = [execution.status().current_time * 1e-9]
-        for index, refs in plan:
-            row.extend(observer.last_real_values(index, refs))
-        rows[k] = row
-    if CosimExecutionState(execution.status().state) == CosimExecutionState.ERROR:
-        raise RuntimeError(f"{ssp_path}: libcosim stopped with an error: {get_last_error_message()}")
-    return rows

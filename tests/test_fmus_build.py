@@ -130,3 +130,18 @@ def test_all_fmus_and_a_second_instance_in_one_process(fmu_paths):
         assert np.array_equal(np.array(s.getReal(r)), a[-1, 1:])
         s.terminate()
         s.freeInstance()
+
+
+def test_outputs_in_initialisation_mode_follow_the_parameters(fmu_paths):
+    """InitialUnknowns: a master reading outputs in initialisation mode sees the values the
+    parameters imply (the plant's initial state, the reference at the start time)."""
+    from tests.fmi_harness import instance
+
+    with instance(fmu_paths["Pendubot"]) as plant:
+        plant.slave.enterInitializationMode()
+        plant.set(q1_0=-1.0, dq2_0=0.5)
+        assert plant.get("q1", "dq2") == [-1.0, 0.5]
+    with instance(fmu_paths["Sine"]) as ref:
+        ref.slave.enterInitializationMode()
+        ref.set(A=2.0, omega=3.0)
+        assert ref.get("r", "dr") == [0.0, 6.0]

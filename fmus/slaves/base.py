@@ -65,11 +65,19 @@ class UamsSlave(Fmi2Slave):
                       description, unit, None)
 
     def real_parameter(self, name: str, start: float, unit: str | None, description: str,
-                       rule: Rule | None = None) -> None:
-        """A fixed Real parameter; ``rule`` is checked when it is set."""
+                       rule: Rule | None = None,
+                       on_set: Callable[[float], None] | None = None) -> None:
+        """A fixed Real parameter; ``rule`` is checked when it is set, then ``on_set`` runs
+        (e.g. to update an output that depends on it during initialisation)."""
+        setter = self._real_setter(name, unit, rule, parameter=True)
+        if on_set is not None:
+            check = setter
+
+            def setter(value: float) -> None:
+                check(value)
+                on_set(value)
         self._declare(Real, name, float(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
-                      description, unit, self._real_setter(name, unit, rule, parameter=True),
-                      Fmi2Initial.exact)
+                      description, unit, setter, Fmi2Initial.exact)
 
     def boolean_parameter(self, name: str, start: bool, description: str) -> None:
         """A fixed Boolean parameter."""

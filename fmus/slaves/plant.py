@@ -26,7 +26,9 @@ class PlantSlave(UamsSlave):
         for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
             self.real_output(name, unit, text, x0)
         for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
-            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}")
+            # during initialisation the state outputs are the initial values (InitialUnknowns)
+            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}",
+                                on_set=lambda value, name=name: setattr(self, name, value))
         self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
         self.real_parameter("max_substep", 1e-3, "s",
                             "longest internal RK4 step taken inside one communication step",

@@ -25,12 +25,26 @@ class Sine(UamsSlave):
         self.real_parameter("omega", 0.2, "rad/s", "angular frequency", FINITE)
         self.real_parameter("offset", 0.0, "rad", "offset", FINITE)
 
+    # r and dr are computed from the present time and parameters, so they are right in
+    # initialisation mode too (InitialUnknowns) and after every step
+    @property
+    def r(self) -> float:
+        return sine(self.t, self.A, self.omega, self.offset)[0]
+
+    @r.setter
+    def r(self, value: float) -> None:  # the output is computed; its declared start is ignored
+        pass
+
+    @property
+    def dr(self) -> float:
+        return sine(self.t, self.A, self.omega, self.offset)[1]
+
+    @dr.setter
+    def dr(self, value: float) -> None:
+        pass
+
     def setup_experiment(self, start_time: float, *args) -> None:
         self.t = start_time
 
-    def initialize(self) -> None:
-        self.r, self.dr = sine(self.t, self.A, self.omega, self.offset)
-
     def step(self, t: float, h: float) -> None:
         self.t = t + h
-        self.r, self.dr = sine(self.t, self.A, self.omega, self.offset)

@@ -1,0 +1,70 @@
+"""The shipped scenarios: their constants are what their comments say, and they run."""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as sl
+
+from cosim import scenario as scenarios
+from cosim.master import run
+from cosim.monolithic import RipLoop, run_rip_loop
+from fmus.models import motor_gearbox as mg
+from fmus.models import rotary_pendulum as rp
+from fmus.models.linear import linearise
+
+SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
+
+
+def _with_fmus(path, fmu_dir):
+    return scenarios.load(path, fmu_dir)
+
+
+def test_rip_gains_are_the_lqr_gains_of_eq_4_28():
+    s = scenarios.load(SCENARIOS / "rip_state_feedback.toml")
+    gains = [s.instance("controller").parameters[f"k{i}"] for i in range(1, 5)]
+    plant, motor = rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3()
+    a, b = linearise(lambda x, v: rp.derivative(plant, x, mg.load_torque(motor, v, x[2])), rp.UPRIGHT)
+    r = np.array([[30.0]])
+    k = np.linalg.solve(r, b.T @ sl.solve_continuous_are(a, b, np.diag([500.0, 1000.0, 10.0, 10.0]), r))
+    assert np.allclose(gains, k.ravel(), rtol=1e-6)
+
+
+def test_rip_scenario_balances_and_tracks(fmu_dir):
+    data = run(_with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)).data
+    after = data["time"] > 5.0
+    err = data["plant.theta"][after] - data["reference.r"][after]
+    # a linear state feedback has no integral action: a small lag behind the slow sine remains
+    # (0.2 rad/s reference, closed-loop bandwidth of a few rad/s: a few hundredths of a rad)
+    assert np.sqrt(np.mean(err ** 2)) < 0.05
+    assert np.max(np.abs(data["plant.alpha"])) < 0.1  # upright throughout
+    assert np.max(np.abs(data["motor.V_applied"])) <= 10.0
+
+
+def test_master_equals_a_plain_loop_over_the_same_model_functions(fmu_dir):
+    """Gauss-Seidel at one step for all blocks is exactly the sampled-data loop."""
+    s = _with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
+    s = replace(s, instances=tuple(replace(i, step=None) for i in s.instances), stop_time=3.0,
+                record_interval=None,
+                record=("reference.r", "plant.theta", "plant.alpha", "controller.u", "motor.tau"))
+    data = run(s).data
+    ours = np.column_stack([data[n] for n in data.dtype.names])
+    gains = tuple(s.instance("controller").parameters[f"k{i}"] for i in range(1, 5))
+    plain = run_rip_loop(RipLoop(gains), s.step, 3000)
+    assert np.max(np.abs(ours - plain)) < 1e-12
+
+
+def test_master_jacobi_equals_libcosim_on_the_four_fmu_loop(fmu_dir):
+    """The same FMUs, connections and algorithm in libcosim give the same numbers (libcosim
+    passes fmi2DoStep a step size that differs from h by an ulp now and then: 1e-12)."""
+    from cosim.libcosim_run import run_in_libcosim
+
+    s = _with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
+    s = replace(s, instances=tuple(replace(i, step=None) for i in s.instances), stop_time=3.0,
+                algorithm="jacobi")
+    data = run(s).data
+    ours = np.column_stack([data[n] for n in data.dtype.names])[1:]
+    theirs = run_in_libcosim(s)
+    assert ours.shape == theirs.shape
+    assert np.max(np.abs(ours - theirs)) < 1e-12
