@@ -66,8 +66,7 @@ def main() -> None:
     ours = np.column_stack([gs[n] for n in gs.dtype.names])
     print(f"  max |master GS - monolithic|    : {np.max(np.abs(ours - mono[::10])):.2e}")
     ja_rows = np.column_stack([ja[n] for n in ja.dtype.names])[1:]
-    print(f"  max |master Jacobi - libcosim|  : theta {np.max(np.abs(ja_rows[:, 2] - lc[:, 2])):.2e} rad "
-          "(the two initialise differently, see README)")
+    print(f"  max |master Jacobi - libcosim|  : {np.max(np.abs(ja_rows - lc)):.2e}")
 
 
 if __name__ == "__main__":

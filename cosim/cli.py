@@ -141,6 +141,12 @@ def cmd_export_ssp(args) -> int:
     return 0
 
 
+def _fmu_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR),
+                   help="where FMUs named without a path are (default %(default)s)")
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -151,8 +157,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("validate", help="check an FMU with FMPy's validation")
-    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    _fmu_arguments(p)
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("run", help="run a co-simulation scenario (TOML or .ssp/.ssd)")
@@ -168,8 +173,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("info", help="print an FMU's variables")
-    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    _fmu_arguments(p)
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser("export-ssp", help="export a scenario with its FMUs to an SSP 1.0 file")
@@ -179,14 +183,13 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_export_ssp)
 
     p = sub.add_parser("simulate", help="run one FMU on its own and record its outputs to CSV")
-    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    _fmu_arguments(p)
     p.add_argument("--stop-time", type=float, default=5.0, help="[s] (default %(default)s)")
     p.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default %(default)s)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="start value of a parameter or input (repeatable)")
     p.add_argument("--outputs", help="comma-separated outputs to record (default: all)")
     p.add_argument("--out", help="CSV file (default results/<Name>.csv)")
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
     p.set_defaults(func=cmd_simulate)
     return parser
 

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+from . import lagrangian_2dof as two_dof
 from .validation import FINITE, NON_NEGATIVE, POSITIVE, ParameterError, Rule, check_all
 
 #: Table 4.1 of the thesis (SI units).
@@ -131,16 +132,12 @@ def derivative(p: PendubotParameters, x: Sequence[float], tau1: float,
     """
     d11, d12, d22 = mass_matrix(p, x[1])
     h1, h2 = bias_torques(p, x)
-    r1, r2 = tau1 - h1, tau2 - h2
-    det = d11 * d22 - d12 * d12
-    return x[2], x[3], (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
+    return (x[2], x[3], *two_dof.accelerations(d11, d12, d22, tau1 - h1, tau2 - h2))
 
 
 def kinetic_energy(p: PendubotParameters, x: Sequence[float]) -> float:
     """0.5 q'^T D(q) q' [J]."""
-    d11, d12, d22 = mass_matrix(p, x[1])
-    dq1, dq2 = x[2], x[3]
-    return 0.5 * (d11 * dq1 * dq1 + 2.0 * d12 * dq1 * dq2 + d22 * dq2 * dq2)
+    return two_dof.kinetic_energy(*mass_matrix(p, x[1]), x[2], x[3])
 
 
 def potential_energy(p: PendubotParameters, x: Sequence[float]) -> float:

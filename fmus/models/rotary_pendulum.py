@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
+from . import lagrangian_2dof as two_dof
 from .validation import NON_NEGATIVE, POSITIVE, ParameterError, Rule, check_all
 
 #: Table 4.3 of the thesis, mechanical part (SI units); g as in the appendix code.
@@ -107,16 +108,12 @@ def derivative(p: RotaryPendulumParameters, x: Sequence[float], tau1: float,
     """State derivative for torques tau1 at the arm and tau2 at the pendulum hinge [N m]."""
     d11, d12, d22 = mass_matrix(p, x[1])
     h1, h2 = bias_torques(p, x)
-    r1, r2 = tau1 - h1, tau2 - h2
-    det = d11 * d22 - d12 * d12
-    return x[2], x[3], (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
+    return (x[2], x[3], *two_dof.accelerations(d11, d12, d22, tau1 - h1, tau2 - h2))
 
 
 def kinetic_energy(p: RotaryPendulumParameters, x: Sequence[float]) -> float:
     """0.5 q'^T D(q) q' [J]."""
-    d11, d12, d22 = mass_matrix(p, x[1])
-    dth, dal = x[2], x[3]
-    return 0.5 * (d11 * dth * dth + 2.0 * d12 * dth * dal + d22 * dal * dal)
+    return two_dof.kinetic_energy(*mass_matrix(p, x[1]), x[2], x[3])
 
 
 def potential_energy(p: RotaryPendulumParameters, x: Sequence[float]) -> float:
