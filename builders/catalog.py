@@ -7,5 +7,10 @@ CATALOG: dict[str, str] = {
     "MotorGearbox": "fmus.slaves.motor_gearbox:MotorGearbox",
     "StateFeedback": "fmus.slaves.state_feedback:StateFeedback",
     "Sine": "fmus.slaves.sine:Sine",
+    "Schedule429": "fmus.slaves.schedule_reference:Schedule429",
+    "StepsAndRamps": "fmus.slaves.step_reference:StepsAndRamps",
+    "Exosystem": "fmus.slaves.exosystem_reference:Exosystem",
     "FirstOrderLag": "fmus.slaves.first_order_lag:FirstOrderLag",
+    "SdrePendubot": "fmus.slaves.sdre_controllers:SdrePendubot",
+    "SdreRotaryPendulum": "fmus.slaves.sdre_controllers:SdreRotaryPendulum",
 }

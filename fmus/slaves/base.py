@@ -16,10 +16,21 @@ from __future__ import annotations
 import math
 from typing import Callable, ClassVar
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from ..models.validation import ParameterError, Rule
+
+
+def _then(setter: Callable, after: Callable | None) -> Callable:
+    """``setter`` followed by ``after`` (with the same value), or ``setter`` alone."""
+    if after is None:
+        return setter
+
+    def both(value):
+        setter(value)
+        after(value)
+    return both
 
 
 class SlaveError(Exception):
@@ -54,10 +65,24 @@ class UamsSlave(Fmi2Slave):
         if unit:
             self.units[name] = unit
 
-    def real_input(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
-        """A continuous Real input; non-finite values are refused."""
+    def real_input(self, name: str, unit: str, description: str, start: float = 0.0,
+                   on_set: Callable[[float], None] | None = None) -> None:
+        """A continuous Real input; non-finite values are refused; ``on_set`` runs after."""
+        setter = _then(self._real_setter(name, unit, None, parameter=False), on_set)
         self._declare(Real, name, float(start), Fmi2Causality.input, Fmi2Variability.continuous,
-                      description, unit, self._real_setter(name, unit, None, parameter=False))
+                      description, unit, setter)
+
+    def integer_parameter(self, name: str, start: int, choices: dict[int, str], description: str) -> None:
+        """A fixed Integer parameter taking one of ``choices`` (value -> meaning)."""
+        listing = ", ".join(f"{k} = {v}" for k, v in choices.items())
+
+        def setter(value, name=name):
+            self._refuse_after_init(name, value)
+            if value not in choices:
+                raise SlaveError(f"parameter {name} = {value!r} refused: expected one of {listing}")
+            setattr(self, name, int(value))
+        self._declare(Integer, name, int(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
+                      f"{description} ({listing})", None, setter, Fmi2Initial.exact)
 
     def real_output(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
         """A continuous Real output (initial = calculated)."""
@@ -69,13 +94,7 @@ class UamsSlave(Fmi2Slave):
                        on_set: Callable[[float], None] | None = None) -> None:
         """A fixed Real parameter; ``rule`` is checked when it is set, then ``on_set`` runs
         (e.g. to update an output that depends on it during initialisation)."""
-        setter = self._real_setter(name, unit, rule, parameter=True)
-        if on_set is not None:
-            check = setter
-
-            def setter(value: float) -> None:
-                check(value)
-                on_set(value)
+        setter = _then(self._real_setter(name, unit, rule, parameter=True), on_set)
         self._declare(Real, name, float(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
                       description, unit, setter, Fmi2Initial.exact)
 
@@ -172,8 +191,7 @@ class UamsSlave(Fmi2Slave):
         return self._get(Boolean, bool, "fmi2GetBoolean", vrs)
 
     def get_integer(self, vrs):
-        self._guarded("fmi2GetInteger", lambda: self._lookup(vrs[0], int) if vrs else None)
-        return [0] * len(vrs)
+        return self._get(Integer, int, "fmi2GetInteger", vrs)
 
     def get_string(self, vrs):
         self._guarded("fmi2GetString", lambda: self._lookup(vrs[0], str) if vrs else None)
@@ -191,7 +209,7 @@ class UamsSlave(Fmi2Slave):
         self._set(Boolean, "fmi2SetBoolean", vrs, values)
 
     def set_integer(self, vrs, values):
-        self._guarded("fmi2SetInteger", lambda: self._lookup(vrs[0], int) if vrs else None)
+        self._set(Integer, "fmi2SetInteger", vrs, values)
 
     def set_string(self, vrs, values):
         self._guarded("fmi2SetString", lambda: self._lookup(vrs[0], str) if vrs else None)

@@ -1,0 +1,224 @@
+"""SDRE tracking controller FMUs (Theorem 3) and the LQR baseline, for both plants.
+
+Model: :mod:`fmus.models.sdre` with the factorizations of :mod:`fmus.models.sdc`. The
+controller's output follows its inputs directly (u = -R^-1 B(x)^T (P x - z)); fmi2DoStep
+accumulates the cost and, in the online mode, integrates P and z over the step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+
+from ..models import motor_gearbox as mg
+from ..models import pendubot as pb
+from ..models import rotary_pendulum as rp
+from ..models import sdc
+from ..models.sdre import MODES, ControllerFailure, Design, Tracker
+from ..models.validation import NON_NEGATIVE, POSITIVE
+
+from .base import SlaveError, UamsSlave
+
+ON_FAILURE = {0: "fmi2Error", 1: "hold the last input", 2: "output zero"}
+_PENDUBOT_UNITS = dict(theta1="kg.m2", theta2="kg.m2", theta3="kg.m2", theta4="kg.m", theta5="kg.m",
+                       mu1="N.m.s/rad", mu2="N.m.s/rad", g="m/s2")
+
+
+class SdreController(UamsSlave):
+    """Common FMI part: inputs, weights, mode, diagnostics, failure handling.
+
+    Subclasses define the plant's input names (``state_inputs``), the reference mapping
+    (:meth:`reference`), the coordinate change (:meth:`state`), the tracked output (for the
+    error diagnostic) and the factorization (:meth:`factorization`).
+    """
+
+    state_inputs: tuple[str, str, str, str]
+    control_name: str
+    control_unit: str
+    default_q: tuple[float, float, float, float]
+    default_r: float
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.tracker: Tracker | None = None
+        self._cache: dict | None = None
+        self._last_u = 0.0
+        self._warned = False
+        invalidate = lambda value: setattr(self, "_cache", None)  # noqa: E731
+        for name, unit in zip(self.state_inputs, ("rad", "rad", "rad/s", "rad/s")):
+            self.real_input(name, unit, f"measured {name} of the plant", on_set=invalidate)
+        self.real_input("r", "rad", "reference of the tracked output", on_set=invalidate)
+        self.real_input("dr", "rad/s", "time derivative of the reference", on_set=invalidate)
+        for name in (self.control_name, "e", "controllability", "J"):
+            setattr(self, name, 0.0)
+        self.real_output(self.control_name, self.control_unit, "control input to the plant")
+        self.real_output("e", "rad", "tracking error: reference - tracked output")
+        self.real_output("controllability", None,
+                         "smallest singular value of the column-normalised controllability matrix of (A(x), B(x))")
+        self.real_output("J", None, "accumulated cost 1/2 int (e^T Q e + R u^2) dt, eq. 3.4")
+        for i, q in enumerate(self.default_q, 1):
+            self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q4))", NON_NEGATIVE)
+        self.real_parameter("R", self.default_r, None, "weight of the control input", POSITIVE)
+        self.integer_parameter("mode", 0, dict(enumerate(MODES)), "how P and z are obtained")
+        self.integer_parameter("on_failure", 0, ON_FAILURE,
+                               "what to do when (A(x), B(x)) is uncontrollable or the Riccati state diverges")
+        self.real_parameter("min_controllability", 1e-9, None,
+                            "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
+        self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
+        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", POSITIVE)
+        self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
+
+    # -- plant-specific parts -----------------------------------------------------------
+    def factorization(self):
+        raise NotImplementedError
+
+    def reference(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def state(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def tracked(self) -> float:
+        raise NotImplementedError
+
+    # -- FMI behaviour ------------------------------------------------------------------
+    def initialize(self) -> None:
+        factorize = self.factorization()
+        design = Design(tuple(getattr(self, f"Q{i}") for i in range(1, 5)), self.R, np.eye(4))
+        try:
+            self.tracker = Tracker(factorize, design, MODES[self.mode], self.max_substep,
+                                   self.min_controllability, self.P_max)
+        except ControllerFailure as err:
+            raise SlaveError(f"cannot design the controller at the operating point: {err}") from None
+        self._cache = None
+
+    def _evaluate(self) -> dict:
+        if self._cache is None:
+            if self.tracker is None:
+                return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
+            x, ref = self.state(), self.reference()
+            try:
+                ev = self.tracker.evaluate(x, ref)
+            except ControllerFailure as err:
+                ev = self._safe_mode(err)
+            u = ev["u"]
+            if self.u_max > 0.0:
+                u = min(max(u, -self.u_max), self.u_max)
+            ev["u"] = u
+            self._last_u = u
+            self._cache = ev
+        return self._cache
+
+    def _safe_mode(self, err: ControllerFailure) -> dict:
+        if self.on_failure == 0:
+            raise SlaveError(str(err))
+        if not self._warned:
+            self._warned = True
+            self.log(f"{self.modelName} '{self.instance_name}': {err}; safe mode: "
+                     f"{ON_FAILURE[self.on_failure]}", status=Fmi2Status.warning)
+        u = self._last_u if self.on_failure == 1 else 0.0
+        return {"u": u, "controllability": 0.0, "stage_cost": 0.0, "failed": True}
+
+    def step(self, t: float, h: float) -> None:
+        ev = self._evaluate()
+        if self.tracker is not None and not ev.get("failed"):
+            try:
+                self.tracker.advance(self.state(), self.reference(), h, ev)
+            except ControllerFailure as err:
+                self._safe_mode(err)
+        self._cache = None
+
+    def output_u(self) -> float:
+        return self._evaluate()["u"]
+
+
+def _computed(getter):
+    """A read-only output computed on demand (pythonfmu writes the declared start: ignored)."""
+    return property(getter, lambda self, value: None)
+
+
+class SdrePendubot(SdreController):
+    """SDRE tracking controller for the Pendubot (Theorem 3, section 4.1.2): link 2 angle q2
+    tracks r while q1 + q2 = pi/2 (link 2 upright), reference vector (-r, r, -dr, dr) of eq.
+    4.2 in x = (q1 - pi/2, q2, q1', q2'). mode = lqr is the LQR baseline about upright. The
+    model defaults are the appendix F theta values."""
+
+    description = __doc__
+    state_inputs = ("q1", "q2", "dq1", "dq2")
+    control_name, control_unit = "tau", "N.m"
+    default_q, default_r = (2000.0, 1.0, 10.0, 1.0), 1.0  # eq. 4.3
+    output_dependencies = {"tau": ("q1", "q2", "dq1", "dq2", "r", "dr"),
+                           "e": ("q2", "r"),
+                           "controllability": ("q1", "q2", "dq1", "dq2")}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        for name, value in pb.APPENDIX_F_THETA.items():
+            self.real_parameter(name, value, _PENDUBOT_UNITS[name], f"controller's plant model: {name}",
+                                pb.THETA_RULES[name])
+
+    tau = _computed(SdreController.output_u)
+    e = _computed(lambda self: self.r - self.q2)
+    controllability = _computed(lambda self: self._evaluate()["controllability"])
+    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
+
+    def factorization(self):
+        try:
+            params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+        except ValueError as err:
+            raise SlaveError(str(err)) from None
+        return lambda x: sdc.pendubot(params, x)
+
+    def state(self) -> np.ndarray:
+        return np.array(sdc.pendubot_to_sdc_state((self.q1, self.q2, self.dq1, self.dq2)))
+
+    def reference(self) -> np.ndarray:
+        return np.array([-self.r, self.r, -self.dr, self.dr])
+
+
+class SdreRotaryPendulum(SdreController):
+    """SDRE tracking controller for the rotary pendulum on the SRV02, output: the motor
+    voltage (section 4.2): the arm angle theta tracks r with the pendulum upright, reference
+    vector (r, 0, dr, 0) of eq. 4.27; weights of eq. 4.28. mode = lqr is the LQR baseline."""
+
+    description = __doc__
+    state_inputs = ("theta", "alpha", "dtheta", "dalpha")
+    control_name, control_unit = "V", "V"
+    default_q, default_r = (500.0, 1000.0, 10.0, 10.0), 30.0  # eq. 4.28
+    output_dependencies = {"V": ("theta", "alpha", "dtheta", "dalpha", "r", "dr"),
+                           "e": ("theta", "r"),
+                           "controllability": ("theta", "alpha", "dtheta", "dalpha")}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        units = dict(mp="kg", Lr="m", Lp="m", Jr="kg.m2", Jp="kg.m2", Br="N.m.s/rad", Bp="N.m.s/rad", g="m/s2")
+        for name, value in rp.TABLE_4_3.items():
+            self.real_parameter(name, value, units[name], f"controller's plant model: {name}", rp.RULES[name])
+        motor_units = dict(kt="N.m/A", km="V.s/rad", Rm="Ohm")
+        for name in ("eta_g", "eta_m", "Kg", "kt", "km", "Rm"):
+            self.real_parameter(name, mg.TABLE_4_3_MOTOR[name], motor_units.get(name),
+                                f"controller's motor model: {name}", mg.RULES[name])
+
+    V = _computed(SdreController.output_u)
+    e = _computed(lambda self: self.r - self.theta)
+    controllability = _computed(lambda self: self._evaluate()["controllability"])
+    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
+
+    def factorization(self):
+        try:
+            plant = rp.RotaryPendulumParameters(**{n: getattr(self, n) for n in rp.TABLE_4_3})
+            motor = mg.MotorGearboxParameters(**{n: getattr(self, n) for n in
+                                                 ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")},
+                                              limit_voltage=False)
+        except ValueError as err:
+            raise SlaveError(str(err)) from None
+        return lambda x: sdc.rotary_pendulum(plant, motor, x)
+
+    def state(self) -> np.ndarray:
+        return np.array([self.theta, self.alpha, self.dtheta, self.dalpha])
+
+    def reference(self) -> np.ndarray:
+        return np.array([self.r, 0.0, self.dr, 0.0])

@@ -1,0 +1,65 @@
+"""SDC factorizations: A(x) x + B(x) u = f(x) + g(x) u at 10 000 random states, with the
+right-hand side from the plant models (themselves checked against a Lagrangian derivation)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fmus.models import motor_gearbox as mg
+from fmus.models import pendubot as pb
+from fmus.models import rotary_pendulum as rp
+from fmus.models import sdc
+
+
+def _states(rng, n):
+    x = np.hstack([rng.uniform(-math.pi, math.pi, (n, 2)), rng.uniform(-8, 8, (n, 2))])
+    # every fifth state has components exactly at 0 or tiny, where sin(x)/x terms meet x = 0
+    x[::5, 0] = 0.0
+    x[1::5, 1] = 0.0
+    x[2::5, :2] = rng.choice([0.0, 1e-9, -1e-12, 1e-5], size=(len(x[2::5]), 2))
+    x[3::5, 0] = -x[3::5, 1]  # x1 + x2 = 0: the sinc of the sum at 0
+    return x
+
+
+def _check(a, b, x, u, want):
+    got = a @ x + b[:, 0] * u
+    scale = max(1.0, float(np.max(np.abs(want))))
+    assert np.max(np.abs(got - want)) <= 1e-12 * scale, (x, got, want)
+
+
+@pytest.mark.parametrize("params", [pb.PendubotParameters.table_4_1(), pb.PendubotParameters.appendix_f()],
+                         ids=["table", "theta"])
+def test_pendubot_factorization_is_exact(params):
+    rng = np.random.default_rng(7)
+    for x, u in zip(_states(rng, 10_000), rng.uniform(-3, 3, 10_000)):
+        q = (x[0] + math.pi / 2, x[1], x[2], x[3])
+        a, b = sdc.pendubot(params, x)
+        _check(a, b, x, u, np.array(pb.derivative(params, q, u, 0.0)))
+
+
+def test_rotary_pendulum_with_motor_factorization_is_exact():
+    p, m = rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters(
+        **{**mg.TABLE_4_3_MOTOR, "limit_voltage": False})
+    rng = np.random.default_rng(8)
+    for x, v in zip(_states(rng, 10_000), rng.uniform(-12, 12, 10_000)):
+        a, b = sdc.rotary_pendulum(p, m, x)
+        _check(a, b, x, v, np.array(rp.derivative(p, x, mg.load_torque(m, v, x[2]))))
+
+
+def test_sinc_is_accurate_near_zero():
+    for v in (0.0, 1e-12, 1e-6, 9.9e-5, 1.01e-4, 0.3, -2.0):
+        expected = 1.0 if v == 0 else math.sin(v) / v
+        assert sdc.sinc(v) == pytest.approx(expected, rel=1e-15, abs=1e-16)
+
+
+def test_factorization_at_the_origin_is_the_linearisation():
+    """At x = 0 the SDC matrices are the Jacobian (all the terms are first-order exact)."""
+    from fmus.models.linear import linearise
+
+    p = pb.PendubotParameters.appendix_f()
+    a, b = sdc.pendubot(p, (0.0, 0.0, 0.0, 0.0))
+    a_lin, b_lin = linearise(lambda x, u: pb.derivative(p, (x[0] + math.pi / 2, *x[1:]), u, 0.0),
+                             (0.0, 0.0, 0.0, 0.0))
+    assert np.allclose(a, a_lin, atol=1e-6) and np.allclose(b, b_lin, atol=1e-6)
