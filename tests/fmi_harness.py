@@ -33,6 +33,8 @@ class Instance:
         for name, value in values.items():
             if isinstance(value, bool):
                 self.slave.setBoolean([self.ref(name)], [value])
+            elif isinstance(value, int) and self.info.variable(name).type == "Integer":
+                self.slave.setInteger([self.ref(name)], [value])
             else:
                 self.slave.setReal([self.ref(name)], [value])
 

@@ -63,3 +63,21 @@ def test_factorization_at_the_origin_is_the_linearisation():
     a_lin, b_lin = linearise(lambda x, u: pb.derivative(p, (x[0] + math.pi / 2, *x[1:]), u, 0.0),
                              (0.0, 0.0, 0.0, 0.0))
     assert np.allclose(a, a_lin, atol=1e-6) and np.allclose(b, b_lin, atol=1e-6)
+
+
+def test_online_riccati_integration_stays_stable_after_a_state_jump():
+    """From P(0) at the origin, a state far away makes the closed loop fast (an eigenvalue
+    near -4300 1/s): a fixed 1 ms RK4 step would diverge; the sub-stepping converges to the
+    algebraic solution at that state instead."""
+    from fmus.models.sdre import Design, Tracker, algebraic_riccati
+
+    p = pb.PendubotParameters.appendix_f()
+    design = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+    tracker = Tracker(lambda x: sdc.pendubot(p, x), design, "online")
+    x = np.array([-1.0, 1.01, -0.24, 0.24])
+    ref = np.zeros(4)
+    for _ in range(3000):
+        tracker.advance(x, ref, 1e-3, tracker.evaluate(x, ref))
+    a, b = sdc.pendubot(p, x)
+    target = algebraic_riccati(a, b, design)
+    assert np.allclose(tracker.p, target, rtol=1e-6, atol=1e-6 * np.max(np.abs(target)))

@@ -93,8 +93,17 @@ def _rates(p, z, a, b, design, ref):
 
 def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, design: Design,
                    ref: np.ndarray, h: float, max_substep: float) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate (P, z) over h with A, B, r held: RK4 on ceil(h / max_substep) sub-steps."""
-    n = max(1, int(np.ceil(h / max_substep - 1e-9)))
+    """Integrate (P, z) over h with A, B, r held: RK4 on equal sub-steps.
+
+    The sub-step is at most ``max_substep`` and short enough for RK4 to stay stable: the
+    linearised (P, z) flow has the eigenvalues lambda_i + lambda_j (P) and lambda_i (z) of
+    the closed loop A - B R^-1 B^T P, so with rho its spectral radius the sub-step keeps
+    2 rho dt <= 2.5, inside RK4's stability interval (2.78 on the real axis). Far from the
+    Riccati solution (after a jump of the state, say) this takes more sub-steps instead of
+    diverging.
+    """
+    rho = float(np.max(np.abs(np.linalg.eigvals(a - b @ b.T @ p / design.r))))
+    n = max(1, int(np.ceil(h / max_substep - 1e-9)), int(np.ceil(2.0 * rho * h / 2.5)))
     dt = h / n
     for _ in range(n):
         k1 = _rates(p, z, a, b, design, ref)

@@ -1,0 +1,138 @@
+"""SDRE tracking controllers (Theorem 3) and the LQR baseline, in closed loop through the
+master with the real FMUs, and their behaviour at uncontrollable configurations."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from cosim import scenario as scenarios
+from cosim.master import MasterError, run
+from tests.fmi_harness import instance
+
+SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
+ONLINE, ALGEBRAIC, LQR = 0, 1, 2
+
+
+def _pendubot(fmu_dir, mode, stop_time=16.0, amplitude=1.2):
+    s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir)
+    return run(s.with_overrides(stop_time=stop_time, parameters={
+        "controller.mode": mode, "reference.A": amplitude})).data
+
+
+def _after(data, t0):
+    return data["time"] > t0
+
+
+@pytest.fixture(scope="module")
+def pendubot_online(fmu_dir):
+    return _pendubot(fmu_dir, ONLINE)
+
+
+def test_pendubot_online_keeps_link_2_upright_and_tracks(pendubot_online):
+    d = pendubot_online
+    m = _after(d, 5.0)
+    upright = d["plant.q1"] + d["plant.q2"] - math.pi / 2
+    assert np.max(np.abs(upright[m])) < 0.05  # the issue's bound
+    e = d["reference.r"] - d["plant.q2"]
+    # tracking: the error stays a small fraction of the 1.2 rad amplitude (the thesis shows a
+    # "constant error", Fig. 4.2); 0.2 rad rms is 1/6 of the amplitude
+    assert np.sqrt(np.mean(e[m] ** 2)) < 0.2
+    # and q2 follows the reference's shape: strongly correlated with it
+    assert np.corrcoef(d["reference.r"][m], d["plant.q2"][m])[0, 1] > 0.95
+    assert np.all(np.isfinite(d["controller.tau"]))
+    assert d["controller.J"][-1] > 0 and np.all(np.diff(d["controller.J"]) >= 0)
+    assert np.min(d["controller.controllability"]) > 1e-3
+
+
+@pytest.mark.slow
+def test_pendubot_algebraic_tracks_closer_than_online(fmu_dir, pendubot_online):
+    d = _pendubot(fmu_dir, ALGEBRAIC)
+    m = _after(d, 5.0)
+    rms = lambda data: float(np.sqrt(np.mean((data["reference.r"][m] - data["plant.q2"][m]) ** 2)))  # noqa: E731
+    assert rms(d) < rms(pendubot_online)
+
+
+def test_pendubot_lqr_baseline_tracks_small_references(fmu_dir):
+    d = _pendubot(fmu_dir, LQR, stop_time=10.0, amplitude=0.2)
+    m = _after(d, 5.0)
+    assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+    assert np.sqrt(np.mean((d["reference.r"][m] - d["plant.q2"][m]) ** 2)) < 0.1
+
+
+def test_pendubot_lqr_baseline_loses_the_pendubot_at_the_thesis_amplitude(fmu_dir):
+    """The linear design's tracking range is smaller than 1.2 rad: the run fails, and says so."""
+    with pytest.raises(MasterError, match="became nan|became inf"):
+        _pendubot(fmu_dir, LQR, stop_time=10.0)
+
+
+@pytest.mark.slow
+def test_rip_online_follows_the_4_29_schedule_with_the_motor_fmu(fmu_dir):
+    s = scenarios.load(SCENARIOS / "rip_sdre.toml", fmu_dir)
+    d = run(s).data
+    e = d["reference.r"] - d["plant.theta"]
+    assert np.max(np.abs(d["plant.alpha"])) < 0.2
+    assert np.max(np.abs(d["motor.V_applied"])) <= 10.0
+    # the steps (0, +1, 0, -1 rad) are reached: error below 0.01 rad before each next step
+    for t_end in (21.0, 43.0, 52.0, 62.6):
+        k = np.searchsorted(d["time"], t_end) - 1
+        assert abs(e[k]) < 0.01, (t_end, e[k])
+    sine = (d["time"] > 70.0) & (d["time"] < 111.0)
+    assert np.corrcoef(d["reference.r"][sine], d["plant.theta"][sine])[0, 1] > 0.9
+
+
+# -- configurations where (A(x), B(x)) loses controllability ---------------------------
+# x1 = q1 - pi/2 = pi/2 and x2 = pi/2: one of the configurations of thesis eq. 4.1
+UNCONTROLLABLE = dict(q1=math.pi, q2=math.pi / 2, dq1=0.0, dq2=0.0)
+
+
+def test_uncontrollable_configuration_is_an_error_by_default(fmu_paths):
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.slave.exitInitializationMode()
+        c.set(**UNCONTROLLABLE)
+        with pytest.raises(FMICallException) as err:
+            c.get("tau")
+        assert err.value.status == 3
+        assert "not controllable" in " ".join(c.sink.errors())
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_safe_modes_hold_or_zero_and_warn(fmu_paths, mode):
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(on_failure=mode)
+        c.slave.exitInitializationMode()
+        c.set(q1=math.pi / 2 + 0.1, q2=-0.05)
+        before = c.get("tau")[0]
+        assert before != 0.0
+        c.set(**UNCONTROLLABLE)
+        (u,) = c.get("tau")
+        assert math.isfinite(u) and u == (before if mode == 1 else 0.0)
+        assert any(s == "WARNING" and "safe mode" in m for _, s, m in c.sink.messages)
+        c.slave.doStep(0.0, 1e-3)  # stepping in safe mode is not an error
+
+
+def test_diverging_riccati_state_is_an_error(fmu_paths):
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(P_max=1.0)  # the initial P already has larger entries: the first step exceeds it
+        c.slave.exitInitializationMode()
+        c.set(q1=math.pi / 2 + 0.1)
+        with pytest.raises(FMICallException):
+            c.slave.doStep(0.0, 1e-3)
+        assert "Riccati state diverged" in " ".join(c.sink.errors())
+
+
+def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
+    """alpha = pi/2: the pendulum's motion is not coupled to the input (b4 = 0)."""
+    with instance(fmu_paths["SdreRotaryPendulum"]) as c:
+        c.slave.enterInitializationMode()
+        c.slave.exitInitializationMode()
+        c.set(alpha=math.pi / 2)
+        with pytest.raises(FMICallException):
+            c.get("V")
+        assert "not controllable" in " ".join(c.sink.errors())
