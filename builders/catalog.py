@@ -13,4 +13,5 @@ CATALOG: dict[str, str] = {
     "FirstOrderLag": "fmus.slaves.first_order_lag:FirstOrderLag",
     "SdrePendubot": "fmus.slaves.sdre_controllers:SdrePendubot",
     "SdreRotaryPendulum": "fmus.slaves.sdre_controllers:SdreRotaryPendulum",
+    "SdreIntegralPendubot": "fmus.slaves.sdre_controllers:SdreIntegralPendubot",
 }

@@ -9,6 +9,7 @@ BASE_UNITS: dict[str, dict[str, int]] = {
     "rad": dict(rad=1),
     "rad/s": dict(rad=1, s=-1),
     "s": dict(s=1),
+    "rad.s": dict(rad=1, s=1),
     "m": dict(m=1),
     "kg": dict(kg=1),
     "kg.m": dict(kg=1, m=1),

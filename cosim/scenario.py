@@ -97,9 +97,9 @@ class Scenario:
             inst_name, _, var = key.partition(".")
             if not var:
                 raise FmuInputError(f"--set {key}: expected INSTANCE.PARAMETER=VALUE")
-            inst = self.instance(inst_name)
-            k = instances.index(inst)
-            instances[k] = replace(inst, parameters={**inst.parameters, var: value})
+            self.instance(inst_name)  # FmuInputError for an unknown instance
+            k = next(i for i, x in enumerate(instances) if x.name == inst_name)
+            instances[k] = replace(instances[k], parameters={**instances[k].parameters, var: value})
         new = replace(self, instances=tuple(instances),
                       stop_time=self.stop_time if stop_time is None else stop_time,
                       step=self.step if step is None else step,

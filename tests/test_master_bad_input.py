@@ -219,3 +219,10 @@ def test_cli_exit_codes_and_messages(tmp_path, fmu_paths):
     result = subprocess.run([sys.executable, "-m", "cosim.cli", "run", str(bad), "--step", "0"],
                             capture_output=True, text=True)
     assert result.returncode == 2 and "step = 0.0" in result.stderr
+
+
+def test_overrides_of_several_parameters_of_one_instance(fmu_paths):
+    s = _scenario({"p": {"fmu": str(fmu_paths["Pendubot"])}})
+    o = s.with_overrides(parameters={"p.q1_0": 1.0, "p.q2_0": 0.5})
+    assert o.instance("p").parameters == {"q1_0": 1.0, "q2_0": 0.5}
+    _expect(FmuInputError, lambda: s.with_overrides(parameters={"x.q1_0": 1.0}), "unknown instance 'x'")

@@ -136,3 +136,40 @@ def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
         with pytest.raises(FMICallException):
             c.get("V")
         assert "not controllable" in " ".join(c.sink.errors())
+
+
+def _with_controller(s, fmu_name):
+    from dataclasses import replace
+    return replace(s, instances=tuple(
+        replace(i, fmu=i.fmu.with_name(f"{fmu_name}.fmu")) if i.name == "controller" else i
+        for i in s.instances))
+
+
+@pytest.mark.slow
+def test_integral_action_tracks_closer_than_plain_sdre_algebraic(fmu_dir):
+    s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(
+        stop_time=16.0, parameters={"controller.mode": ALGEBRAIC})
+    rms = {}
+    for name in ("SdrePendubot", "SdreIntegralPendubot"):
+        d = run(_with_controller(s, name)).data
+        m = _after(d, 5.0)
+        rms[name] = float(np.sqrt(np.mean((d["reference.r"][m] - d["plant.q2"][m]) ** 2)))
+        assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+    assert rms["SdreIntegralPendubot"] < rms["SdrePendubot"]
+
+
+@pytest.mark.slow
+def test_integral_action_removes_the_steady_error_of_a_constant_disturbance(fmu_dir):
+    """Constant reference 0.3 rad, constant 0.05 N.m disturbance at the shoulder: plain SDRE
+    keeps a steady error; with the integrator it decays towards zero."""
+    s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(
+        stop_time=40.0, parameters={"controller.mode": ONLINE, "reference.A": 0.0,
+                                    "reference.offset": 0.3, "plant.tau_d1": 0.05})
+    final = {}
+    for name in ("SdrePendubot", "SdreIntegralPendubot"):
+        d = run(_with_controller(s, name)).data
+        e = d["reference.r"] - d["plant.q2"]
+        final[name] = (abs(e[-1]), abs(e[np.searchsorted(d["time"], 20.0)]))
+    plain, integral = final["SdrePendubot"], final["SdreIntegralPendubot"]
+    assert plain[0] > 1e-4  # the disturbance leaves a steady error without the integrator
+    assert integral[0] < 0.3 * plain[0] and integral[0] < integral[1]  # smaller, and decaying

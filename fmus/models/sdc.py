@@ -69,3 +69,14 @@ def rotary_pendulum(p: RotaryPendulumParameters, m: MotorGearboxParameters, x) -
     h1 = [0.0, 0.0, 2.0 * d2 * s * c * dal + p.Br + m.back_emf_damping, d3 * s * dal]
     h2 = [0.0, -d5 * p.g * sinc(alpha), -d2 * s * c * dth, p.Bp]
     return _assemble(*rip_mass(p, alpha), h1, h2, m.voltage_gain)
+
+
+def with_integrator(a: np.ndarray, b: np.ndarray, tracked: int) -> tuple[np.ndarray, np.ndarray]:
+    """A_a, B_a of eq. 3.41 for one integrator Phi' = x[tracked] - r on the state
+    x_a = (Phi, x) (thesis eq. 4.4 prints the integrator row as (0, q2, 0, 0, 0); it is the
+    output matrix, a 1 at x2)."""
+    n = a.shape[0]
+    a_aug = np.zeros((n + 1, n + 1))
+    a_aug[0, 1 + tracked] = 1.0
+    a_aug[1:, 1:] = a
+    return a_aug, np.vstack([np.zeros((1, 1)), b])

@@ -18,6 +18,10 @@ P and z come from one of three modes:
   algebraic solution there, z its steady state.
 
 The weights are Q = diag(q) on e = r - C x and a scalar R (one input).
+
+Integral action (Theorem 4, eq. 3.38-3.44) is the same computation on the augmented state
+x_a = (Phi, x) with Phi' = C_i x - r_i, whose known input D = (-r_i, 0) enters z:
+z' = (A_a - B_a R^-1 B_a^T P)^T z - P D + C_a^T Q r (time-reversed, as above).
 """
 from __future__ import annotations
 
@@ -73,10 +77,13 @@ def algebraic_riccati(a: np.ndarray, b: np.ndarray, design: Design) -> np.ndarra
     return p
 
 
-def steady_z(a: np.ndarray, b: np.ndarray, p: np.ndarray, design: Design, ref: np.ndarray) -> np.ndarray:
-    """z with z' = 0 in (3.9): -(A - B R^-1 B^T P)^-T C^T Q r."""
+def steady_z(a: np.ndarray, b: np.ndarray, p: np.ndarray, design: Design, ref: np.ndarray,
+             known: np.ndarray | None = None) -> np.ndarray:
+    """z with z' = 0 in (3.9), or in (3.44) with the known input D:
+    -(A - B R^-1 B^T P)^-T (C^T Q r - P D)."""
     closed = a - b @ b.T @ p / design.r
-    return -np.linalg.solve(closed.T, design.ctq @ ref)
+    forcing = design.ctq @ ref if known is None else design.ctq @ ref - p @ known
+    return -np.linalg.solve(closed.T, forcing)
 
 
 def control(p: np.ndarray, z: np.ndarray, x: np.ndarray, b: np.ndarray, design: Design) -> float:
@@ -84,15 +91,18 @@ def control(p: np.ndarray, z: np.ndarray, x: np.ndarray, b: np.ndarray, design: 
     return float(-(b[:, 0] @ (p @ x - z)) / design.r)
 
 
-def _rates(p, z, a, b, design, ref):
+def _rates(p, z, a, b, design, ref, known):
     brb = b @ b.T / design.r
     dp = design.ctqc - p @ brb @ p + a.T @ p + p @ a
     dz = (a - brb @ p).T @ z + design.ctq @ ref
+    if known is not None:
+        dz = dz - p @ known
     return dp, dz
 
 
 def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, design: Design,
-                   ref: np.ndarray, h: float, max_substep: float) -> tuple[np.ndarray, np.ndarray]:
+                   ref: np.ndarray, h: float, max_substep: float,
+                   known: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Integrate (P, z) over h with A, B, r held: RK4 on equal sub-steps.
 
     The sub-step is at most ``max_substep`` and short enough for RK4 to stay stable: the
@@ -106,10 +116,10 @@ def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, d
     n = max(1, int(np.ceil(h / max_substep - 1e-9)), int(np.ceil(2.0 * rho * h / 2.5)))
     dt = h / n
     for _ in range(n):
-        k1 = _rates(p, z, a, b, design, ref)
-        k2 = _rates(p + 0.5 * dt * k1[0], z + 0.5 * dt * k1[1], a, b, design, ref)
-        k3 = _rates(p + 0.5 * dt * k2[0], z + 0.5 * dt * k2[1], a, b, design, ref)
-        k4 = _rates(p + dt * k3[0], z + dt * k3[1], a, b, design, ref)
+        k1 = _rates(p, z, a, b, design, ref, known)
+        k2 = _rates(p + 0.5 * dt * k1[0], z + 0.5 * dt * k1[1], a, b, design, ref, known)
+        k3 = _rates(p + 0.5 * dt * k2[0], z + 0.5 * dt * k2[1], a, b, design, ref, known)
+        k4 = _rates(p + dt * k3[0], z + dt * k3[1], a, b, design, ref, known)
         p = p + dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         z = z + dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         p = 0.5 * (p + p.T)  # keep P symmetric against round-off
@@ -136,8 +146,9 @@ class Tracker:
         self.p0 = algebraic_riccati(self.a0, self.b0, design)
         self.p, self.z, self.cost = self.p0.copy(), np.zeros(n), 0.0
 
-    def evaluate(self, x: np.ndarray, ref: np.ndarray) -> dict[str, float]:
-        """u and the diagnostics at the measured state x and reference (state coordinates)."""
+    def evaluate(self, x: np.ndarray, ref: np.ndarray, known: np.ndarray | None = None) -> dict[str, float]:
+        """u and the diagnostics at the measured state x and reference (state coordinates);
+        ``known`` is the known input D of eq. 3.37 (the integrator's -r with integral action)."""
         if self.mode == "lqr":
             a, b = self.a0, self.b0
         else:
@@ -150,14 +161,14 @@ class Tracker:
             p, z = self.p, self.z
         else:
             p = self.p0 if self.mode == "lqr" else algebraic_riccati(a, b, self.design)
-            z = steady_z(a, b, p, self.design, ref)
+            z = steady_z(a, b, p, self.design, ref, known)
         u = control(p, z, x, b, self.design)
         if not np.isfinite(u):
             raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
         e = ref - self.design.c @ x
         return {"u": u, "controllability": measure, "error_norm": float(np.linalg.norm(e)),
                 "stage_cost": 0.5 * float(e @ (np.array(self.design.q) * e) + self.design.r * u * u),
-                "_a": a, "_b": b}
+                "_a": a, "_b": b, "_known": known}
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
         """Accumulate the cost J (eq. 3.4) and, online, integrate P and z over h."""
@@ -165,7 +176,7 @@ class Tracker:
         if self.mode != "online":
             return
         p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
-                              ref, h, self.max_substep)
+                              ref, h, self.max_substep, evaluated["_known"])
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
                                     f"> {self.p_max:g}) at x = {np.round(x, 6).tolist()}")

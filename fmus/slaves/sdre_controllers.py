@@ -85,9 +85,16 @@ class SdreController(UamsSlave):
         raise NotImplementedError
 
     # -- FMI behaviour ------------------------------------------------------------------
+    def design(self) -> Design:
+        return Design(tuple(getattr(self, f"Q{i}") for i in range(1, 5)), self.R, np.eye(4))
+
+    def known_input(self) -> np.ndarray | None:
+        """The known input D of eq. 3.37 (None: none)."""
+        return None
+
     def initialize(self) -> None:
         factorize = self.factorization()
-        design = Design(tuple(getattr(self, f"Q{i}") for i in range(1, 5)), self.R, np.eye(4))
+        design = self.design()
         try:
             self.tracker = Tracker(factorize, design, MODES[self.mode], self.max_substep,
                                    self.min_controllability, self.P_max)
@@ -101,7 +108,7 @@ class SdreController(UamsSlave):
                 return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
             x, ref = self.state(), self.reference()
             try:
-                ev = self.tracker.evaluate(x, ref)
+                ev = self.tracker.evaluate(x, ref, self.known_input())
             except ControllerFailure as err:
                 ev = self._safe_mode(err)
             u = ev["u"]
@@ -129,7 +136,11 @@ class SdreController(UamsSlave):
                 self.tracker.advance(self.state(), self.reference(), h, ev)
             except ControllerFailure as err:
                 self._safe_mode(err)
+        self.after_step(h)
         self._cache = None
+
+    def after_step(self, h: float) -> None:
+        """Advance states of the controller's own (the integrator of integral action)."""
 
     def output_u(self) -> float:
         return self._evaluate()["u"]
@@ -222,3 +233,42 @@ class SdreRotaryPendulum(SdreController):
 
     def reference(self) -> np.ndarray:
         return np.array([self.r, 0.0, self.dr, 0.0])
+
+
+class SdreIntegralPendubot(SdrePendubot):
+    """SDRE tracking with integral action for the Pendubot (Theorem 4, section 4.1.4): the
+    state is augmented with Phi, Phi' = q2 - r (eq. 3.38-3.41, 4.4), weighted by Qi in the
+    cost (3.42); it removes the steady error of a constant reference under a constant
+    disturbance. Other parameters as SdrePendubot."""
+
+    description = __doc__
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.Phi = 0.0
+        self.real_parameter("Qi", 80.0, None, "weight of the integral of the tracking error", NON_NEGATIVE)
+        self.real_parameter("Phi_0", 0.0, "rad.s", "initial value of the integral Phi", None)
+
+    def design(self) -> Design:
+        q = (self.Qi, *(getattr(self, f"Q{i}") for i in range(1, 5)))
+        return Design(q, self.R, np.eye(5))
+
+    def factorization(self):
+        plant = super().factorization()
+        return lambda xa: sdc.with_integrator(*plant(xa[1:]), tracked=1)
+
+    def initialize(self) -> None:
+        self.Phi = self.Phi_0
+        super().initialize()
+
+    def state(self) -> np.ndarray:
+        return np.concatenate([[self.Phi], super().state()])
+
+    def reference(self) -> np.ndarray:
+        return np.concatenate([[0.0], super().reference()])
+
+    def known_input(self) -> np.ndarray:
+        return np.array([-self.r, 0.0, 0.0, 0.0, 0.0])
+
+    def after_step(self, h: float) -> None:
+        self.Phi += h * (self.q2 - self.r)
