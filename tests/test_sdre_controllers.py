@@ -70,9 +70,10 @@ def test_pendubot_lqr_baseline_loses_the_pendubot_at_the_thesis_amplitude(fmu_di
 
 
 @pytest.mark.slow
-def test_rip_online_follows_the_4_29_schedule_with_the_motor_fmu(fmu_dir):
+@pytest.mark.parametrize("mode", [ONLINE, LQR], ids=["online", "lqr"])
+def test_rip_follows_the_4_29_schedule_with_the_motor_fmu(fmu_dir, mode):
     s = scenarios.load(SCENARIOS / "rip_sdre.toml", fmu_dir)
-    d = run(s).data
+    d = run(s.with_overrides(parameters={"controller.mode": mode})).data
     e = d["reference.r"] - d["plant.theta"]
     assert np.max(np.abs(d["plant.alpha"])) < 0.2
     assert np.max(np.abs(d["motor.V_applied"])) <= 10.0
