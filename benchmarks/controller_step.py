@@ -8,7 +8,11 @@ Usage: python benchmarks/controller_step.py [--steps 2000]
 """
 from __future__ import annotations
 
-import argparse
+from cosim.blas_threads import prefer_single_threaded_blas
+
+prefer_single_threaded_blas()  # before numpy loads
+
+import argparse  # noqa: E402
 import math
 import time
 

@@ -11,7 +11,11 @@ the results differ. All record every 10 ms; the wall time includes loading the F
 """
 from __future__ import annotations
 
-import argparse
+from cosim.blas_threads import prefer_single_threaded_blas
+
+prefer_single_threaded_blas()  # before numpy loads
+
+import argparse  # noqa: E402
 import time
 from dataclasses import replace
 from pathlib import Path

@@ -2,14 +2,12 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
-# Small dense problems (the controllers' 4x4 Riccati equations) only lose from multi-threaded
-# BLAS; set before numpy is first imported (the user's own setting wins).
-for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_name, "1")
+from .blas_threads import prefer_single_threaded_blas
+
+prefer_single_threaded_blas()  # before numpy is first imported
 
 from .fmu_info import FmuInputError
 

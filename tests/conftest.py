@@ -1,12 +1,16 @@
 """Shared fixtures: the FMUs are built once per test session, into a temporary folder."""
 from __future__ import annotations
 
-from pathlib import Path
+from cosim.blas_threads import prefer_single_threaded_blas
 
-import pytest
+prefer_single_threaded_blas()  # before numpy loads
 
-from builders.build import build_all
-from builders.catalog import CATALOG
+from pathlib import Path  # noqa: E402
+
+import pytest  # noqa: E402
+
+from builders.build import build_all  # noqa: E402
+from builders.catalog import CATALOG  # noqa: E402
 
 
 @pytest.fixture(scope="session")
