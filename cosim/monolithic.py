@@ -48,3 +48,35 @@ def run_rip_loop(loop: RipLoop, step: float, steps: int) -> np.ndarray:
         tau = mg.load_torque(motor, u, x[2])
         rows[k + 1] = (t, r, x[0], x[1], u, tau)
     return rows
+
+
+def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float = 1e-3,
+                      omega: float = 0.2, plant=None, x0=(1.5607, 0.01, 0.01, 0.01),
+                      disturbance=lambda t: 0.0) -> np.ndarray:
+    """The Pendubot under an SDRE tracker (fmus.models.sdre.Tracker on the 4-state SDC model)
+    with chi = A sin(omega t), as one plain loop. Rows (t, chi, q1, q2, u); stops early (and
+    returns the rows so far) when the state leaves the finite numbers or the tracker fails."""
+    from fmus.models import pendubot as pb
+    from fmus.models import sdc
+    from fmus.models.sdre import ControllerFailure
+
+    plant = plant or pb.PendubotParameters.appendix_f()
+    q = tuple(x0)
+    steps = round(stop_time / step)
+    rows = np.empty((steps, 5))
+    for k in range(steps):
+        t = k * step
+        chi, dchi = sine(t, amplitude, omega)
+        ref = np.array([-chi, chi, -dchi, dchi])
+        x = np.array(sdc.pendubot_to_sdc_state(q))
+        try:
+            ev = tracker.evaluate(x, ref)
+            tracker.advance(x, ref, step, ev)
+        except ControllerFailure:
+            return rows[:k]
+        u = ev["u"]
+        rows[k] = (t, chi, q[0], q[1], u)
+        q = advance(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
+        if not all(np.isfinite(q)):
+            return rows[:k + 1]
+    return rows
