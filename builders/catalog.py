@@ -14,4 +14,5 @@ CATALOG: dict[str, str] = {
     "SdrePendubot": "fmus.slaves.sdre_controllers:SdrePendubot",
     "SdreRotaryPendulum": "fmus.slaves.sdre_controllers:SdreRotaryPendulum",
     "SdreIntegralPendubot": "fmus.slaves.sdre_controllers:SdreIntegralPendubot",
+    "SmcPendubot": "fmus.slaves.sdre_controllers:SmcPendubot",
 }

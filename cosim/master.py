@@ -237,7 +237,9 @@ def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
                                       (x.name for x in s.info.description.modelVariables
                                        if x.causality == "output" and x.type == "Real"))
     plan: dict[str, list[str]] = {}
-    for text in wanted:
+    for text in sorted(set(wanted), key=list(wanted).index):
+        if list(wanted).count(text) > 1:
+            raise FmuInputError(f"{scenario.source}: record variable {text!r} is listed twice")
         inst, _, var = text.partition(".")
         if inst not in slaves:
             raise FmuInputError(f"{scenario.source}: record variable {text!r}: unknown instance {inst!r}")

@@ -226,3 +226,10 @@ def test_overrides_of_several_parameters_of_one_instance(fmu_paths):
     o = s.with_overrides(parameters={"p.q1_0": 1.0, "p.q2_0": 0.5})
     assert o.instance("p").parameters == {"q1_0": 1.0, "q2_0": 0.5}
     _expect(FmuInputError, lambda: s.with_overrides(parameters={"x.q1_0": 1.0}), "unknown instance 'x'")
+
+
+def test_recording_a_variable_twice(fmu_paths):
+    s = from_dict({"experiment": {"stop_time": 0.01, "step": 1e-3},
+                   "instances": {"p": {"fmu": str(fmu_paths["Pendubot"])}},
+                   "record": {"variables": ["p.q1", "p.q1"]}}, source="twice.toml")
+    _expect(FmuInputError, lambda: run(s), "twice.toml", "p.q1", "listed twice")

@@ -174,3 +174,42 @@ def test_integral_action_removes_the_steady_error_of_a_constant_disturbance(fmu_
     plain, integral = final["SdrePendubot"], final["SdreIntegralPendubot"]
     assert plain[0] > 1e-4  # the disturbance leaves a steady error without the integrator
     assert integral[0] < 0.3 * plain[0] and integral[0] < integral[1]  # smaller, and decaying
+
+
+# -- optimal sliding mode (section 3.3, 4.1.5) ----------------------------------------------
+def _pendubot_with_disturbance(fmu_dir, controller, disturbance, stop_time=16.0):
+    import tomllib
+
+    from cosim.scenario import from_dict
+    data = tomllib.loads((SCENARIOS / "pendubot_sdre.toml").read_text())
+    data["instances"]["controller"]["fmu"] = controller
+    data["experiment"]["stop_time"] = stop_time
+    if disturbance is not None:
+        data["instances"]["disturbance"] = disturbance
+        # the reference sources speak rad; the disturbance is a torque: declared conversion
+        data["connections"].append({"from": "disturbance.r", "to": "plant.tau_d1", "factor": 1.0})
+    if controller == "SmcPendubot":
+        data["record"]["variables"].append("controller.sigma")
+    return run(from_dict(data, "pendubot+disturbance", SCENARIOS, fmu_dir)).data
+
+
+STEP = {"fmu": "StepsAndRamps", "parameters": {"ramp": 0.0, "t1": 8.0, "v1": 0.1, "t2": 100.0,
+                                               "v2": 0.1, "t3": 100.0, "v3": 0.1, "t4": 100.0, "v4": 0.1}}
+SINUSOID = {"fmu": "Sine", "parameters": {"A": 0.1, "omega": 1.0}}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("disturbance", [None, STEP, SINUSOID], ids=["none", "step", "sinusoid"])
+def test_sliding_mode_tracks_and_rejects_matched_disturbances_better_than_sdre(fmu_dir, disturbance):
+    rms, worst = {}, {}
+    for controller in ("SdrePendubot", "SmcPendubot"):
+        d = _pendubot_with_disturbance(fmu_dir, controller, disturbance)
+        m = _after(d, 5.0)
+        e = d["reference.r"][m] - d["plant.q2"][m]
+        rms[controller], worst[controller] = float(np.sqrt(np.mean(e ** 2))), float(np.max(np.abs(e)))
+        assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+        if controller == "SmcPendubot":
+            # sigma is held near zero once the sliding mode is reached (0.5 s here)
+            assert np.max(np.abs(d["controller.sigma"][d["time"] > 0.5])) < 0.05
+    assert worst["SmcPendubot"] < 0.3  # bounded: well inside the 1.2 rad amplitude
+    assert rms["SmcPendubot"] < rms["SdrePendubot"]

@@ -1,82 +1,102 @@
 """Optimal sliding-mode tracking control of the Pendubot (thesis sections 3.3 and 4.1.5).
 
 State x = (x1, x2, x3, x4) = (q1 - pi/2, q2, q1', q2') (upright at x = 0), u = tau [N m],
-D(q) q'' + h(x) = [u + d, 0]^T (eq. 2.40-2.41, ``fmus.models.pendubot``).
+D(q) q'' + h(x) = [u + d, 0]^T (eq. 2.40-2.41, ``fmus.models.pendubot``), d a torque
+disturbance on tau (matched).
 
-Regular form (eq. 2.13, 4.6-4.9; our derivation, the printed one has errata)
----------------------------------------------------------------------------
+Regular form (eq. 2.13, 4.6-4.9; our derivation, the printed one has sign errata)
+--------------------------------------------------------------------------------
 q'' = (g3, g4) (u + d) + drift with g3 = D22/det, g4 = -D12/det (eq. 4.5), det = D11 D22 - D12^2.
-With ``kappa(x2) = g3/g4 = -D22/D12 = -th2/(th2 + th3 cos x2)`` the diffeomorphism (4.7)::
+With ``kappa(x2) = g3/g4 = -D22/D12 = -th2/(th2 + th3 cos x2)`` (eq. 4.7 prints +D22/D12) the
+diffeomorphism (4.7)::
 
     x1' = (x1, x2, x3' = x3 - kappa(x2) x4),      x4' = x4
 
-removes u from the third row (it solves eq. 2.15): the second row of D q'' = [.., 0] - h reads
+solves eq. 2.15: the unactuated row of D q'' = [u + d, 0] - h reads
 q1'' + (D22/D12) q2'' = -h2/D12, so with kappa'(x2) = -th2 th3 sin x2 / D12^2::
 
-    d/dt x1  = x3' + kappa(x2) v                          v = x4, the pseudo-control
+    d/dt x1  = x3' + kappa(x2) v                      v = x4, the pseudo-control
     d/dt x2  = v
-    d/dt x3' = -h2(x)/D12 - kappa'(x2) v^2                (first block, no u)
-    d/dt x4  = f4(x) + g4(x2) (u + d)                     (second block)
+    d/dt x3' = -h2(x)/D12 - kappa'(x2) v^2            (first block: no u, no d)
+    d/dt x4  = f4(x) + g4(x2) (u + d)                 (second block), f4 = (D12 h1 - D11 h2)/det
 
-    h2 = th3 sin x2 x3^2 - g th5 sin(x1 + x2) + mu2 x4.
+    h1 = -th3 sin x2 (2 x3 x4 + x4^2) - g th4 sin x1 - g th5 sin(x1 + x2) + mu1 x3
+    h2 = th3 sin x2 x3^2 - g th5 sin(x1 + x2) + mu2 x4
 
 kappa is singular where D12 = th2 + th3 cos x2 = 0 (|x2| = 2.57 rad with the appendix F
-parameters; never with Table 4.1's, th2 > th3): the controller refuses to run there.
+parameters; never with Table 4.1's, where th2 > th3): the controller refuses to run there.
 
-SDC factorization of the first block (eq. 3.54, cf. 4.24), with s12 = sinc(x1 + x2) and
-kappa' = kappa th3 sin x2 / D12::
+SDC factorization of the first block (eq. 3.54, cf. 4.24), a = g th5 sinc(x1 + x2) / D12,
+using kappa' = kappa th3 sin x2 / D12 and x3 = x3' + kappa x4::
 
-    A1 = [[0, 0, 1],                          B1 = [kappa(x2),
-          [0, 0, 0],                                1,
-          [a, a - th3 sinc(x2) (x3^2 + kappa x4^2) / D12, 0]]      -mu2 / D12]
-    a = g th5 s12 / D12
+    A1(x) = [[0, 0, 1],                                                B1(x2) = [kappa,
+             [0, 0, 0],                                                          1,
+             [a, a - th3 sinc(x2) (x3^2 + kappa x4^2) / D12, 0]]                 -mu2 / D12]
 
-A1 uses the measured velocities x3 = q1', x4 = q2' of the full state; B1 depends on x2 only.
-That choice matters: v* = -R^-1 B1^T (P x1' - z) then depends on the state only through
-x1', whose derivative contains no u, and through B1(x2); so sigma = v* - x4 has relative
-degree one with exactly the input gain -g4(x2) (a B1 containing x3 or x4 would add
-u-dependent terms to d(v*)/dt and change that gain).
+A1 uses the measured velocities x3 = q1', x4 = q2' of the full state (so ``factorize`` of
+the tracker rebuilds x from x1' and the measured x4); B1 depends on x2 only. The choice
+matters twice. (i) With P, z states of the online tracker, v* = -R^-1 B1^T (P x1' - z)
+depends on the measurement only through x1' (whose derivative has no u) and B1(x2), so
+sigma = v* - x4 has relative degree one with exactly the input gain -g4(x2); a B1 with x3 or
+x4 in it would put u into d(v*)/dt. (ii) lambda = P x1' - z does not vanish while tracking
+(it grows with Q), and -(dB1/dx2)^T lambda is a feedback gain the Riccati design does not
+see: with the thesis's q1 = 1e5 (eq. 4.26) lambda reaches 3e3, that gain 390 rad/s per rad
+and the online loop diverges at t = 2.6 s even with ideal sliding (x4 = v*). Moving the
+state dependence of B1 into A1 (constant B1) is worse: x4 then drives P' and z' through A1
+with the same large lambda, and the loop diverges already with q1 = 2000.
 
-Reference (section 4.1.5, eq. 4.10-4.23): the output x2 follows chi(t) with link 2 upright,
-x1 + x2 = 0, so x1 = -chi, x2 = chi, x3 = -chi', x4 = chi', hence
-x3' = -(1 + kappa(chi)) chi' (:func:`first_block_reference`). This is the FIB steady state up
-to the small offset of :func:`quasi_static_offset` (below 2.5e-3 rad for 1.2 sin(0.2 t)).
+Reference (eq. 4.10-4.25): x2 follows chi(t) with link 2 upright, x1 + x2 = 0:
+x1 = -chi, x2 = chi, x3 = -chi', x4 = chi', hence x3' = -(1 + kappa(chi)) chi'
+(:func:`first_block_reference`). The exact FIB steady state (eq. 4.14) differs from it only by
+the non-minimum-phase offset delta = q1 + q2 - pi/2 of :func:`quasi_static_offset`
+(max 1.1e-3 rad for 1.2 sin(0.2 t); the periodic solution of the unactuated row, found
+spectrally, differs from the quasi-static one by 8e-6 rad).
 
 Super-twisting on sigma (eq. 3.53, 3.59)
 ----------------------------------------
-sigma = v* - x4 (3.59); sigma' = b(x2) u + phi(t) with b = -g4 = D12/det > 0 in the
-admissible region (so the sign of u is the usual one) and phi = d(v*)/dt - f4 - g4 d. We
-divide by the known input gain, u = nu / b(x2), so that sigma' = nu + phi with unit gain, and::
+sigma = v* - x4 (3.59): sigma' = b(x2) u + phi with b = -g4 = D12/det > 0 in the admissible
+region (37.4 at |x2| = 1.2, 82.4 at 0 with the appendix F parameters), phi = d(v*)/dt - f4 - g4 d.
+Since b > 0 a positive sigma calls for a negative u: the usual signs. We divide by the known
+gain, u = nu / b(x2), so that sigma' = nu + phi with unit gain and::
 
     nu = -k1 |sigma|^(1/2) sign(sigma) + w,       w' = -k2 sign(sigma).
 
-Levant (1993): sigma and sigma' reach 0 in finite time if |phi'| <= L and
-k2 > L, k1^2 >= 4 L (k2 + L) / (k2 - L). The bound L (rad/s^3) for 1.2 sin(0.2 t):
+Levant (1993): with |phi'| <= L, sigma = sigma' = 0 in finite time if k2 > L and
+k1^2 >= 4 L (k2 + L) / (k2 - L). L [rad/s^3] for chi = 1.2 sin(0.2 t), appendix F plant:
 
-* steady state: u_eq = tau_ss - d with tau_ss = -(th1 + th3 cos chi) chi'' + h1 the FIB torque,
-  phi = -b u_eq; max |phi'| = 12.6 (no disturbance) along the reference;
-* disturbance 0.1 sin(t) N m: |d(b d)/dt| <= 82.4 * 0.1 + small = 8.3;
-* the transient of the first block (v* moving while P, z converge and the error decays): measured
-  along the closed loop from x(0) = (1.5607, 0.01, 0.01, 0.01), max |phi'| = 25 after the first
-  0.3 s (the initial jump of v* is a reaching phase, not a perturbation bound).
+* steady state: phi = -b(chi) (tau_ss - d), tau_ss = -(th1 + th3 cos chi) chi'' + h1 the FIB
+  torque along the reference; max |phi'| = 38.4 (b changes with chi: max |db/dx2| = 48);
+* d = 0.1 sin t N m: |d(b d)/dt| <= 82.4 * 0.1 + 48 * 0.24 * 0.1 = 9.4;
+* transient of the first block: measured along the closed loop from x(0) = (1.5607, 0.01,
+  0.01, 0.01), max |phi'| = 45 (no disturbance) and 53 (sine) once sigma has been reached
+  (t > 0.05 s); the initial jump of v* (sigma(0) = 0.05 rad/s) is a reaching phase, not a bound.
 
-Hence L = 40 with margin; k2 = 1.5 L = 60 and k1 = sqrt(4 L (k2 + L) / (k2 - L)) = 28.3 -> 30.
-A step of d is not Lipschitz (phi' is a Dirac at the jump): it is not covered by L; we treat it
-as a new initial condition (sigma, w - w_eq) from which the algorithm reconverges in finite
-time (w moves 0.1 N m * b = 8.2 rad/s^2 at the rate k2, about 0.14 s).
+So L = 60 (the 47.8 of the bound and the 53 measured, with margin); k2 = 2 L = 120 and
+k1^2 >= 4 * 60 * 180 / 60 = 720, k1 >= 26.8: k1 = 30. A step of d is not Lipschitz (phi' is a
+Dirac at the jump) and is not covered by any L: we treat it as a new initial condition
+(sigma, w - w_eq) from which the algorithm reconverges in finite time; w must move by
+b * 0.1 N m (3.7 rad/s^2 at x2 = 1.2) at the rate k2, about 0.03 s.
 
-The thesis's gains (M1 = 10, M2 = 0.8 in the text, swapped in the F.1.1 code) act on the torque
-without dividing by b; in our units that is k = b M, e.g. k1 = 824, k2 = 66 (text).
+The thesis's gains act on the torque without dividing by b (M1 = 10 on the root term and
+M2 = 0.8 on the integral in the text, the other way round in the F.1.1 code); in our units
+that is k = b M, e.g. k1 = 824, k2 = 66 at x2 = 0 for the text's.
 
-Discretisation: ``advance`` holds u over the step h and integrates w with Euler. The sampled
-super-twisting does not keep sigma at 0 but in a band |sigma| = O(h^2 k2) (second-order
-sliding accuracy, Levant) plus the zero-order-hold effect; at h = 1 ms, |sigma| stays below
-about 1e-3 rad/s and u chatters by about (k1 |sigma|^(1/2) + k2 h)/b ~ 1e-2 N m.
+Discretisation: the controller is sampled (u held over the step h, w integrated by Euler), so
+sigma does not stay at 0 but in a band of order k2 h^2 (the second-order sliding accuracy of
+a sampled super-twisting): at h = 1 ms, |sigma| <= 2.6e-4 rad/s after 0.05 s, and u moves by at
+most (2 k1 |sigma|^(1/2) + k2 h) / b ~ 0.02 N m per step: a continuous, slightly chattering
+torque, where a first-order sliding mode would switch by its full gain.
+
+Weights and modes: Q = diag(2000, 1, 10) on e = r - x1', R = 1 on v. q1 = 2000 is the F.1.2
+SDRE's weight; the thesis's 1e5 (4.26, F.1.1) fails as said above and its state-dependent
+q2 = 1/(0.5 |chi - x2| + 1) (at most 1) is replaced by 1 (a Design is constant). q2 - chi then
+lags the reference: rms 0.105 rad after 5 s online (the linearised first block under ideal
+sliding, with z from eq. 3.9, predicts 0.1053), 0.052 in ``algebraic`` mode (but there P
+depends on x4 through A1, so (i) holds only approximately) and 0.048 in ``lqr`` mode.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -84,14 +104,12 @@ from .pendubot import PendubotParameters, mass_matrix
 from .sdc import sinc
 from .sdre import ControllerFailure, Design, Tracker
 
-#: First-block weights Q on e = r - x1' = (x1, x2, x3') errors, and R on v: the thesis's
-#: eq. 4.26 / F.1.1 (q1 = 1e5, q3 = 10 in the text, 1 in the code) with its state-dependent
-#: q2 = 1/(0.5 |chi - x2| + 1) replaced by its value at zero error, 1 (Design is constant).
-DEFAULT_Q: tuple[float, float, float] = (1e5, 1.0, 10.0)
+#: First-block weights on e = r - (x1, x2, x3') and on v (module docstring, "Weights").
+DEFAULT_Q: tuple[float, float, float] = (2000.0, 1.0, 10.0)
 DEFAULT_R: float = 1.0
-#: Super-twisting gains (module docstring: L = 40 rad/s^3).
+#: Super-twisting gains for L = 60 rad/s^3 (module docstring).
 DEFAULT_K1: float = 30.0
-DEFAULT_K2: float = 60.0
+DEFAULT_K2: float = 120.0
 
 
 def kappa(p: PendubotParameters, x2: float) -> float:
@@ -142,7 +160,6 @@ def regular_derivative(p: PendubotParameters, x, u: float, d: float = 0.0
           - p.g * p.theta5 * math.sin(x1 + x2) + p.mu1 * x3)
     h2 = p.theta3 * s2 * x3 * x3 - p.g * p.theta5 * math.sin(x1 + x2) + p.mu2 * x4
     f4 = (d12 * h1 - d11 * h2) / det
-    k = kappa(p, x2)
     return x3, x4, -h2 / d12 - dkappa(p, x2) * x4 * x4, f4 - d12 / det * (u + d)
 
 
@@ -185,8 +202,11 @@ class OptimalSlidingMode:
     """SDRE tracker on the first block (pseudo-control v* = x4*, eq. 3.55) and super-twisting on
     sigma = v* - x4 (eq. 3.53, 3.59) for the second; module docstring for the derivation.
 
-    ``x`` is the measured state (q1 - pi/2, q2, q1', q2'); ``mode`` as in
-    :class:`fmus.models.sdre.Tracker` (``online``: the thesis's forward-integrated P, z).
+    ``x`` is the measured state (q1 - pi/2, q2, q1', q2'), ``chi``, ``dchi`` [rad, rad/s] the
+    reference for q2 and its rate. ``q``, ``r``: first-block weights; ``mode`` as in
+    :class:`fmus.models.sdre.Tracker` (``online``: the thesis's forward-integrated P, z);
+    ``k1`` [rad^(1/2)/s^(3/2)], ``k2`` [rad/s^3]: super-twisting gains on the normalised
+    sigma' = nu + phi (u = nu / b, b = -g4 > 0), ``w0`` the integral term's initial value.
     """
 
     def __init__(self, p: PendubotParameters, q: tuple[float, float, float] = DEFAULT_Q,
@@ -195,34 +215,38 @@ class OptimalSlidingMode:
         if not (k1 > 0 and k2 > 0):
             raise ValueError(f"super-twisting gains must be positive, got k1={k1!r}, k2={k2!r}")
         self.p, self.k1, self.k2, self.w = p, float(k1), float(k2), float(w0)
-        self._x = np.zeros(4)
+        self._x4 = 0.0
         self.tracker = Tracker(self._factorize, Design(tuple(q), r, np.eye(3)), mode=mode,
                                max_substep=max_substep)
 
     def _factorize(self, xr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        # the first block's state x1' plus the measured x4 give the full state
-        return first_block_sdc(self.p, from_regular(self.p, (*xr, self._x[3])))
+        # A1 needs the full state: the first block's x1' and the measured x4
+        return first_block_sdc(self.p, from_regular(self.p, (*xr, self._x4)))
 
     def evaluate(self, x, chi: float, dchi: float) -> dict:
-        """u [N m] and diagnostics: sigma [rad/s], v (= v*), w, ref, b, the tracker's dict."""
+        """u [N m] and diagnostics: sigma [rad/s], v = v* [rad/s], w, nu, b, the first block's
+        state and reference, controllability of (A1, B1) and the tracker's stage cost."""
         x = np.asarray(x, dtype=float)
         _check_admissible(self.p, x[1])
-        self._x = x
+        self._x4 = float(x[3])
         xr = np.array(to_regular(self.p, x)[:3])
         ref = first_block_reference(self.p, chi, dchi)
         inner = self.tracker.evaluate(xr, ref)
         v = inner["u"]
         sigma = float(v - x[3])
-        b = -input_gains(self.p, x[1])[1]  # sigma' = b u + phi, b = D12/det > 0
+        b = -input_gains(self.p, x[1])[1]  # sigma' = b u + phi with b = D12/det > 0
         nu = -self.k1 * math.sqrt(abs(sigma)) * _sign(sigma) + self.w
         u = nu / b
         if not math.isfinite(u):
             raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
-        return {"u": u, "sigma": sigma, "v": v, "w": self.w, "nu": nu, "b": b, "ref": ref,
-                "x_regular": xr, "_tracker": inner}
+        return {"u": u, "sigma": sigma, "v": v, "w": self.w, "nu": nu, "b": b,
+                "x_regular": xr, "ref": ref, "controllability": inner["controllability"],
+                "stage_cost": inner["stage_cost"], "_tracker": inner}
 
     def advance(self, x, chi: float, dchi: float, h: float, evaluated: dict) -> None:
-        """Integrate the tracker's (P, z) and w' = -k2 sign(sigma) (Euler) over h."""
-        self._x = np.asarray(x, dtype=float)
-        self.tracker.advance(evaluated["x_regular"], evaluated["ref"], h, evaluated["_tracker"])
+        """Integrate the tracker's (P, z) (A1, B1 and the reference held) and
+        w' = -k2 sign(sigma) (Euler) over h, after ``evaluate(x, chi, dchi)`` gave ``evaluated``."""
+        self._x4 = float(np.asarray(x, dtype=float)[3])
+        self.tracker.advance(np.array(to_regular(self.p, x)[:3]),
+                             first_block_reference(self.p, chi, dchi), h, evaluated["_tracker"])
         self.w -= h * self.k2 * _sign(evaluated["sigma"])

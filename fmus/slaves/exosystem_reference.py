@@ -6,47 +6,25 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ..models.references import exosystem
 from ..models.validation import FINITE, POSITIVE
 
-from .base import UamsSlave
+from .reference import ReferenceSlave
 
 
-class Exosystem(UamsSlave):
+class Exosystem(ReferenceSlave):
     """The thesis's linear exosystem, eqs. 4.11-4.12: w1' = alpha w2, w2' = -alpha w1 with
     w(0) = (w1_0, w2_0) at t = 0, solved in closed form. Outputs r = w2 and dr = -alpha w1
     at the end of each communication step; amplitude sqrt(w1_0^2 + w2_0^2), frequency alpha
     (defaults: 1.2 sin(0.2 t), the Pendubot reference)."""
 
     description = __doc__
+    dr_description = "time derivative of the reference, -alpha w1"
+    r_description = "reference r = w2"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=60.0, step_size=1e-2)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.t = 0.0
-        self.real_output("r", "rad", "reference r = w2")
-        self.real_output("dr", "rad/s", "time derivative of the reference, -alpha w1")
         self.real_parameter("w1_0", -1.2, "rad", "exosystem state w1 at t = 0", FINITE)
         self.real_parameter("w2_0", 0.0, "rad", "exosystem state w2 (= r) at t = 0", FINITE)
         self.real_parameter("alpha", 0.2, "rad/s", "angular frequency (> 0)", POSITIVE)
 
-    # r and dr are computed from the present time and parameters, so they are right in
-    # initialisation mode too (InitialUnknowns) and after every step
-    @property
-    def r(self) -> float:
-        return exosystem(self.t, self.w1_0, self.w2_0, self.alpha)[0]
-
-    @r.setter
-    def r(self, value: float) -> None:  # the output is computed; its declared start is ignored
-        pass
-
-    @property
-    def dr(self) -> float:
-        return exosystem(self.t, self.w1_0, self.w2_0, self.alpha)[1]
-
-    @dr.setter
-    def dr(self, value: float) -> None:
-        pass
-
-    def setup_experiment(self, start_time: float, *args) -> None:
-        self.t = start_time
-
-    def step(self, t: float, h: float) -> None:
-        self.t = t + h
+    def signal(self, t: float) -> tuple[float, float]:
+        return exosystem(t, self.w1_0, self.w2_0, self.alpha)

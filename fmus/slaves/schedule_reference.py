@@ -6,51 +6,25 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ..models.references import schedule_4_29
 from ..models.validation import FINITE
 
-from .base import UamsSlave
+from .reference import ReferenceSlave
 
 
-class Schedule429(UamsSlave):
+class Schedule429(ReferenceSlave):
     """The rotary pendulum's arm reference of the thesis, eq. 4.29: 0, 1, 0, -1, 0 rad
     levels changing at 21, 43, 52 and 62.6 s, 1.1 sin(0.2 t) from 63 s (errata item 11)
     to 111.67 s, then 0. Outputs r = scale r429(t - time_shift) and its derivative dr
     (0 at a jump) at the end of each communication step."""
 
     description = __doc__
+    dr_description = "time derivative of the reference (0 at a jump)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=120.0, step_size=1e-2)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.t = 0.0
-        self.real_output("r", "rad", "reference")
-        self.real_output("dr", "rad/s", "time derivative of the reference (0 at a jump)")
         self.real_parameter("scale", 1.0, None, "factor on r and dr", FINITE)
         self.real_parameter("time_shift", 0.0, "s", "delay: r(t) = scale r429(t - time_shift)",
                             FINITE)
 
-    # r and dr are computed from the present time and parameters, so they are right in
-    # initialisation mode too (InitialUnknowns) and after every step
-    def _signal(self) -> tuple[float, float]:
-        r, dr = schedule_4_29(self.t - self.time_shift)
+    def signal(self, t: float) -> tuple[float, float]:
+        r, dr = schedule_4_29(t - self.time_shift)
         return self.scale * r, self.scale * dr
-
-    @property
-    def r(self) -> float:
-        return self._signal()[0]
-
-    @r.setter
-    def r(self, value: float) -> None:  # the output is computed; its declared start is ignored
-        pass
-
-    @property
-    def dr(self) -> float:
-        return self._signal()[1]
-
-    @dr.setter
-    def dr(self, value: float) -> None:
-        pass
-
-    def setup_experiment(self, start_time: float, *args) -> None:
-        self.t = start_time
-
-    def step(self, t: float, h: float) -> None:
-        self.t = t + h

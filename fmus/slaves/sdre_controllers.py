@@ -17,6 +17,7 @@ from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models.sdre import MODES, ControllerFailure, Design, Tracker
+from ..models.sliding_mode import DEFAULT_K1, DEFAULT_K2, OptimalSlidingMode
 from ..models.validation import NON_NEGATIVE, POSITIVE
 
 from .base import SlaveError, UamsSlave
@@ -59,8 +60,9 @@ class SdreController(UamsSlave):
         self.real_output("controllability", None,
                          "smallest singular value of the column-normalised controllability matrix of (A(x), B(x))")
         self.real_output("J", None, "accumulated cost 1/2 int (e^T Q e + R u^2) dt, eq. 3.4")
+        n = len(self.default_q)
         for i, q in enumerate(self.default_q, 1):
-            self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q4))", NON_NEGATIVE)
+            self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}))", NON_NEGATIVE)
         self.real_parameter("R", self.default_r, None, "weight of the control input", POSITIVE)
         self.integer_parameter("mode", 0, dict(enumerate(MODES)), "how P and z are obtained")
         self.integer_parameter("on_failure", 0, ON_FAILURE,
@@ -86,21 +88,24 @@ class SdreController(UamsSlave):
 
     # -- FMI behaviour ------------------------------------------------------------------
     def design(self) -> Design:
-        return Design(tuple(getattr(self, f"Q{i}") for i in range(1, 5)), self.R, np.eye(4))
+        n = len(self.default_q)
+        return Design(tuple(getattr(self, f"Q{i}") for i in range(1, n + 1)), self.R, np.eye(n))
 
     def known_input(self) -> np.ndarray | None:
         """The known input D of eq. 3.37 (None: none)."""
         return None
 
     def initialize(self) -> None:
-        factorize = self.factorization()
-        design = self.design()
         try:
-            self.tracker = Tracker(factorize, design, MODES[self.mode], self.max_substep,
-                                   self.min_controllability, self.P_max)
+            self.tracker = self.make_tracker()
         except ControllerFailure as err:
             raise SlaveError(f"cannot design the controller at the operating point: {err}") from None
         self._cache = None
+
+    def make_tracker(self):
+        """The controller's state machine: evaluate(x, ref, known) and advance(x, ref, h, ev)."""
+        return Tracker(self.factorization(), self.design(), MODES[self.mode], self.max_substep,
+                       self.min_controllability, self.P_max)
 
     def _evaluate(self) -> dict:
         if self._cache is None:
@@ -272,3 +277,46 @@ class SdreIntegralPendubot(SdrePendubot):
 
     def after_step(self, h: float) -> None:
         self.Phi += h * (self.q2 - self.r)
+
+
+class _SlidingModeAdapter:
+    """OptimalSlidingMode behind the Tracker interface the controller FMU drives."""
+
+    def __init__(self, smc: OptimalSlidingMode):
+        self.smc, self.cost = smc, 0.0
+
+    def evaluate(self, x: np.ndarray, ref: np.ndarray, known=None) -> dict:
+        return self.smc.evaluate(x, ref[1], ref[3])
+
+    def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
+        self.cost += h * evaluated["stage_cost"]
+        self.smc.advance(x, ref[1], ref[3], h, evaluated)
+
+
+class SmcPendubot(SdrePendubot):
+    """Optimal sliding-mode tracking controller for the Pendubot (thesis section 3.3, 4.1.5;
+    model: fmus.models.sliding_mode): regular form, the SDRE law on the reduced first block
+    (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *, and
+    super-twisting (gains k1, k2 on the normalised sigma' = nu + phi) drives
+    sigma = v* - q2' to zero. Output sigma is the sliding variable."""
+
+    description = __doc__
+    default_q, default_r = (2000.0, 1.0, 10.0), 1.0
+    output_dependencies = {**SdrePendubot.output_dependencies,
+                           "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.sigma = 0.0
+        self.real_output("sigma", "rad/s", "sliding variable v* - q2'")
+        self.real_parameter("k1", DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
+        self.real_parameter("k2", DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
+
+    sigma = _computed(lambda self: self._evaluate().get("sigma", 0.0))
+
+    def make_tracker(self):
+        params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+        design = self.design()
+        return _SlidingModeAdapter(OptimalSlidingMode(
+            params, design.q, design.r, self.k1, self.k2, mode=MODES[self.mode],
+            max_substep=self.max_substep))

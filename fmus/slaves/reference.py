@@ -1,0 +1,32 @@
+"""Shared FMI part of the reference sources: outputs r [rad] and dr [rad/s] computed from the
+present time, so they are right in initialisation mode (InitialUnknowns) and after each step
+(at the step's end time)."""
+from __future__ import annotations
+
+from .base import UamsSlave
+
+
+class ReferenceSlave(UamsSlave):
+    """Subclasses declare their parameters and implement :meth:`signal`."""
+
+    r_description = "reference"
+    dr_description = "time derivative of the reference"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.t = 0.0
+        self.real_output("r", "rad", self.r_description)
+        self.real_output("dr", "rad/s", self.dr_description)
+
+    def signal(self, t: float) -> tuple[float, float]:
+        """(r, dr) at time t from the parameters."""
+        raise NotImplementedError
+
+    r = property(lambda self: self.signal(self.t)[0], lambda self, value: None)
+    dr = property(lambda self: self.signal(self.t)[1], lambda self, value: None)
+
+    def setup_experiment(self, start_time: float, *args) -> None:
+        self.t = start_time
+
+    def step(self, t: float, h: float) -> None:
+        self.t = t + h
