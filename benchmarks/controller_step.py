@@ -1,4 +1,4 @@
-"""Benchmark: cost of one controller step per mode (online, algebraic, lqr) for both plants.
+"""Benchmark: cost of one controller step per mode (online, algebraic, lqr, preview), both plants.
 
 A controller step is one evaluation of u (and its diagnostics) plus the advance of its state
 over the 1 ms sample, measured on the FMI-free model (the FMU adds its FMI call cost, see
@@ -51,7 +51,8 @@ def main() -> None:
             start = time.perf_counter()
             for x in xs:
                 ref = np.array([-x[1], x[1], -x[3], x[3]])
-                ev = tracker.evaluate(x, ref)
+                rate = np.array([-x[3], x[3], 0.04 * x[1], -0.04 * x[1]])
+                ev = tracker.evaluate(x, ref, None, rate)
                 tracker.advance(x, ref, 1e-3, ev)
             cost[mode] = (time.perf_counter() - start) / len(xs)
         print(f"{plant}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())

@@ -68,9 +68,10 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
         t = k * step
         chi, dchi = sine(t, amplitude, omega)
         ref = np.array([-chi, chi, -dchi, dchi])
+        ref_rate = np.array([-dchi, dchi, omega ** 2 * chi, -omega ** 2 * chi])
         x = np.array(sdc.pendubot_to_sdc_state(q))
         try:
-            ev = tracker.evaluate(x, ref)
+            ev = tracker.evaluate(x, ref, None, ref_rate)
             tracker.advance(x, ref, step, ev)
         except ControllerFailure:
             return rows[:k]

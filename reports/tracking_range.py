@@ -52,7 +52,7 @@ def tracking_range(mode: str, low: float = 0.05, high: float = 3.0, tol: float =
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--modes", nargs="*", default=["online", "algebraic", "lqr"])
+    parser.add_argument("--modes", nargs="*", default=["online", "algebraic", "lqr", "preview"])
     args = parser.parse_args()
     for mode in args.modes:
         a = tracking_range(mode)

@@ -14,7 +14,7 @@ from cosim.master import MasterError, run
 from tests.fmi_harness import instance
 
 SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
-ONLINE, ALGEBRAIC, LQR = 0, 1, 2
+ONLINE, ALGEBRAIC, LQR, PREVIEW = 0, 1, 2, 3
 
 
 def _pendubot(fmu_dir, mode, stop_time=16.0, amplitude=1.2):
@@ -213,3 +213,22 @@ def test_sliding_mode_tracks_and_rejects_matched_disturbances_better_than_sdre(f
             assert np.max(np.abs(d["controller.sigma"][d["time"] > 0.5])) < 0.05
     assert worst["SmcPendubot"] < 0.3  # bounded: well inside the 1.2 rad amplitude
     assert rms["SmcPendubot"] < rms["SdrePendubot"]
+
+
+@pytest.mark.slow
+def test_preview_mode_cuts_the_tracking_error_tenfold(fmu_dir, pendubot_online):
+    """z from its backward-time equation over the known (exosystem) reference instead of the
+    thesis's forward integration: the lag, and so the error, nearly vanish."""
+    d = _pendubot(fmu_dir, PREVIEW)
+    m = _after(d, 5.0)
+    rms = lambda data: float(np.sqrt(np.mean((data["reference.r"][m] - data["plant.q2"][m]) ** 2)))  # noqa: E731
+    assert rms(d) * 10 < rms(pendubot_online)
+    assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+
+
+def test_preview_is_not_offered_with_integral_action(fmu_paths):
+    with instance(fmu_paths["SdreIntegralPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            c.set(mode=3)
+        assert "mode = 3 refused" in " ".join(c.sink.errors())

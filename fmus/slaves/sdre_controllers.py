@@ -36,6 +36,7 @@ class SdreController(UamsSlave):
     """
 
     state_inputs: tuple[str, str, str, str]
+    modes: tuple[str, ...] = MODES
     control_name: str
     control_unit: str
     default_q: tuple[float, float, float, float]
@@ -64,7 +65,7 @@ class SdreController(UamsSlave):
         for i, q in enumerate(self.default_q, 1):
             self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}))", NON_NEGATIVE)
         self.real_parameter("R", self.default_r, None, "weight of the control input", POSITIVE)
-        self.integer_parameter("mode", 0, dict(enumerate(MODES)), "how P and z are obtained")
+        self.integer_parameter("mode", 0, dict(enumerate(self.modes)), "how P and z are obtained")
         self.integer_parameter("on_failure", 0, ON_FAILURE,
                                "what to do when (A(x), B(x)) is uncontrollable or the Riccati state diverges")
         self.real_parameter("min_controllability", 1e-9, None,
@@ -72,6 +73,8 @@ class SdreController(UamsSlave):
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
         self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
+        self.real_parameter("preview_omega", 0.2, "rad/s",
+                            "frequency of the reference the preview mode assumes (0: constant)", NON_NEGATIVE)
 
     # -- plant-specific parts -----------------------------------------------------------
     def factorization(self):
@@ -91,6 +94,11 @@ class SdreController(UamsSlave):
         n = len(self.default_q)
         return Design(tuple(getattr(self, f"Q{i}") for i in range(1, n + 1)), self.R, np.eye(n))
 
+    def reference_rate(self) -> np.ndarray:
+        """The reference vector's derivative for a reference from the exosystem (eq. 4.11-4.12)
+        of frequency preview_omega (r'' = -omega^2 r); used by the preview mode."""
+        raise NotImplementedError
+
     def known_input(self) -> np.ndarray | None:
         """The known input D of eq. 3.37 (None: none)."""
         return None
@@ -105,7 +113,7 @@ class SdreController(UamsSlave):
     def make_tracker(self):
         """The controller's state machine: evaluate(x, ref, known) and advance(x, ref, h, ev)."""
         return Tracker(self.factorization(), self.design(), MODES[self.mode], self.max_substep,
-                       self.min_controllability, self.P_max)
+                       self.min_controllability, self.P_max, self.preview_omega)
 
     def _evaluate(self) -> dict:
         if self._cache is None:
@@ -113,7 +121,7 @@ class SdreController(UamsSlave):
                 return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
             x, ref = self.state(), self.reference()
             try:
-                ev = self.tracker.evaluate(x, ref, self.known_input())
+                ev = self.tracker.evaluate(x, ref, self.known_input(), self.reference_rate())
             except ControllerFailure as err:
                 ev = self._safe_mode(err)
             u = ev["u"]
@@ -194,6 +202,10 @@ class SdrePendubot(SdreController):
     def reference(self) -> np.ndarray:
         return np.array([-self.r, self.r, -self.dr, self.dr])
 
+    def reference_rate(self) -> np.ndarray:
+        w2 = self.preview_omega ** 2
+        return np.array([-self.dr, self.dr, w2 * self.r, -w2 * self.r])
+
 
 class SdreRotaryPendulum(SdreController):
     """SDRE tracking controller for the rotary pendulum on the SRV02, output: the motor
@@ -239,6 +251,9 @@ class SdreRotaryPendulum(SdreController):
     def reference(self) -> np.ndarray:
         return np.array([self.r, 0.0, self.dr, 0.0])
 
+    def reference_rate(self) -> np.ndarray:
+        return np.array([self.dr, 0.0, -self.preview_omega ** 2 * self.r, 0.0])
+
 
 class SdreIntegralPendubot(SdrePendubot):
     """SDRE tracking with integral action for the Pendubot (Theorem 4, section 4.1.4): the
@@ -247,6 +262,7 @@ class SdreIntegralPendubot(SdrePendubot):
     disturbance. Other parameters as SdrePendubot."""
 
     description = __doc__
+    modes = MODES[:3]  # no preview with the integrator's known input
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -275,6 +291,9 @@ class SdreIntegralPendubot(SdrePendubot):
     def known_input(self) -> np.ndarray:
         return np.array([-self.r, 0.0, 0.0, 0.0, 0.0])
 
+    def reference_rate(self) -> None:
+        return None  # the preview mode is not offered with integral action
+
     def after_step(self, h: float) -> None:
         self.Phi += h * (self.q2 - self.r)
 
@@ -285,7 +304,7 @@ class _SlidingModeAdapter:
     def __init__(self, smc: OptimalSlidingMode):
         self.smc, self.cost = smc, 0.0
 
-    def evaluate(self, x: np.ndarray, ref: np.ndarray, known=None) -> dict:
+    def evaluate(self, x: np.ndarray, ref: np.ndarray, known=None, ref_rate=None) -> dict:
         return self.smc.evaluate(x, ref[1], ref[3])
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
@@ -301,6 +320,7 @@ class SmcPendubot(SdrePendubot):
     sigma = v* - q2' to zero. Output sigma is the sliding variable."""
 
     description = __doc__
+    modes = MODES[:3]  # the first block's reference has no preview here
     default_q, default_r = (2000.0, 1.0, 10.0), 1.0
     output_dependencies = {**SdrePendubot.output_dependencies,
                            "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
