@@ -6,7 +6,7 @@ link 2 stays within 0.05 rad of upright after 5 s (|q1 + q2 - pi/2| < 0.05) and 
 q2 - chi after 5 s is below 25 % of A. The largest such A is found by bisection between
 0.05 and 3 rad to 0.01 rad (the pass/fail boundary is assumed to be single, as checked by
 the sweep at the grid points printed). Plant and controller use the appendix F model.
-Run: python reports/tracking_range.py [--modes online algebraic lqr]
+Run: python reports/tracking_range.py [--modes online algebraic lqr preview]
 """
 from __future__ import annotations
 
