@@ -15,6 +15,8 @@ class ReferenceSlave(UamsSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.t = 0.0
+        self._cached_t: float | None = None
+        self._cached = (0.0, 0.0)
         self.real_output("r", "rad", self.r_description)
         self.real_output("dr", "rad/s", self.dr_description)
 
@@ -22,8 +24,16 @@ class ReferenceSlave(UamsSlave):
         """(r, dr) at time t from the parameters."""
         raise NotImplementedError
 
-    r = property(lambda self: self.signal(self.t)[0], lambda self, value: None)
-    dr = property(lambda self: self.signal(self.t)[1], lambda self, value: None)
+    def _now(self) -> tuple[float, float]:
+        """signal(t) at the present time, computed once per step (r and dr read together);
+        before initialisation it follows parameter changes."""
+        if not self.initialized or self._cached_t != self.t:
+            self._cached = self.signal(self.t)
+            self._cached_t = self.t
+        return self._cached
+
+    r = property(lambda self: self._now()[0], lambda self, value: None)
+    dr = property(lambda self: self._now()[1], lambda self, value: None)
 
     def setup_experiment(self, start_time: float, *args) -> None:
         self.t = start_time
