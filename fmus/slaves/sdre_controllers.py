@@ -27,6 +27,16 @@ _PENDUBOT_UNITS = dict(theta1="kg.m2", theta2="kg.m2", theta3="kg.m2", theta4="k
                        mu1="N.m.s/rad", mu2="N.m.s/rad", g="m/s2")
 
 
+def _computed(getter):
+    """A read-only output computed on demand (pythonfmu writes the declared start: ignored)."""
+    return property(getter, lambda self, value: None)
+
+
+def _dependencies(state_inputs: tuple[str, ...], control: str, tracked: str) -> dict:
+    """Direct feedthrough of a tracking controller's outputs (ModelStructure)."""
+    return {control: (*state_inputs, "r", "dr"), "e": (tracked, "r"), "controllability": state_inputs}
+
+
 class SdreController(UamsSlave):
     """Common FMI part: inputs, weights, mode, diagnostics, failure handling.
 
@@ -158,10 +168,8 @@ class SdreController(UamsSlave):
     def output_u(self) -> float:
         return self._evaluate()["u"]
 
-
-def _computed(getter):
-    """A read-only output computed on demand (pythonfmu writes the declared start: ignored)."""
-    return property(getter, lambda self, value: None)
+    controllability = _computed(lambda self: self._evaluate()["controllability"])
+    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
 
 
 class SdrePendubot(SdreController):
@@ -174,9 +182,7 @@ class SdrePendubot(SdreController):
     state_inputs = ("q1", "q2", "dq1", "dq2")
     control_name, control_unit = "tau", "N.m"
     default_q, default_r = (2000.0, 1.0, 10.0, 1.0), 1.0  # eq. 4.3
-    output_dependencies = {"tau": ("q1", "q2", "dq1", "dq2", "r", "dr"),
-                           "e": ("q2", "r"),
-                           "controllability": ("q1", "q2", "dq1", "dq2")}
+    output_dependencies = _dependencies(state_inputs, "tau", "q2")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -186,8 +192,6 @@ class SdrePendubot(SdreController):
 
     tau = _computed(SdreController.output_u)
     e = _computed(lambda self: self.r - self.q2)
-    controllability = _computed(lambda self: self._evaluate()["controllability"])
-    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
 
     def factorization(self):
         try:
@@ -216,9 +220,7 @@ class SdreRotaryPendulum(SdreController):
     state_inputs = ("theta", "alpha", "dtheta", "dalpha")
     control_name, control_unit = "V", "V"
     default_q, default_r = (500.0, 1000.0, 10.0, 10.0), 30.0  # eq. 4.28
-    output_dependencies = {"V": ("theta", "alpha", "dtheta", "dalpha", "r", "dr"),
-                           "e": ("theta", "r"),
-                           "controllability": ("theta", "alpha", "dtheta", "dalpha")}
+    output_dependencies = _dependencies(state_inputs, "V", "theta")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -232,8 +234,6 @@ class SdreRotaryPendulum(SdreController):
 
     V = _computed(SdreController.output_u)
     e = _computed(lambda self: self.r - self.theta)
-    controllability = _computed(lambda self: self._evaluate()["controllability"])
-    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
 
     def factorization(self):
         try:
