@@ -136,7 +136,6 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     recorder = None
     started = time.perf_counter()
     try:
-        opened = {}
         for inst in scenario.instances:  # everything is checked before anything is instantiated
             opened[inst.name] = open_fmu(inst.fmu)
             slaves[inst.name] = None
@@ -163,11 +162,16 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             write_metadata(out / "run.json", meta | {"status": "running"})
             recorder = CsvRecorder(out / "results.csv", columns, units)
         rows = _execute(scenario, slaves, order, record, recorder, sink, progress)
+        for slave in slaves.values():
+            _call(sink, slave.name, "fmi2Terminate", slave.fmu.terminate)
         meta["status"] = "completed"
         return Result(np.rec.fromarrays(np.array(rows).T, names=columns), meta,
                       recorder.path if recorder else None)
     except (FmuInputError, MasterError) as err:
         meta["status"], meta["error"] = "failed", str(err)
+        raise
+    except BaseException as err:  # interrupted, or an unexpected fault: say so in run.json
+        meta["status"], meta["error"] = "failed", f"{type(err).__name__}: {err}"
         raise
     finally:
         meta["wall_time_s"] = time.perf_counter() - started
