@@ -13,6 +13,7 @@
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <libgen.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,6 +30,8 @@ typedef struct {
 
 static Inner inner;
 static int inner_loaded = 0;
+static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
+static char load_error[512] = "";
 
 typedef struct {
     fmi2Component component;             /* pythonfmu's instance */
@@ -39,21 +42,44 @@ typedef struct {
     int failed_in_call;                  /* an Error/Fatal message was logged in this call */
 } Wrapper;
 
-static int load_inner(void) {
+static void load_inner_once(void) {
     Dl_info info;
-    char path[4096];
-    if (inner_loaded) return 1;
-    if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) return 0;
-    strncpy(path, info.dli_fname, sizeof(path) - 64);
-    path[sizeof(path) - 64] = '\0';
-    strcat(dirname(path), "/pythonfmu-export.so");
+    char own[4096], path[4160];
+    const char *err;
+    if (!dladdr((void *)&load_inner_once, &info) || !info.dli_fname) {
+        snprintf(load_error, sizeof(load_error), "cannot find this library's own path");
+        return;
+    }
+    if (snprintf(own, sizeof(own), "%s", info.dli_fname) >= (int)sizeof(own) ||
+        snprintf(path, sizeof(path), "%s/pythonfmu-export.so", dirname(own)) >= (int)sizeof(path)) {
+        snprintf(load_error, sizeof(load_error), "the FMU's binary path is too long");
+        return;
+    }
     inner.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!inner.handle) return 0;
-#define FMI2_FN(name) inner.name = (name##TYPE *)dlsym(inner.handle, #name); if (!inner.name) return 0;
+    if (!inner.handle) {
+        err = dlerror();
+        snprintf(load_error, sizeof(load_error), "%s", err ? err : "dlopen failed");
+        return;
+    }
+#define FMI2_FN(name) inner.name = (name##TYPE *)dlsym(inner.handle, #name); \
+    if (!inner.name) { snprintf(load_error, sizeof(load_error), "missing " #name); \
+                       dlclose(inner.handle); inner.handle = NULL; return; }
 #include "status_shim_functions.h"
 #undef FMI2_FN
     inner_loaded = 1;
-    return 1;
+}
+
+/* Load pythonfmu's binary once per process (thread-safe); 1 when it is usable. */
+static int load_inner(void) {
+    pthread_once(&inner_once, load_inner_once);
+    return inner_loaded;
+}
+
+/* Release pythonfmu's binary when this library is unloaded. */
+__attribute__((destructor)) static void unload_inner(void) {
+    if (inner.handle) dlclose(inner.handle);
+    inner.handle = NULL;
+    inner_loaded = 0;
 }
 
 static void shim_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
@@ -85,7 +111,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!load_inner()) {
         if (functions && functions->logger)
             functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              "cannot load pythonfmu-export.so beside this FMU's binary: %s", dlerror());
+                              "cannot load pythonfmu-export.so beside this FMU's binary: %s", load_error);
         return NULL;
     }
     w = (Wrapper *)calloc(1, sizeof(Wrapper));

@@ -26,7 +26,7 @@ def compile_shim(output: Path) -> Path:
                          "binary from builders/status_shim.c")
     headers = Path(fmpy.__file__).parent / "c-code"
     cmd = [compiler, "-shared", "-fPIC", "-O2", "-Wall", f"-I{headers}", f"-I{HERE}",
-           "-o", str(output), str(SOURCE), "-ldl"]
+           "-o", str(output), str(SOURCE), "-ldl", "-lpthread"]
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"compiling {SOURCE} failed:\n{result.stderr}")

@@ -110,8 +110,10 @@ class Slave:
             if get_real(c, out_refs, n_out, out_values) > FMI_OK_OR_WARNING:
                 raise MasterError(_failure(sink, name, "fmi2GetReal", "Error", t))
             total = sum(out_values)
-            if total - total != 0.0:  # some output is NaN or infinite
-                bad = next(k for k in range(n_out) if not math.isfinite(out_values[k]))
+            if total - total != 0.0:  # some output is NaN or infinite (or the sum overflowed)
+                bad = next((k for k in range(n_out) if not math.isfinite(out_values[k])), None)
+                if bad is None:
+                    return
                 raise MasterError(f"instance {name}: output {self.out_names[bad]} became "
                                   f"{out_values[bad]!r}" + ("" if t is None else f" at t = {t:.9g} s"))
 
@@ -135,6 +137,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             "algorithm": scenario.algorithm, "fmus": {}}
     recorder = None
     started = time.perf_counter()
+    if out is not None:  # a new run never leaves an earlier run's results beside its own
+        for stale in ("results.csv", "run.json"):
+            (out / stale).unlink(missing_ok=True)
     try:
         for inst in scenario.instances:  # everything is checked before anything is instantiated
             opened[inst.name] = open_fmu(inst.fmu)
@@ -175,18 +180,29 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         raise
     finally:
         meta["wall_time_s"] = time.perf_counter() - started
-        if recorder is not None:
-            recorder.close()
-        if out is not None and (out / "run.json").exists():
-            write_metadata(out / "run.json", meta)
-        for slave in slaves.values():
-            if slave is not None and getattr(slave.fmu, "component", None) is not None:
-                try:
-                    slave.fmu.freeInstance()
-                except Exception:  # freeing a failed instance must not hide the first error
-                    pass
-        for _, unzipdir in opened.values():
-            remove_extracted(unzipdir)
+        try:
+            if recorder is not None:
+                recorder.close()
+            if out is not None:
+                write_metadata(out / "run.json", meta)
+        finally:
+            _release(slaves, opened)
+
+
+def _release(slaves: dict[str, Slave | None], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
+    """Free every instance (or unload a binary never instantiated) and remove the folders."""
+    for slave in slaves.values():
+        if slave is None:
+            continue
+        try:
+            if getattr(slave.fmu, "component", None) is not None:
+                slave.fmu.freeInstance()
+            else:
+                slave.fmu.freeLibrary()
+        except Exception:  # freeing a failed instance must not hide the first error
+            pass
+    for _, unzipdir in opened.values():
+        remove_extracted(unzipdir)
 
 
 def _load_binary(info: FmuInfo, unzipdir: Path, name: str) -> FMU2Slave:
@@ -339,8 +355,8 @@ def _execute(scenario, slaves, order_names, record, recorder, sink, progress) ->
     publish_at = {s.name: -1 for s in slow}
     for k in range(n_steps):
         t = t0 + k * h
-        if not jacobi:
-            _publish(slow, publish_at, k, slow_record, sink, t)
+        if not jacobi:  # values of the steps that end at t + h
+            _publish(slow, publish_at, k, slow_record, sink, t + h)
         due = schedule[k % cycle]
         if jacobi:
             for s in due:

@@ -125,18 +125,21 @@ def check_experiment(s: Scenario) -> None:
                 raise FmuInputError(f"{s.source}: instance {inst.name}: step {inst.step!r}: "
                                     "expected a finite number > 0 s")
             multiple(s.source, f"instance {inst.name}: step", inst.step, s.step)
+            multiple(s.source, "experiment stop_time - start_time", s.stop_time - s.start_time,
+                     inst.step, f"instance {inst.name}'s step")
     if s.record_interval is not None:
         if not (math.isfinite(s.record_interval) and s.record_interval > 0):
             raise FmuInputError(f"{s.source}: record interval {s.record_interval!r}: expected > 0 s")
         multiple(s.source, "record interval", s.record_interval, s.step)
 
 
-def multiple(source: str, label: str, value: float, base: float) -> int:
+def multiple(source: str, label: str, value: float, base: float,
+             base_label: str = "the base step") -> int:
     """``value / base`` as an int, or FmuInputError when it is not a whole number."""
     n = round(value / base)
     if n < 1 or abs(n * base - value) > 1e-9 * max(abs(value), base):
-        raise FmuInputError(f"{source}: {label} = {value!r} s is not an integer multiple of the "
-                            f"base step {base!r} s")
+        raise FmuInputError(f"{source}: {label} = {value!r} s is not an integer multiple of "
+                            f"{base_label} {base!r} s")
     return n
 
 

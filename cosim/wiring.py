@@ -115,12 +115,17 @@ def gauss_seidel_order(names: list[str], links: list[Link], source: str) -> list
 
 
 def _find_cycle(remaining: list[str], edges) -> list[Link]:
-    """One cycle among ``remaining`` (all of which lie on or after a cycle)."""
-    start, path, seen = remaining[0], [], {}
-    node = start
+    """One cycle among ``remaining``: every node left by the topological sort has a
+    predecessor left too, so walking predecessors must close a loop."""
+    incoming = {n: [] for n in remaining}
+    for a in remaining:
+        for b, link in edges[a]:
+            if b in incoming:
+                incoming[b].append((a, link))
+    path, seen, node = [], {}, remaining[0]
     while node not in seen:
         seen[node] = len(path)
-        nxt = next((b, link) for b, link in edges[node] if b in remaining)
-        path.append(nxt[1])
-        node = nxt[0]
-    return path[seen[node]:]
+        prev, link = incoming[node][0]
+        path.append(link)
+        node = prev
+    return list(reversed(path[seen[node]:]))

@@ -233,3 +233,31 @@ def test_recording_a_variable_twice(fmu_paths):
                    "instances": {"p": {"fmu": str(fmu_paths["Pendubot"])}},
                    "record": {"variables": ["p.q1", "p.q1"]}}, source="twice.toml")
     _expect(FmuInputError, lambda: run(s), "twice.toml", "p.q1", "listed twice")
+
+
+def test_algebraic_loop_found_from_a_downstream_instance(fmu_paths):
+    """An instance fed by the loop but not part of it comes first: the loop is still named."""
+    instances = {"d": {"fmu": str(fmu_paths["StateFeedback"])},
+                 "a": {"fmu": str(fmu_paths["StateFeedback"])},
+                 "b": {"fmu": str(fmu_paths["StateFeedback"])}}
+    s = _scenario(instances, [{"from": "a.u", "to": "b.x1"}, {"from": "b.u", "to": "a.x1"},
+                              {"from": "a.u", "to": "d.x1"}])
+    _expect(FmuInputError, lambda: run(s), "algebraic loop", "a.u -> b.x1", "b.u -> a.x1")
+
+
+def test_run_length_must_be_a_multiple_of_every_instance_step(fmu_paths):
+    _expect(FmuInputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "step": 0.03}},
+                                             stop_time=0.1),
+            "stop_time - start_time = 0.1 s is not an integer multiple of instance p's step 0.03 s")
+
+
+def test_failed_run_writes_run_json_and_removes_stale_results(fmu_paths, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.csv").write_text("old")
+    s = _scenario({"p": {"fmu": str(tmp_path / "missing.fmu")}})
+    with pytest.raises(FmuInputError):
+        run(s, out)
+    assert not (out / "results.csv").exists()
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["status"] == "failed" and "missing.fmu" in meta["error"]

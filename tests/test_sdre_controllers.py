@@ -232,3 +232,18 @@ def test_preview_is_not_offered_with_integral_action(fmu_paths):
         with pytest.raises(FMICallException):
             c.set(mode=3)
         assert "mode = 3 refused" in " ".join(c.sink.errors())
+
+
+def test_divergence_in_safe_mode_holds_the_safe_output(fmu_paths):
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(P_max=1.0, on_failure=2)
+        c.slave.exitInitializationMode()
+        c.set(q1=math.pi / 2 + 0.1)
+        assert c.get("tau")[0] != 0.0
+        c.slave.doStep(0.0, 1e-3)  # diverges: safe mode, not an error
+        c.set(q1=math.pi / 2 + 0.05)
+        assert c.get("tau") == [0.0]
+        c.slave.doStep(1e-3, 1e-3)
+        assert c.get("tau") == [0.0]
+        assert any(s == "WARNING" and "diverged" in m for _, s, m in c.sink.messages)

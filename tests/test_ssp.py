@@ -217,16 +217,16 @@ def test_import_takes_the_direction_of_a_connection_from_the_connector_kinds(exp
 
 # ------------------------------------------------------------------------------- libcosim
 
-def _compare(fmu_paths, tmp_path, **steps):
+def _compare(fmu_paths, tmp_path, stop_time=1.0, **steps):
     from cosim.master import run
 
-    scenario = motor_pendulum(fmu_paths, **steps)
+    scenario = motor_pendulum(fmu_paths, stop_time=stop_time, **steps)
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
     ours = run(scenario).data
     theirs = run_ssp_in_libcosim(ssp, scenario.step, scenario.stop_time,
                                  [tuple(v.split(".")) for v in RECORD])
     ours = np.column_stack([ours["time"], *(ours[v] for v in RECORD)])[1:]  # libcosim: no t = 0
-    assert ours.shape == theirs.shape == (1000, 1 + len(RECORD))
+    assert ours.shape == theirs.shape == (round(stop_time / 1e-3), 1 + len(RECORD))
     return ours, theirs
 
 
@@ -260,7 +260,8 @@ def test_libcosim_honours_the_step_size_hints(fmu_paths, tmp_path, steps):
 def test_libcosim_transfers_between_unrelated_rates_only_at_their_lcm(fmu_paths, tmp_path):
     # motor every 2 ms, pendulum every 3 ms: libcosim moves values between them only every
     # lcm = 6 ms, our master whenever the target steps; equal up to the first 6 ms, then not
-    ours, theirs = _compare(fmu_paths, tmp_path, motor_step=2e-3, pendulum_step=3e-3)
+    # (0.996 s: a whole number of both instances' steps)
+    ours, theirs = _compare(fmu_paths, tmp_path, stop_time=0.996, motor_step=2e-3, pendulum_step=3e-3)
     first = int(np.argmax(np.max(np.abs(ours - theirs)[:, 1:], axis=1) > 1e-9))
     assert first == 5  # the row at t = 6 ms
     assert np.max(np.abs(ours[:first] - theirs[:first])) < 1e-9

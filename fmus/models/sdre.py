@@ -40,6 +40,7 @@ import scipy.linalg as sl
 
 Factorization = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 MODES = ("online", "algebraic", "lqr", "preview")
+MAX_SUBSTEPS = 10_000  # per step of the online mode; beyond, the Riccati state counts as diverged
 
 
 class ControllerFailure(RuntimeError):
@@ -132,6 +133,9 @@ def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, d
     """
     rho = float(np.max(np.abs(np.linalg.eigvals(a - b @ b.T @ p / design.r))))
     n = max(1, int(np.ceil(h / max_substep - 1e-9)), int(np.ceil(2.0 * rho * h / 2.5)))
+    if n > MAX_SUBSTEPS:
+        raise ControllerFailure(f"the Riccati state is too stiff to integrate: the closed loop's "
+                                f"spectral radius {rho:.3g} 1/s needs {n} sub-steps in {h:g} s")
     dt = h / n
     for _ in range(n):
         k1 = _rates(p, z, a, b, design, ref, known)

@@ -59,6 +59,7 @@ class SdreController(UamsSlave):
         self._cache: dict | None = None
         self._last_u = 0.0
         self._warned = False
+        self._diverged: ControllerFailure | None = None
         invalidate = lambda value: setattr(self, "_cache", None)  # noqa: E731
         for name, unit in zip(self.state_inputs, ("rad", "rad", "rad/s", "rad/s")):
             self.real_input(name, unit, f"measured {name} of the plant", on_set=invalidate)
@@ -131,6 +132,8 @@ class SdreController(UamsSlave):
                 return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
             x, ref = self.state(), self.reference()
             try:
+                if self._diverged is not None:
+                    raise self._diverged
                 ev = self.tracker.evaluate(x, ref, self.known_input(), self.reference_rate())
             except ControllerFailure as err:
                 ev = self._safe_mode(err)
@@ -159,6 +162,7 @@ class SdreController(UamsSlave):
                 self.tracker.advance(self.state(), self.reference(), h, ev)
             except ControllerFailure as err:
                 self._safe_mode(err)
+                self._diverged = err  # the safe mode holds from now on
         self.after_step(h)
         self._cache = None
 
@@ -335,7 +339,10 @@ class SmcPendubot(SdrePendubot):
     sigma = _computed(lambda self: self._evaluate().get("sigma", 0.0))
 
     def make_tracker(self):
-        params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+        try:
+            params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+        except ValueError as err:
+            raise SlaveError(str(err)) from None
         design = self.design()
         return _SlidingModeAdapter(OptimalSlidingMode(
             params, design.q, design.r, self.k1, self.k2, mode=MODES[self.mode],
