@@ -23,13 +23,11 @@ from pythonfmu.builder import FmuBuilder
 
 import fmus
 
-from . import model_description
+from . import FMU_DIR, PLATFORM, model_description
 from .catalog import CATALOG
 from .status_shim import BuildError, compile_shim
 
-PLATFORM = "linux64"
 REQUIREMENTS = "numpy\nscipy\n"
-DEFAULT_OUT = Path("build") / "fmus"
 
 # pythonfmu 0.7's binary runs this file's source once more with the module's dict as globals
 # at every fmi2Instantiate, then releases one reference to that dict that it never owned.
@@ -65,7 +63,7 @@ def package_name(name: str) -> str:
     return f"uams_{name.lower()}_{digest.hexdigest()[:10]}"
 
 
-def build_fmu(name: str, out_dir: Path = DEFAULT_OUT) -> Path:
+def build_fmu(name: str, out_dir: Path = FMU_DIR) -> Path:
     """Build the FMU ``name`` into ``out_dir/<name>.fmu`` and return its path."""
     cls = slave_class(name)
     out_dir = Path(out_dir)
@@ -113,6 +111,6 @@ def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
     shutil.move(partial, target)
 
 
-def build_all(out_dir: Path = DEFAULT_OUT, names: list[str] | None = None) -> list[Path]:
+def build_all(out_dir: Path = FMU_DIR, names: list[str] | None = None) -> list[Path]:
     """Build every FMU of the catalog (or ``names``) and return their paths."""
     return [build_fmu(name, out_dir) for name in (names or list(CATALOG))]

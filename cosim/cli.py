@@ -9,9 +9,10 @@ from .blas_threads import prefer_single_threaded_blas
 
 prefer_single_threaded_blas()  # before numpy is first imported
 
+from builders import FMU_DIR as DEFAULT_FMU_DIR
+
 from .fmu_info import FmuInputError
 
-DEFAULT_FMU_DIR = Path("build") / "fmus"
 
 
 def _resolve_fmu(name_or_path: str, fmu_dir: Path) -> Path:

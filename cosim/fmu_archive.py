@@ -6,9 +6,10 @@ import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from builders import PLATFORM
+
 from .fmu_info import FmuInfo, FmuInputError, read_fmu
 
-PLATFORM = "linux64"
 
 
 def check_archive(path: Path) -> None:

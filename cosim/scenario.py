@@ -37,10 +37,11 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from builders import FMU_DIR as DEFAULT_FMU_DIR
+
 from .fmu_info import FmuInputError
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
-DEFAULT_FMU_DIR = Path("build") / "fmus"
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ z' = (A_a - B_a R^-1 B_a^T P)^T z - P D + C_a^T Q r (time-reversed, as above).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -55,11 +56,16 @@ class Design:
     r: float
     c: np.ndarray
 
-    @property
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """diag(Q) as an array."""
+        return np.array(self.q, dtype=float)
+
+    @cached_property
     def ctqc(self) -> np.ndarray:
         return self.c.T @ np.diag(self.q) @ self.c
 
-    @property
+    @cached_property
     def ctq(self) -> np.ndarray:
         return self.c.T @ np.diag(self.q)
 
@@ -110,10 +116,10 @@ def control(p: np.ndarray, z: np.ndarray, x: np.ndarray, b: np.ndarray, design: 
     return float(-(b[:, 0] @ (p @ x - z)) / design.r)
 
 
-def _rates(p, z, a, b, design, ref, known):
-    brb = b @ b.T / design.r
-    dp = design.ctqc - p @ brb @ p + a.T @ p + p @ a
-    dz = (a - brb @ p).T @ z + design.ctq @ ref
+def _rates(p, z, a, brb, ctqc, forcing, known):
+    """Right-hand sides of the time-reversed (3.8)-(3.9); brb = B R^-1 B^T, forcing = C^T Q r."""
+    dp = ctqc - p @ brb @ p + a.T @ p + p @ a
+    dz = (a - brb @ p).T @ z + forcing
     if known is not None:
         dz = dz - p @ known
     return dp, dz
@@ -131,17 +137,19 @@ def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, d
     Riccati solution (after a jump of the state, say) this takes more sub-steps instead of
     diverging.
     """
-    rho = float(np.max(np.abs(np.linalg.eigvals(a - b @ b.T @ p / design.r))))
+    brb = b @ b.T / design.r  # held over the step, as A, B and r are
+    args = (a, brb, design.ctqc, design.ctq @ ref, known)
+    rho = float(np.max(np.abs(np.linalg.eigvals(a - brb @ p))))
     n = max(1, int(np.ceil(h / max_substep - 1e-9)), int(np.ceil(2.0 * rho * h / 2.5)))
     if n > MAX_SUBSTEPS:
         raise ControllerFailure(f"the Riccati state is too stiff to integrate: the closed loop's "
                                 f"spectral radius {rho:.3g} 1/s needs {n} sub-steps in {h:g} s")
     dt = h / n
     for _ in range(n):
-        k1 = _rates(p, z, a, b, design, ref, known)
-        k2 = _rates(p + 0.5 * dt * k1[0], z + 0.5 * dt * k1[1], a, b, design, ref, known)
-        k3 = _rates(p + 0.5 * dt * k2[0], z + 0.5 * dt * k2[1], a, b, design, ref, known)
-        k4 = _rates(p + dt * k3[0], z + dt * k3[1], a, b, design, ref, known)
+        k1 = _rates(p, z, *args)
+        k2 = _rates(p + 0.5 * dt * k1[0], z + 0.5 * dt * k1[1], *args)
+        k3 = _rates(p + 0.5 * dt * k2[0], z + 0.5 * dt * k2[1], *args)
+        k4 = _rates(p + dt * k3[0], z + dt * k3[1], *args)
         p = p + dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         z = z + dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         p = 0.5 * (p + p.T)  # keep P symmetric against round-off
@@ -197,7 +205,7 @@ class Tracker:
             raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
         e = ref - self.design.c @ x
         return {"u": u, "controllability": measure, "error_norm": float(np.linalg.norm(e)),
-                "stage_cost": 0.5 * float(e @ (np.array(self.design.q) * e) + self.design.r * u * u),
+                "stage_cost": 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u),
                 "_a": a, "_b": b, "_known": known}
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
