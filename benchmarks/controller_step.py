@@ -13,7 +13,6 @@ from cosim.blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
-import math
 import time
 
 import numpy as np
@@ -52,7 +51,7 @@ def main() -> None:
             for x in xs:
                 ref = np.array([-x[1], x[1], -x[3], x[3]])
                 rate = np.array([-x[3], x[3], 0.04 * x[1], -0.04 * x[1]])
-                ev = tracker.evaluate(x, ref, None, rate)
+                ev = tracker.evaluate(x, ref, rate)
                 tracker.advance(x, ref, 1e-3, ev)
             cost[mode] = (time.perf_counter() - start) / len(xs)
         print(f"{plant}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())

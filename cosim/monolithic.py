@@ -71,7 +71,7 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
         ref_rate = np.array([-dchi, dchi, omega ** 2 * chi, -omega ** 2 * chi])
         x = np.array(sdc.pendubot_to_sdc_state(q))
         try:
-            ev = tracker.evaluate(x, ref, None, ref_rate)
+            ev = tracker.evaluate(x, ref, ref_rate)
             tracker.advance(x, ref, step, ev)
         except ControllerFailure:
             return rows[:k]

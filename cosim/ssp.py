@@ -45,7 +45,7 @@ from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
 
 from .fmu_info import FmuInfo, FmuInputError, read_fmu
-from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment, multiple
+from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
 
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"

@@ -147,9 +147,15 @@ def _with_controller(s, fmu_name):
 
 
 @pytest.mark.slow
-def test_integral_action_tracks_closer_than_plain_sdre_algebraic(fmu_dir):
+@pytest.mark.parametrize("mode, amplitude", [(ALGEBRAIC, 1.2), (PREVIEW, 1.2), (ONLINE, 0.9)],
+                         ids=["algebraic", "preview", "online-0.9rad"])
+def test_integral_action_tracks_closer_than_plain_sdre_in_the_same_mode(fmu_dir, mode, amplitude):
+    """Theorem 4 against Theorem 3, same mode, same case. The thesis's own form (online, Qi =
+    80) loses the Pendubot at the 1.2 rad amplitude in our reproduction (its forward z lags the
+    integrator's slow mode; its tracking range is in reports/tracking_range.md), so online is
+    compared at 0.9 rad, inside that range."""
     s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(
-        stop_time=16.0, parameters={"controller.mode": ALGEBRAIC})
+        stop_time=16.0, parameters={"controller.mode": mode, "reference.A": amplitude})
     rms = {}
     for name in ("SdrePendubot", "SdreIntegralPendubot"):
         d = run(_with_controller(s, name)).data
@@ -159,21 +165,39 @@ def test_integral_action_tracks_closer_than_plain_sdre_algebraic(fmu_dir):
     assert rms["SdreIntegralPendubot"] < rms["SdrePendubot"]
 
 
+def _slowest_closed_loop_rate(qi: float, q2: float) -> float:
+    """Real part of the slowest eigenvalue of A_a - B_a R^-1 B_a^T P at the equilibrium with
+    q2 = r, link 2 upright (appendix F model, eq. 4.3 weights): the integrator's mode."""
+    from fmus.models import pendubot as pb
+    from fmus.models import sdc
+    from fmus.models.sdre import Design, algebraic_riccati
+    a, b = sdc.with_integrator(*sdc.pendubot(pb.PendubotParameters.appendix_f(), np.array([-q2, q2, 0, 0])), 1)
+    design = Design((qi, 2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(5))
+    eig = np.linalg.eigvals(a - design.brb(b) @ algebraic_riccati(a, b, design))
+    return float(eig[np.argmin(np.abs(eig.real))].real)
+
+
 @pytest.mark.slow
 def test_integral_action_removes_the_steady_error_of_a_constant_disturbance(fmu_dir):
-    """Constant reference 0.3 rad, constant 0.05 N.m disturbance at the shoulder: plain SDRE
-    keeps a steady error; with the integrator it decays towards zero."""
+    """Constant reference 0.3 rad, constant 0.05 N.m disturbance at the shoulder, online mode:
+    plain SDRE keeps a constant error; with the integrator the error goes to zero
+    exponentially, at the rate of the integrator's closed-loop mode predicted by the linear
+    theory at that equilibrium (-0.2 1/s: a factor 7.4 every 10 s)."""
     s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(
         stop_time=40.0, parameters={"controller.mode": ONLINE, "reference.A": 0.0,
                                     "reference.offset": 0.3, "plant.tau_d1": 0.05})
-    final = {}
+    errors = {}
     for name in ("SdrePendubot", "SdreIntegralPendubot"):
         d = run(_with_controller(s, name)).data
         e = d["reference.r"] - d["plant.q2"]
-        final[name] = (abs(e[-1]), abs(e[np.searchsorted(d["time"], 20.0)]))
-    plain, integral = final["SdrePendubot"], final["SdreIntegralPendubot"]
-    assert plain[0] > 1e-4  # the disturbance leaves a steady error without the integrator
-    assert integral[0] < 0.3 * plain[0] and integral[0] < integral[1]  # smaller, and decaying
+        errors[name] = np.abs(e[np.searchsorted(d["time"], [20.0, 30.0, 39.9])])
+    plain, integral = errors["SdrePendubot"], errors["SdreIntegralPendubot"]
+    assert plain[-1] > 1e-4 and np.ptp(plain) < 1e-2 * plain[-1]  # a steady error without the integrator
+    assert integral[-1] < 0.1 * plain[-1]
+    measured = math.log(integral[2] / integral[1]) / 9.9
+    predicted = _slowest_closed_loop_rate(80.0, 0.3)
+    assert measured == pytest.approx(predicted, rel=0.05)
+    assert math.log(integral[1] / integral[0]) / 10.0 == pytest.approx(predicted, rel=0.05)
 
 
 # -- optimal sliding mode (section 3.3, 4.1.5) ----------------------------------------------
@@ -226,12 +250,23 @@ def test_preview_mode_cuts_the_tracking_error_tenfold(fmu_dir, pendubot_online):
     assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
 
 
-def test_preview_is_not_offered_with_integral_action(fmu_paths):
-    with instance(fmu_paths["SdreIntegralPendubot"]) as c:
+def test_preview_is_not_offered_with_the_sliding_mode(fmu_paths):
+    with instance(fmu_paths["SmcPendubot"]) as c:
         c.slave.enterInitializationMode()
         with pytest.raises(FMICallException):
             c.set(mode=3)
         assert "mode = 3 refused" in " ".join(c.sink.errors())
+
+
+def test_integral_output_phi_integrates_the_tracking_error(fmu_paths):
+    with instance(fmu_paths["SdreIntegralPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(Phi_0=0.25)
+        c.slave.exitInitializationMode()
+        c.set(q1=math.pi / 2 - 0.3, q2=0.4, r=0.3)
+        for k in range(10):
+            c.slave.doStep(k * 1e-3, 1e-3)
+        assert c.get("Phi")[0] == pytest.approx(0.25 + 10 * 1e-3 * 0.1, rel=1e-12)
 
 
 def test_divergence_in_safe_mode_holds_the_safe_output(fmu_paths):

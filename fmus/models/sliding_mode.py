@@ -203,21 +203,21 @@ class OptimalSlidingMode:
     sigma = v* - x4 (eq. 3.53, 3.59) for the second; module docstring for the derivation.
 
     ``x`` is the measured state (q1 - pi/2, q2, q1', q2'), ``chi``, ``dchi`` [rad, rad/s] the
-    reference for q2 and its rate. ``q``, ``r``: first-block weights; ``mode`` as in
-    :class:`fmus.models.sdre.Tracker` (``online``: the thesis's forward-integrated P, z);
+    reference for q2 and its rate. ``q``, ``r``: first-block weights; ``options`` go to the
+    first block's :class:`fmus.models.sdre.Tracker` (``mode``: ``online``, the thesis's
+    forward-integrated P, z, by default, or ``algebraic``, ``lqr``; ``max_substep``, ...);
     ``k1`` [rad^(1/2)/s^(3/2)], ``k2`` [rad/s^3]: super-twisting gains on the normalised
     sigma' = nu + phi (u = nu / b, b = -g4 > 0), ``w0`` the integral term's initial value.
     """
 
     def __init__(self, p: PendubotParameters, q: tuple[float, float, float] = DEFAULT_Q,
                  r: float = DEFAULT_R, k1: float = DEFAULT_K1, k2: float = DEFAULT_K2,
-                 mode: str = "online", w0: float = 0.0, max_substep: float = 1e-3):
+                 w0: float = 0.0, **options):
         if not (k1 > 0 and k2 > 0):
             raise ValueError(f"super-twisting gains must be positive, got k1={k1!r}, k2={k2!r}")
         self.p, self.k1, self.k2, self.w = p, float(k1), float(k2), float(w0)
         self._x4 = 0.0
-        self.tracker = Tracker(self._factorize, Design(tuple(q), r, np.eye(3)), mode=mode,
-                               max_substep=max_substep)
+        self.tracker = Tracker(self._factorize, Design(tuple(q), r, np.eye(3)), **options)
 
     def _factorize(self, xr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # A1 needs the full state: the first block's x1' and the measured x4
@@ -250,3 +250,20 @@ class OptimalSlidingMode:
         self.tracker.advance(np.array(to_regular(self.p, x)[:3]),
                              first_block_reference(self.p, chi, dchi), h, evaluated["_tracker"])
         self.w -= h * self.k2 * _sign(evaluated["sigma"])
+
+
+class SlidingModeTracker:
+    """:class:`OptimalSlidingMode` behind the interface of :class:`fmus.models.sdre.Tracker`
+    on the Pendubot's reference vector (-chi, chi, -chi', chi'). The reference's rate is not
+    used: no ``preview`` mode here (tried with the first block's reference phasor, it lost
+    the Pendubot at 3.7 s on the 1.2 sin(0.2 t) case; not pursued)."""
+
+    def __init__(self, smc: OptimalSlidingMode):
+        self.smc, self.cost = smc, 0.0
+
+    def evaluate(self, x, ref: np.ndarray, ref_rate: np.ndarray | None = None) -> dict:
+        return self.smc.evaluate(x, ref[1], ref[3])
+
+    def advance(self, x, ref: np.ndarray, h: float, evaluated: dict) -> None:
+        self.cost += h * evaluated["stage_cost"]
+        self.smc.advance(x, ref[1], ref[3], h, evaluated)

@@ -6,7 +6,6 @@ accumulates the cost and, in the online mode, integrates P and z over the step.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
@@ -16,8 +15,8 @@ from ..models import motor_gearbox as mg
 from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
-from ..models.sdre import MODES, ControllerFailure, Design, Tracker
-from ..models.sliding_mode import DEFAULT_K1, DEFAULT_K2, OptimalSlidingMode
+from ..models.sdre import MODES, ControllerFailure, Design, IntegralAction, Tracker
+from ..models.sliding_mode import DEFAULT_K1, DEFAULT_K2, OptimalSlidingMode, SlidingModeTracker
 from ..models.validation import NON_NEGATIVE, POSITIVE
 
 from .base import SlaveError, UamsSlave
@@ -97,9 +96,6 @@ class SdreController(UamsSlave):
     def state(self) -> np.ndarray:
         raise NotImplementedError
 
-    def tracked(self) -> float:
-        raise NotImplementedError
-
     # -- FMI behaviour ------------------------------------------------------------------
     def design(self) -> Design:
         n = len(self.default_q)
@@ -110,10 +106,6 @@ class SdreController(UamsSlave):
         of frequency preview_omega (r'' = -omega^2 r); used by the preview mode."""
         raise NotImplementedError
 
-    def known_input(self) -> np.ndarray | None:
-        """The known input D of eq. 3.37 (None: none)."""
-        return None
-
     def initialize(self) -> None:
         try:
             self.tracker = self.make_tracker()
@@ -122,9 +114,14 @@ class SdreController(UamsSlave):
         self._cache = None
 
     def make_tracker(self):
-        """The controller's state machine: evaluate(x, ref, known) and advance(x, ref, h, ev)."""
-        return Tracker(self.factorization(), self.design(), MODES[self.mode], self.max_substep,
-                       self.min_controllability, self.P_max, self.preview_omega)
+        """The controller's state machine: evaluate(x, ref, ref_rate) and advance(x, ref, h, ev)."""
+        return Tracker(self.factorization(), self.design(), **self.tracker_options())
+
+    def tracker_options(self) -> dict:
+        """The parameters every SDRE-based law shares (keyword arguments of Tracker)."""
+        return dict(mode=MODES[self.mode], max_substep=self.max_substep,
+                    min_controllability=self.min_controllability, p_max=self.P_max,
+                    preview_omega=self.preview_omega)
 
     def _evaluate(self) -> dict:
         if self._cache is None:
@@ -134,7 +131,7 @@ class SdreController(UamsSlave):
             try:
                 if self._diverged is not None:
                     raise self._diverged
-                ev = self.tracker.evaluate(x, ref, self.known_input(), self.reference_rate())
+                ev = self.tracker.evaluate(x, ref, self.reference_rate())
             except ControllerFailure as err:
                 ev = self._safe_mode(err)
             u = ev["u"]
@@ -163,11 +160,7 @@ class SdreController(UamsSlave):
             except ControllerFailure as err:
                 self._safe_mode(err)
                 self._diverged = err  # the safe mode holds from now on
-        self.after_step(h)
         self._cache = None
-
-    def after_step(self, h: float) -> None:
-        """Advance states of the controller's own (the integrator of integral action)."""
 
     def output_u(self) -> float:
         return self._evaluate()["u"]
@@ -263,57 +256,23 @@ class SdreIntegralPendubot(SdrePendubot):
     """SDRE tracking with integral action for the Pendubot (Theorem 4, section 4.1.4): the
     state is augmented with Phi, Phi' = q2 - r (eq. 3.38-3.41, 4.4), weighted by Qi in the
     cost (3.42); it removes the steady error of a constant reference under a constant
-    disturbance. Other parameters as SdrePendubot."""
+    disturbance. Other parameters as SdrePendubot (in the preview mode the integrator's known
+    input -r enters z by its phasor, as the reference does)."""
 
     description = __doc__
-    modes = MODES[:3]  # no preview with the integrator's known input
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.Phi = 0.0
         self.real_parameter("Qi", 80.0, None, "weight of the integral of the tracking error", NON_NEGATIVE)
         self.real_parameter("Phi_0", 0.0, "rad.s", "initial value of the integral Phi", None)
+        self.Phi = 0.0
+        self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38)")
 
-    def design(self) -> Design:
-        q = (self.Qi, *(getattr(self, f"Q{i}") for i in range(1, 5)))
-        return Design(q, self.R, np.eye(5))
+    Phi = _computed(lambda self: self.tracker.phi if self.tracker else self.Phi_0)
 
-    def factorization(self):
-        plant = super().factorization()
-        return lambda xa: sdc.with_integrator(*plant(xa[1:]), tracked=1)
-
-    def initialize(self) -> None:
-        self.Phi = self.Phi_0
-        super().initialize()
-
-    def state(self) -> np.ndarray:
-        return np.concatenate([[self.Phi], super().state()])
-
-    def reference(self) -> np.ndarray:
-        return np.concatenate([[0.0], super().reference()])
-
-    def known_input(self) -> np.ndarray:
-        return np.array([-self.r, 0.0, 0.0, 0.0, 0.0])
-
-    def reference_rate(self) -> None:
-        return None  # the preview mode is not offered with integral action
-
-    def after_step(self, h: float) -> None:
-        self.Phi += h * (self.q2 - self.r)
-
-
-class _SlidingModeAdapter:
-    """OptimalSlidingMode behind the Tracker interface the controller FMU drives."""
-
-    def __init__(self, smc: OptimalSlidingMode):
-        self.smc, self.cost = smc, 0.0
-
-    def evaluate(self, x: np.ndarray, ref: np.ndarray, known=None, ref_rate=None) -> dict:
-        return self.smc.evaluate(x, ref[1], ref[3])
-
-    def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
-        self.cost += h * evaluated["stage_cost"]
-        self.smc.advance(x, ref[1], ref[3], h, evaluated)
+    def make_tracker(self):
+        return IntegralAction(self.factorization(), self.design(), self.Qi, tracked=1, phi0=self.Phi_0,
+                              **self.tracker_options())
 
 
 class SmcPendubot(SdrePendubot):
@@ -324,7 +283,7 @@ class SmcPendubot(SdrePendubot):
     sigma = v* - q2' to zero. Output sigma is the sliding variable."""
 
     description = __doc__
-    modes = MODES[:3]  # the first block's reference has no preview here
+    modes = MODES[:3]  # no preview (SlidingModeTracker says why)
     default_q, default_r = (2000.0, 1.0, 10.0), 1.0
     output_dependencies = {**SdrePendubot.output_dependencies,
                            "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
@@ -344,6 +303,5 @@ class SmcPendubot(SdrePendubot):
         except ValueError as err:
             raise SlaveError(str(err)) from None
         design = self.design()
-        return _SlidingModeAdapter(OptimalSlidingMode(
-            params, design.q, design.r, self.k1, self.k2, mode=MODES[self.mode],
-            max_substep=self.max_substep))
+        return SlidingModeTracker(OptimalSlidingMode(
+            params, design.q, design.r, self.k1, self.k2, **self.tracker_options()))

@@ -1,0 +1,126 @@
+"""The SDRE tracker's mathematics (fmus.models.sdre), FMI-free: the Riccati solver against
+scipy's, z against the equations it solves, and integral action's augmentation."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sl
+
+from fmus.models import motor_gearbox as mg
+from fmus.models import pendubot as pb
+from fmus.models import rotary_pendulum as rp
+from fmus.models import sdc
+from fmus.models.sdre import (ControllerFailure, Design, IntegralAction, Tracker, advance_online,
+                              algebraic_riccati, preview_z, steady_z)
+
+PENDUBOT = pb.PendubotParameters.appendix_f()
+PENDUBOT_DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+RIP_DESIGN = Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.eye(4))
+AUGMENTED_DESIGN = Design((80.0, 2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(5))
+
+
+def _pendubot(x):
+    return sdc.pendubot(PENDUBOT, x)
+
+
+def _rip(x):
+    return sdc.rotary_pendulum(rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3(), x)
+
+
+def _augmented(xa):
+    return sdc.with_integrator(*_pendubot(xa[1:]), tracked=1)
+
+
+CASES = [(_pendubot, PENDUBOT_DESIGN, 4), (_rip, RIP_DESIGN, 4), (_augmented, AUGMENTED_DESIGN, 5)]
+
+
+def _states(n: int, size: int, seed: int = 3) -> np.ndarray:
+    # angles within +-1.5 rad (inside the Pendubot's admissible region), rates within +-4 rad/s
+    x = np.random.default_rng(seed).uniform(-1.0, 1.0, (size, n))
+    x[:, -4:-2] *= 1.5
+    x[:, -2:] *= 4.0
+    return x
+
+
+@pytest.mark.parametrize("factorize, design, n", CASES, ids=["pendubot", "rip", "pendubot+integrator"])
+def test_riccati_solution_is_scipys_and_stabilising(factorize, design, n):
+    for x in _states(n, 200):
+        a, b = factorize(x)
+        p = algebraic_riccati(a, b, design)
+        reference = sl.solve_continuous_are(a, b, design.ctqc, np.array([[design.r]]))
+        assert np.max(np.abs(p - reference)) <= 1e-6 * np.max(np.abs(reference))
+        assert np.allclose(p, p.T, rtol=0, atol=1e-9 * np.max(np.abs(p)))
+        assert np.max(np.linalg.eigvals(a - design.brb(b) @ p).real) < 0
+
+
+def test_riccati_refuses_an_unstabilisable_pair():
+    a = np.diag([1.0, -1.0])  # the unstable mode is not reached by B
+    b = np.array([[0.0], [1.0]])
+    with pytest.raises(ControllerFailure, match="no stabilising solution"):
+        algebraic_riccati(a, b, Design((1.0, 1.0), 1.0, np.eye(2)))
+
+
+def test_riccati_refuses_a_non_finite_factorization():
+    with pytest.raises(ControllerFailure, match="not finite"):
+        algebraic_riccati(np.array([[np.nan]]), np.array([[1.0]]), Design((1.0,), 1.0, np.eye(1)))
+
+
+def _frozen(x):
+    a, b = _augmented(x)
+    return a, b, algebraic_riccati(a, b, AUGMENTED_DESIGN)
+
+
+def test_steady_z_is_the_limit_of_the_forward_integration_with_a_known_input():
+    """z of the algebraic mode = where the online mode's forward z (3.44, time-reversed) goes
+    for A, B, r and D held: two different computations of the same fixed point."""
+    x = np.array([0.1, -0.4, 0.4, 0.2, -0.1])
+    a, b, p = _frozen(x)
+    ref, known = np.array([0.0, -0.4, 0.4, 0.0, 0.0]), np.array([-0.4, 0.0, 0.0, 0.0, 0.0])
+    p_end, z_end = p, np.zeros(5)
+    for _ in range(200):  # 200 s
+        p_end, z_end = advance_online(p_end, z_end, a, b, AUGMENTED_DESIGN, ref, 1.0, 1e-2, known)
+    z = steady_z(a, b, p, AUGMENTED_DESIGN, ref, known)
+    # the slowest closed-loop mode (-0.2 1/s) has decayed by e^-40 over 200 s
+    assert np.max(np.abs(z_end - z)) < 1e-8 * np.max(np.abs(z))
+    assert np.max(np.abs(p_end - p)) < 1e-8 * np.max(np.abs(p))
+
+
+def test_preview_z_solves_the_backward_equation_for_a_sinusoidal_reference():
+    """With A, B frozen, r = Re(r_hat e^(j w t)) and D = (-r_2, 0): preview_z at each t is the
+    bounded solution of z' = -(A - B R^-1 B^T P)^T z + P D - C^T Q r (eq. 3.44), checked by
+    central differences of z along t."""
+    a, b, p = _frozen(np.array([0.0, -0.3, 0.3, 0.1, 0.05]))
+    w, amplitude, h = 0.2, 1.2, 1e-3
+    closed = a - AUGMENTED_DESIGN.brb(b) @ p
+
+    def signals(t):
+        chi, dchi = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t)
+        ref, rate = np.array([0, -chi, chi, -dchi, dchi]), np.array([0, -dchi, dchi, w * w * chi, -w * w * chi])
+        return ref, rate, np.array([-chi, 0, 0, 0, 0]), np.array([-dchi, 0, 0, 0, 0])
+
+    def z(t):
+        return preview_z(a, b, p, AUGMENTED_DESIGN, *signals(t)[:2], w, *signals(t)[2:])
+
+    for t in (0.0, 3.0, 11.0, 25.0):
+        ref, _, known, _ = signals(t)
+        dz = (z(t + h) - z(t - h)) / (2 * h)
+        rhs = -closed.T @ z(t) + p @ known - AUGMENTED_DESIGN.ctq @ ref
+        assert np.max(np.abs(dz - rhs)) < 1e-5 * np.max(np.abs(AUGMENTED_DESIGN.ctq @ ref))
+
+
+def test_integral_action_is_the_tracker_on_the_augmented_state():
+    """IntegralAction = Tracker on x_a = (Phi, x) with A_a, B_a of eq. 3.41 and D = (-r, 0):
+    same u as a hand-built augmented tracker, and Phi integrates q2 - r."""
+    x, ref = np.array([0.05, 0.2, 0.1, -0.1]), np.array([-0.3, 0.3, -0.02, 0.02])
+    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, 80.0, tracked=1, phi0=0.5, mode="algebraic")
+    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="algebraic")
+    expected = hand.evaluate(np.r_[0.5, x], np.r_[0.0, ref], known=np.array([-0.3, 0, 0, 0, 0]))["u"]
+    evaluated = law.evaluate(x, ref)
+    assert evaluated["u"] == pytest.approx(expected, rel=1e-12)
+    law.advance(x, ref, 1e-3, evaluated)
+    assert law.phi == pytest.approx(0.5 + 1e-3 * (0.2 - 0.3), rel=1e-12)
+
+
+def test_integral_action_needs_a_full_state_reference():
+    with pytest.raises(ValueError, match="C = I"):
+        IntegralAction(_pendubot, Design((1.0,), 1.0, np.array([[0.0, 1.0, 0.0, 0.0]])), 80.0, tracked=1)
