@@ -3,7 +3,7 @@
 For each FMU in :data:`builders.catalog.CATALOG` the build
 1. copies the ``fmus`` package under a name unique to the FMU and its content
    (:func:`package_name`) and writes an entry script that imports the slave class from it;
-2. lets pythonfmu pack both, so the FMU carries its own copy of the models (only numpy/scipy
+2. lets pythonfmu pack both, so the FMU carries its own copy of the models (only numpy/slycot
    come from the host, as resources/requirements.txt declares);
 3. rewrites modelDescription.xml (:mod:`builders.model_description`) and replaces the binary
    by the status adapter (:mod:`builders.status_shim`), with pythonfmu's library beside it.
@@ -27,7 +27,7 @@ from . import FMU_DIR, PLATFORM, model_description
 from .catalog import CATALOG
 from .status_shim import BuildError, compile_shim
 
-REQUIREMENTS = "numpy\nscipy\n"
+REQUIREMENTS = "numpy\nslycot\n"
 
 # pythonfmu 0.7's binary runs this file's source once more with the module's dict as globals
 # at every fmi2Instantiate, then releases one reference to that dict that it never owned.

@@ -18,7 +18,7 @@ import numpy as np
 
 from .csv_recorder import read_csv
 
-PACKAGES = ("uams-cosim", "fmpy", "pythonfmu", "numpy", "scipy", "libcosimpy")
+PACKAGES = ("uams-cosim", "fmpy", "pythonfmu", "numpy", "slycot", "libcosimpy")
 
 
 @dataclass

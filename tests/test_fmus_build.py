@@ -34,7 +34,7 @@ def test_model_description_carries_units_structure_and_capabilities(fmu_paths, n
     with zipfile.ZipFile(fmu_paths[name]) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
         names = z.namelist()
-        assert z.read("resources/requirements.txt").decode().split() == ["numpy", "scipy"]
+        assert z.read("resources/requirements.txt").decode().split() == ["numpy", "slycot"]
     assert root.find("CoSimulation").get("needsExecutionTool") == "false"
     defined = {u.get("name") for u in root.find("UnitDefinitions")}
     reals = [v for v in root.iter("ScalarVariable") if v.find("Real") is not None]

@@ -128,6 +128,45 @@ def test_diverging_riccati_state_is_an_error(fmu_paths):
         assert "Riccati state diverged" in " ".join(c.sink.errors())
 
 
+def _p0_parameters(p: np.ndarray) -> dict:
+    n = p.shape[0]
+    return {f"P0_{i + 1}{j + 1}": float(p[i, j]) for i in range(n) for j in range(i, n)}
+
+
+def test_initial_riccati_state_is_a_parameter_of_the_online_mode(fmu_paths):
+    """P0_given + P0_ij set P(0); the output is the FMI-free tracker's with that P(0)."""
+    from fmus.models import pendubot as pb
+    from fmus.models import sdc
+    from fmus.models.sdre import Design, Tracker
+    model = pb.PendubotParameters.appendix_f()
+    design = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+    factorize = lambda x: sdc.pendubot(model, x)  # noqa: E731
+    p0 = 2.0 * Tracker(factorize, design).p0
+    q = dict(q1=math.pi / 2 + 0.1, q2=-0.05, dq1=0.2, dq2=0.0, r=0.1, dr=0.02)
+    x = np.array(sdc.pendubot_to_sdc_state((q["q1"], q["q2"], q["dq1"], q["dq2"])))
+    ref = np.array([-0.1, 0.1, -0.02, 0.02])
+    taus = []
+    for given in (False, True):
+        with instance(fmu_paths["SdrePendubot"]) as c:
+            c.slave.enterInitializationMode()
+            c.set(P0_given=given, **_p0_parameters(p0))
+            c.slave.exitInitializationMode()
+            c.set(**q)
+            taus.append(c.get("tau")[0])
+    expected = Tracker(factorize, design, p_initial=p0).evaluate(x, ref)["u"]
+    assert taus[1] == pytest.approx(expected, rel=1e-12)
+    assert abs(taus[1] - taus[0]) > 1e-3 * abs(taus[0])  # the parameter matters
+
+
+def test_initial_riccati_state_must_be_positive_semi_definite(fmu_paths):
+    with instance(fmu_paths["SdreIntegralPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(P0_given=True, P0_11=1.0, P0_22=-1.0)
+        with pytest.raises(FMICallException):
+            c.slave.exitInitializationMode()
+        assert "P0_11..P0_55 refused: P(0) must be positive semi-definite" in " ".join(c.sink.errors())
+
+
 def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
     """alpha = pi/2: the pendulum's motion is not coupled to the input (b4 = 0)."""
     with instance(fmu_paths["SdreRotaryPendulum"]) as c:

@@ -180,12 +180,13 @@ class Tracker:
 
     ``factorize(x)`` gives A(x), B(x); ``min_controllability`` is the threshold of
     :func:`controllability` below which the pair counts as uncontrollable; ``p_max`` bounds
-    |P| (a larger entry means the Riccati state diverged).
+    |P| (a larger entry means the Riccati state diverged); ``p_initial`` is P(0) of the online
+    mode (default: the algebraic solution at the operating point x = 0), z(0) = 0.
     """
 
     def __init__(self, factorize: Factorization, design: Design, mode: str = "online",
                  max_substep: float = 1e-3, min_controllability: float = 1e-9,
-                 p_max: float = 1e9, preview_omega: float = 0.2):
+                 p_max: float = 1e9, preview_omega: float = 0.2, p_initial: np.ndarray | None = None):
         if mode not in MODES:
             raise ValueError(f"mode {mode!r}: expected one of {MODES}")
         self.factorize, self.design, self.mode = factorize, design, mode
@@ -194,7 +195,10 @@ class Tracker:
         n = design.c.shape[1]
         self.a0, self.b0 = factorize(np.zeros(n))
         self.p0 = algebraic_riccati(self.a0, self.b0, design)
-        self.p, self.z, self.cost = self.p0.copy(), np.zeros(n), 0.0
+        p = self.p0 if p_initial is None else np.asarray(p_initial, dtype=float)
+        if p.shape != (n, n):
+            raise ValueError(f"P(0) must be {n}x{n}, got shape {p.shape}")
+        self.p, self.z, self.cost = p.copy(), np.zeros(n), 0.0
 
     def evaluate(self, x: np.ndarray, ref: np.ndarray, ref_rate: np.ndarray | None = None,
                  known: np.ndarray | None = None, known_rate: np.ndarray | None = None) -> dict:

@@ -85,6 +85,13 @@ class SdreController(UamsSlave):
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
         self.real_parameter("preview_omega", 0.2, "rad/s",
                             "frequency of the reference the preview mode assumes (0: constant)", NON_NEGATIVE)
+        self.boolean_parameter("P0_given", False, "online mode: P(0) from P0_ij (true) or the algebraic "
+                                                  "Riccati solution at the operating point (false)")
+        order = self.riccati_order()
+        for i in range(1, order + 1):
+            for j in range(i, order + 1):
+                self.real_parameter(f"P0_{i}{j}", 0.0, None, f"entry ({i}, {j}) = ({j}, {i}) of P(0) "
+                                    "when P0_given (symmetric, positive semi-definite)")
 
     # -- plant-specific parts -----------------------------------------------------------
     def factorization(self):
@@ -97,6 +104,26 @@ class SdreController(UamsSlave):
         raise NotImplementedError
 
     # -- FMI behaviour ------------------------------------------------------------------
+    @classmethod
+    def riccati_order(cls) -> int:
+        """Dimension of P (the state the Riccati equation is on)."""
+        return len(cls.default_q)
+
+    def initial_riccati(self) -> np.ndarray | None:
+        """P(0) from the P0_ij parameters, or None (the default) unless P0_given."""
+        if not self.P0_given:
+            return None
+        n = self.riccati_order()
+        p = np.empty((n, n))
+        for i in range(n):
+            for j in range(i, n):
+                p[i, j] = p[j, i] = getattr(self, f"P0_{i + 1}{j + 1}")
+        smallest = float(np.linalg.eigvalsh(p)[0])
+        if smallest < -1e-12 * max(1.0, float(np.max(np.abs(p)))):
+            raise SlaveError(f"parameters P0_11..P0_{n}{n} refused: P(0) must be positive semi-definite, "
+                             f"its smallest eigenvalue is {smallest:.6g}")
+        return p
+
     def design(self) -> Design:
         n = len(self.default_q)
         return Design(tuple(getattr(self, f"Q{i}") for i in range(1, n + 1)), self.R, np.eye(n))
@@ -121,7 +148,7 @@ class SdreController(UamsSlave):
         """The parameters every SDRE-based law shares (keyword arguments of Tracker)."""
         return dict(mode=MODES[self.mode], max_substep=self.max_substep,
                     min_controllability=self.min_controllability, p_max=self.P_max,
-                    preview_omega=self.preview_omega)
+                    preview_omega=self.preview_omega, p_initial=self.initial_riccati())
 
     def _evaluate(self) -> dict:
         if self._cache is None:
@@ -260,6 +287,10 @@ class SdreIntegralPendubot(SdrePendubot):
     input -r enters z by its phasor, as the reference does)."""
 
     description = __doc__
+
+    @classmethod
+    def riccati_order(cls) -> int:
+        return len(cls.default_q) + 1  # (Phi, x)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
