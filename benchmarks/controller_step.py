@@ -1,9 +1,10 @@
-"""Benchmark: cost of one controller step per mode (online, algebraic, lqr, preview), both plants.
+"""Benchmark: cost of one controller step per mode (online, algebraic, lqr, preview), every law.
 
 A controller step is one evaluation of u (and its diagnostics) plus the advance of its state
 over the 1 ms sample, measured on the FMI-free model (the FMU adds its FMI call cost, see
 benchmarks/cosim_loop.py) at states along a tracking run. The thesis claims the online form
-is cheaper than solving the Riccati equation at every step; the ratio below measures it.
+is cheaper than solving the Riccati equation at every step; the ratio below measures it, and
+the last line the Riccati solver alone (SLICOT, which we use, against scipy's).
 Usage: python benchmarks/controller_step.py [--steps 2000]
 """
 from __future__ import annotations
@@ -21,14 +22,19 @@ from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
 from fmus.models import sdc
-from fmus.models.sdre import MODES, Design, Tracker
+from fmus.models.sdre import MODES, Design, IntegralAction, Tracker, algebraic_riccati
+from fmus.models.sliding_mode import OptimalSlidingMode, SlidingModeTracker
 
-PLANTS = {
-    "Pendubot": (lambda: (lambda x, p=pb.PendubotParameters.appendix_f(): sdc.pendubot(p, x)),
-                 (2000.0, 1.0, 10.0, 1.0), 1.0),
-    "RotaryPendulum+SRV02": (lambda: (lambda x, p=rp.RotaryPendulumParameters.table_4_3(),
-                                      m=mg.MotorGearboxParameters.table_4_3(): sdc.rotary_pendulum(p, m, x)),
-                             (500.0, 1000.0, 10.0, 10.0), 30.0),
+_PENDUBOT = pb.PendubotParameters.appendix_f()
+_PENDUBOT_DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+_RIP = (rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3())
+LAWS = {  # name: (modes, law for a mode)
+    "Pendubot SDRE": (MODES, lambda mode: Tracker(lambda x: sdc.pendubot(_PENDUBOT, x), _PENDUBOT_DESIGN, mode=mode)),
+    "Pendubot SDRE + integral": (MODES, lambda mode: IntegralAction(
+        lambda x: sdc.pendubot(_PENDUBOT, x), _PENDUBOT_DESIGN, 80.0, tracked=1, mode=mode)),
+    "Pendubot sliding mode": (MODES[:3], lambda mode: SlidingModeTracker(OptimalSlidingMode(_PENDUBOT, mode=mode))),
+    "RotaryPendulum+SRV02 SDRE": (MODES, lambda mode: Tracker(
+        lambda x: sdc.rotary_pendulum(*_RIP, x), Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.eye(4)), mode=mode)),
 }
 
 
@@ -38,24 +44,42 @@ def states(n: int) -> np.ndarray:
     return np.column_stack([-chi + 0.01, chi, -0.24 * np.cos(0.2 * t), 0.24 * np.cos(0.2 * t)])
 
 
+def riccati_solvers(xs: np.ndarray) -> str:
+    """The Riccati solve alone on the Pendubot's A(x), B(x): SLICOT (ours) against scipy's."""
+    import scipy.linalg as sl
+    pairs = [sdc.pendubot(_PENDUBOT, x) for x in xs]
+    r = np.array([[_PENDUBOT_DESIGN.r]])
+    start = time.perf_counter()
+    for a, b in pairs:
+        algebraic_riccati(a, b, _PENDUBOT_DESIGN)
+    ours = (time.perf_counter() - start) / len(pairs)
+    start = time.perf_counter()
+    for a, b in pairs:
+        sl.solve_continuous_are(a, b, _PENDUBOT_DESIGN.ctqc, r)
+    scipys = (time.perf_counter() - start) / len(pairs)
+    return (f"Riccati solve (Pendubot, 4x4): SLICOT SB02MD {1e6 * ours:.0f} us, scipy "
+            f"solve_continuous_are {1e6 * scipys:.0f} us; scipy / SLICOT = {scipys / ours:.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     args = parser.parse_args()
     xs = states(args.steps)
-    for plant, (make, q, r) in PLANTS.items():
+    for name, (modes, make) in LAWS.items():
         cost = {}
-        for mode in MODES:
-            tracker = Tracker(make(), Design(q, r, np.eye(4)), mode)
+        for mode in modes:
+            law = make(mode)
             start = time.perf_counter()
             for x in xs:
                 ref = np.array([-x[1], x[1], -x[3], x[3]])
                 rate = np.array([-x[3], x[3], 0.04 * x[1], -0.04 * x[1]])
-                ev = tracker.evaluate(x, ref, rate)
-                tracker.advance(x, ref, 1e-3, ev)
+                ev = law.evaluate(x, ref, rate)
+                law.advance(x, ref, 1e-3, ev)
             cost[mode] = (time.perf_counter() - start) / len(xs)
-        print(f"{plant}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())
-              + f"; algebraic / online = {cost['algebraic'] / cost['online']:.2f}")
+        print(f"{name}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())
+              + f"; algebraic / online = {cost['algebraic'] / cost['online']:.2f}", flush=True)
+    print(riccati_solvers(xs))
 
 
 if __name__ == "__main__":

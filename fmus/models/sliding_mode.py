@@ -255,8 +255,8 @@ class OptimalSlidingMode:
 class SlidingModeTracker:
     """:class:`OptimalSlidingMode` behind the interface of :class:`fmus.models.sdre.Tracker`
     on the Pendubot's reference vector (-chi, chi, -chi', chi'). The reference's rate is not
-    used: no ``preview`` mode here (tried with the first block's reference phasor, it lost
-    the Pendubot at 3.7 s on the 1.2 sin(0.2 t) case; not pursued)."""
+    used: no ``preview`` mode here (a trial with the first block's reference phasor did not
+    hold the Pendubot on the 1.2 sin(0.2 t) case; not pursued)."""
 
     def __init__(self, smc: OptimalSlidingMode):
         self.smc, self.cost = smc, 0.0
