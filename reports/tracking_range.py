@@ -9,6 +9,7 @@ controllers: SDRE (Theorem 3, eq. 4.3 weights), SDRE with integral action (Theor
 Qi = 80), optimal sliding mode (section 4.1.5, first-block weights (2000, 1, 10)), each in
 the modes it offers.
 Run: python reports/tracking_range.py [--controllers sdre integral smc] [--modes online ...]
+[--online-speed 3]
 """
 from __future__ import annotations
 
@@ -31,15 +32,15 @@ PERIOD = 2 * math.pi / 0.2
 MODEL = pb.PendubotParameters.appendix_f()
 DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
 CONTROLLERS = {
-    "sdre": (MODES, lambda mode: Tracker(lambda x: sdc.pendubot(MODEL, x), DESIGN, mode=mode)),
-    "integral": (MODES, lambda mode: IntegralAction(lambda x: sdc.pendubot(MODEL, x), DESIGN, 80.0,
-                                                    tracked=1, mode=mode)),
-    "smc": (MODES[:3], lambda mode: SlidingModeTracker(OptimalSlidingMode(MODEL, mode=mode))),
+    "sdre": (MODES, lambda **options: Tracker(lambda x: sdc.pendubot(MODEL, x), DESIGN, **options)),
+    "integral": (MODES, lambda **options: IntegralAction(lambda x: sdc.pendubot(MODEL, x), DESIGN, 80.0,
+                                                         tracked=1, **options)),
+    "smc": (MODES[:3], lambda **options: SlidingModeTracker(OptimalSlidingMode(MODEL, **options))),
 }
 
 
-def tracks(controller: str, mode: str, amplitude: float) -> tuple[bool, float, float]:
-    rows = run_pendubot_sdre(CONTROLLERS[controller][1](mode), amplitude, PERIOD)
+def tracks(controller: str, mode: str, amplitude: float, speed: float = 1.0) -> tuple[bool, float, float]:
+    rows = run_pendubot_sdre(CONTROLLERS[controller][1](mode=mode, online_speed=speed), amplitude, PERIOD)
     if len(rows) < round(PERIOD / 1e-3):
         return False, math.inf, math.inf
     after = rows[:, 0] > 5.0
@@ -48,15 +49,15 @@ def tracks(controller: str, mode: str, amplitude: float) -> tuple[bool, float, f
     return upright < 0.05 and rms < 0.25 * amplitude, upright, rms
 
 
-def tracking_range(controller: str, mode: str, low: float = 0.05, high: float = 3.0,
+def tracking_range(controller: str, mode: str, speed: float = 1.0, low: float = 0.05, high: float = 3.0,
                    tol: float = 0.01) -> float:
-    if not tracks(controller, mode, low)[0]:
+    if not tracks(controller, mode, low, speed)[0]:
         return 0.0
-    if tracks(controller, mode, high)[0]:
+    if tracks(controller, mode, high, speed)[0]:
         return high
     while high - low > tol:
         mid = 0.5 * (low + high)
-        low, high = (mid, high) if tracks(controller, mode, mid)[0] else (low, mid)
+        low, high = (mid, high) if tracks(controller, mode, mid, speed)[0] else (low, mid)
     return low
 
 
@@ -64,11 +65,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
     parser.add_argument("--modes", nargs="*", default=list(MODES))
+    parser.add_argument("--online-speed", type=float, default=1.0,
+                        help="online mode's flow speed gamma (1: the thesis's form)")
     args = parser.parse_args()
     for controller in args.controllers:
         for mode in (m for m in CONTROLLERS[controller][0] if m in args.modes):
-            a = tracking_range(controller, mode)
-            ok, upright, rms = tracks(controller, mode, a)
+            a = tracking_range(controller, mode, args.online_speed)
+            ok, upright, rms = tracks(controller, mode, a, args.online_speed)
             print(f"{controller:<9} {mode:<10} range A = {a:.2f} rad ({math.degrees(a):.0f} deg): at that A "
                   f"upright deviation {upright:.4f} rad, rms error {rms:.4f} rad", flush=True)
 

@@ -186,15 +186,18 @@ def _with_controller(s, fmu_name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mode, amplitude", [(ALGEBRAIC, 1.2), (PREVIEW, 1.2), (ONLINE, 0.9)],
-                         ids=["algebraic", "preview", "online-0.9rad"])
-def test_integral_action_tracks_closer_than_plain_sdre_in_the_same_mode(fmu_dir, mode, amplitude):
+@pytest.mark.parametrize("mode, amplitude, speed", [(ALGEBRAIC, 1.2, 1.0), (PREVIEW, 1.2, 1.0),
+                                                    (ONLINE, 0.9, 1.0), (ONLINE, 1.2, 3.0)],
+                         ids=["algebraic", "preview", "online-0.9rad", "online-speed3"])
+def test_integral_action_tracks_closer_than_plain_sdre_in_the_same_mode(fmu_dir, mode, amplitude, speed):
     """Theorem 4 against Theorem 3, same mode, same case. The thesis's own form (online, Qi =
-    80) loses the Pendubot at the 1.2 rad amplitude in our reproduction (its forward z lags the
-    integrator's slow mode; its tracking range is in reports/tracking_range.md), so online is
-    compared at 0.9 rad, inside that range."""
+    80, online_speed 1) loses the Pendubot at the 1.2 rad amplitude in our reproduction (its
+    forward z lags the integrator's slow mode; its tracking range is in
+    reports/tracking_range.md), so it is compared at 0.9 rad, inside that range; with the
+    flow run 3 times faster (online_speed = 3) the online form tracks the 1.2 rad case."""
     s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(
-        stop_time=16.0, parameters={"controller.mode": mode, "reference.A": amplitude})
+        stop_time=16.0, parameters={"controller.mode": mode, "reference.A": amplitude,
+                                    "controller.online_speed": speed})
     rms = {}
     for name in ("SdrePendubot", "SdreIntegralPendubot"):
         d = run(_with_controller(s, name)).data

@@ -11,7 +11,10 @@ P and z come from one of three modes:
       z' = (A - B R^-1 B^T P)^T z + C^T Q r
 
   For frozen A, B these converge to the stabilising Riccati solution and to the steady-state
-  z; classical RK4 on sub-steps of at most ``max_substep`` integrates them.
+  z; classical RK4 on sub-steps of at most ``max_substep`` integrates them. ``online_speed``
+  (gamma, 1 in the thesis) runs this flow gamma times faster than the plant's time
+  (P' = gamma (...), z' = gamma (...)): the same fixed points, reached gamma times sooner,
+  so P and z lag A(x) and r less (gamma -> infinity is the ``algebraic`` mode).
 * ``algebraic``: the algebraic Riccati equation solved at every evaluation (the SDRE
   literature before the thesis), z = -(A - B K)^-T C^T Q r its steady state. The solver is
   SLICOT's SB02MD (Hamiltonian Schur method, through slycot): 20 us for these 4x4 and 5x5
@@ -181,14 +184,19 @@ class Tracker:
     ``factorize(x)`` gives A(x), B(x); ``min_controllability`` is the threshold of
     :func:`controllability` below which the pair counts as uncontrollable; ``p_max`` bounds
     |P| (a larger entry means the Riccati state diverged); ``p_initial`` is P(0) of the online
-    mode (default: the algebraic solution at the operating point x = 0), z(0) = 0.
+    mode (default: the algebraic solution at the operating point x = 0), z(0) = 0;
+    ``online_speed`` the time scale gamma of the online mode's flow (module docstring).
     """
 
     def __init__(self, factorize: Factorization, design: Design, mode: str = "online",
                  max_substep: float = 1e-3, min_controllability: float = 1e-9,
-                 p_max: float = 1e9, preview_omega: float = 0.2, p_initial: np.ndarray | None = None):
+                 p_max: float = 1e9, preview_omega: float = 0.2, p_initial: np.ndarray | None = None,
+                 online_speed: float = 1.0):
         if mode not in MODES:
             raise ValueError(f"mode {mode!r}: expected one of {MODES}")
+        if not online_speed > 0:
+            raise ValueError(f"online_speed {online_speed!r}: expected a positive number")
+        self.online_speed = float(online_speed)
         self.factorize, self.design, self.mode = factorize, design, mode
         self.max_substep, self.min_controllability, self.p_max = max_substep, min_controllability, p_max
         self.preview_omega = preview_omega
@@ -236,8 +244,9 @@ class Tracker:
         self.cost += h * evaluated["stage_cost"]
         if self.mode != "online":
             return
+        gamma = self.online_speed  # h of plant time is gamma h of the flow's time
         p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
-                              ref, h, self.max_substep, evaluated["_known"])
+                              ref, gamma * h, gamma * self.max_substep, evaluated["_known"])
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
                                     f"> {self.p_max:g}) at x = {np.round(x, 6).tolist()}")

@@ -82,6 +82,8 @@ class SdreController(UamsSlave):
                             "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
         self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", POSITIVE)
+        self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
+                            "faster than real time (1: the thesis's form)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
         self.real_parameter("preview_omega", 0.2, "rad/s",
                             "frequency of the reference the preview mode assumes (0: constant)", NON_NEGATIVE)
@@ -148,7 +150,8 @@ class SdreController(UamsSlave):
         """The parameters every SDRE-based law shares (keyword arguments of Tracker)."""
         return dict(mode=MODES[self.mode], max_substep=self.max_substep,
                     min_controllability=self.min_controllability, p_max=self.P_max,
-                    preview_omega=self.preview_omega, p_initial=self.initial_riccati())
+                    preview_omega=self.preview_omega, p_initial=self.initial_riccati(),
+                    online_speed=self.online_speed)
 
     def _evaluate(self) -> dict:
         if self._cache is None:
