@@ -5,7 +5,7 @@ over the 1 ms sample, measured on the FMI-free model (the FMU adds its FMI call 
 benchmarks/cosim_loop.py) at states along a tracking run. The thesis claims the online form
 is cheaper than solving the Riccati equation at every step; the ratio below measures it, and
 the last line the Riccati solver alone (SLICOT, which we use, against scipy's).
-Usage: python benchmarks/controller_step.py [--steps 2000]
+Usage: python benchmarks/controller_step.py [--steps 2000]   (needs scipy: pip install -e ".[test]")
 """
 from __future__ import annotations
 

@@ -167,6 +167,14 @@ def test_initial_riccati_state_must_be_positive_semi_definite(fmu_paths):
         assert "P0_11..P0_55 refused: P(0) must be positive semi-definite" in " ".join(c.sink.errors())
 
 
+def test_initial_riccati_state_is_ignored_outside_the_online_mode_with_a_warning(fmu_paths):
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(mode=ALGEBRAIC, P0_given=True, P0_11=-1.0)  # would be refused in the online mode
+        c.slave.exitInitializationMode()
+        assert any(s == "WARNING" and "P0_given ignored" in m for _, s, m in c.sink.messages)
+
+
 def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
     """alpha = pi/2: the pendulum's motion is not coupled to the input (b4 = 0)."""
     with instance(fmu_paths["SdreRotaryPendulum"]) as c:

@@ -60,9 +60,14 @@ def test_riccati_refuses_an_unstabilisable_pair():
         algebraic_riccati(a, b, Design((1.0, 1.0), 1.0, np.eye(2)))
 
 
-def test_riccati_refuses_a_non_finite_factorization():
-    with pytest.raises(ControllerFailure, match="not finite"):
-        algebraic_riccati(np.array([[np.nan]]), np.array([[1.0]]), Design((1.0,), 1.0, np.eye(1)))
+@pytest.mark.parametrize("mode", ["online", "algebraic", "preview"])
+def test_tracker_refuses_a_non_finite_factorization(mode):
+    def factorize(x):  # finite at the operating point, NaN elsewhere
+        scale = 1.0 if x[0] == 0.0 else np.nan
+        return np.array([[0.0, 1.0], [0.0, 0.0]]) * scale, np.array([[0.0], [1.0]])
+    tracker = Tracker(factorize, Design((1.0, 1.0), 1.0, np.eye(2)), mode=mode)
+    with pytest.raises(ControllerFailure, match="not finite at x"):
+        tracker.evaluate(np.array([0.1, 0.0]), np.zeros(2), np.zeros(2))
 
 
 def _frozen(x):
@@ -119,6 +124,30 @@ def test_integral_action_is_the_tracker_on_the_augmented_state():
     assert evaluated["u"] == pytest.approx(expected, rel=1e-12)
     law.advance(x, ref, 1e-3, evaluated)
     assert law.phi == pytest.approx(0.5 + 1e-3 * (0.2 - 0.3), rel=1e-12)
+
+
+def test_integral_action_preview_uses_the_rates_of_its_augmented_signals():
+    """In the preview mode IntegralAction builds the augmented reference (0, r) and the known
+    input (-r_2, 0) and their rates itself; a hand-built augmented tracker given those rates
+    by central differences of the signals along t gives the same u."""
+    w, amplitude, h = 0.2, 1.2, 1e-4
+    x = np.array([0.05, 0.2, 0.1, -0.1])
+
+    def reference(t):
+        chi, dchi = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t)
+        return np.array([-chi, chi, -dchi, dchi]), np.array([-dchi, dchi, w * w * chi, -w * w * chi])
+
+    def augmented(t):
+        ref = reference(t)[0]
+        return np.r_[0.0, ref], np.r_[-ref[1], 0.0, 0.0, 0.0, 0.0]
+
+    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, 80.0, tracked=1, phi0=0.5, mode="preview")
+    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="preview")
+    for t in (1.0, 7.0, 20.0):
+        (ra, known), (ra_plus, known_plus), (ra_minus, known_minus) = augmented(t), augmented(t + h), augmented(t - h)
+        expected = hand.evaluate(np.r_[0.5, x], ra, (ra_plus - ra_minus) / (2 * h), known,
+                                 (known_plus - known_minus) / (2 * h))["u"]
+        assert law.evaluate(x, *reference(t))["u"] == pytest.approx(expected, rel=1e-7)
 
 
 def test_integral_action_needs_a_full_state_reference():

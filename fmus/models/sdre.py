@@ -17,8 +17,9 @@ P and z come from one of three modes:
   so P and z lag A(x) and r less (gamma -> infinity is the ``algebraic`` mode).
 * ``algebraic``: the algebraic Riccati equation solved at every evaluation (the SDRE
   literature before the thesis), z = -(A - B K)^-T C^T Q r its steady state. The solver is
-  SLICOT's SB02MD (Hamiltonian Schur method, through slycot): 20 us for these 4x4 and 5x5
-  problems against 0.6 ms for scipy's generalised-pencil solver, with the same residual.
+  SLICOT's SB02MD (Hamiltonian Schur method, through slycot), an order of magnitude faster
+  than scipy's generalised-pencil solver on these 4x4 and 5x5 problems
+  (``benchmarks/controller_step.py``), with residuals of the same size.
 * ``lqr``: the baseline: A, B frozen at the operating point x = 0 (the linearisation), P the
   algebraic solution there, z its steady state.
 * ``preview``: P algebraic as above, and z the solution of the backward-time equation (3.9)
@@ -95,17 +96,15 @@ def controllability(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def algebraic_riccati(a: np.ndarray, b: np.ndarray, design: Design) -> np.ndarray:
-    """Stabilising solution of A^T P + P A - P B R^-1 B^T P + C^T Q C = 0 (SLICOT SB02MD)."""
-    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-        raise ControllerFailure("the factorization A(x), B(x) is not finite")
-    n = a.shape[0]
-    try:
-        p, _, closed_loop, *_ = slycot.sb02md(n, a, design.brb(b), design.ctqc, "C")
+    """Stabilising solution of A^T P + P A - P B R^-1 B^T P + C^T Q C = 0 (SLICOT SB02MD;
+    it fails, and so do we, when the Hamiltonian has fewer than n stable eigenvalues)."""
+    try:  # copies: SB02MD may overwrite its arguments
+        p = slycot.sb02md(a.shape[0], a.copy(), design.brb(b), design.ctqc.copy(), "C")[0]
     except (SlycotError, ValueError) as err:
-        raise ControllerFailure(f"the algebraic Riccati equation has no stabilising solution: {err}") from None
-    if not np.all(np.isfinite(p)) or not np.all(np.real(closed_loop[:n]) < 0.0):
-        raise ControllerFailure("the algebraic Riccati equation has no stabilising solution: "
-                                f"closed-loop eigenvalues {np.round(closed_loop[:n], 6).tolist()}")
+        reason = " ".join(str(err).split())
+        raise ControllerFailure(f"the algebraic Riccati equation has no stabilising solution: {reason}") from None
+    if not np.all(np.isfinite(p)):
+        raise ControllerFailure("the algebraic Riccati solution is not finite")
     return p
 
 
@@ -217,6 +216,8 @@ class Tracker:
             a, b = self.a0, self.b0
         else:
             a, b = self.factorize(x)
+            if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+                raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {np.round(x, 6).tolist()}")
         measure = controllability(a, b)
         if measure < self.min_controllability:
             raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {np.round(x, 6).tolist()}: "

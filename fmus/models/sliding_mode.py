@@ -215,6 +215,8 @@ class OptimalSlidingMode:
                  w0: float = 0.0, **options):
         if not (k1 > 0 and k2 > 0):
             raise ValueError(f"super-twisting gains must be positive, got k1={k1!r}, k2={k2!r}")
+        if options.get("mode") == "preview":
+            raise ValueError("the sliding mode's first block has no preview mode (SlidingModeTracker)")
         self.p, self.k1, self.k2, self.w = p, float(k1), float(k2), float(w0)
         self._x4 = 0.0
         self.tracker = Tracker(self._factorize, Design(tuple(q), r, np.eye(3)), **options)
@@ -255,8 +257,8 @@ class OptimalSlidingMode:
 class SlidingModeTracker:
     """:class:`OptimalSlidingMode` behind the interface of :class:`fmus.models.sdre.Tracker`
     on the Pendubot's reference vector (-chi, chi, -chi', chi'). The reference's rate is not
-    used: no ``preview`` mode here (a trial with the first block's reference phasor did not
-    hold the Pendubot on the 1.2 sin(0.2 t) case; not pursued)."""
+    used: no ``preview`` mode here (the first block's reference (-chi, chi, -(1 + kappa(chi))
+    chi') is not an exosystem output, and no preview of it is designed)."""
 
     def __init__(self, smc: OptimalSlidingMode):
         self.smc, self.cost = smc, 0.0

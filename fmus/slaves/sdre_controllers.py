@@ -6,7 +6,6 @@ accumulates the cost and, in the online mode, integrates P and z over the step.
 """
 from __future__ import annotations
 
-
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
@@ -40,8 +39,8 @@ class SdreController(UamsSlave):
     """Common FMI part: inputs, weights, mode, diagnostics, failure handling.
 
     Subclasses define the plant's input names (``state_inputs``), the reference mapping
-    (:meth:`reference`), the coordinate change (:meth:`state`), the tracked output (for the
-    error diagnostic) and the factorization (:meth:`factorization`).
+    (:meth:`reference`, :meth:`reference_rate`), the coordinate change (:meth:`state`), the
+    error output ``e`` and the factorization (:meth:`factorization`).
     """
 
     state_inputs: tuple[str, str, str, str]
@@ -64,8 +63,6 @@ class SdreController(UamsSlave):
             self.real_input(name, unit, f"measured {name} of the plant", on_set=invalidate)
         self.real_input("r", "rad", "reference of the tracked output", on_set=invalidate)
         self.real_input("dr", "rad/s", "time derivative of the reference", on_set=invalidate)
-        for name in (self.control_name, "e", "controllability", "J"):
-            setattr(self, name, 0.0)
         self.real_output(self.control_name, self.control_unit, "control input to the plant")
         self.real_output("e", "rad", "tracking error: reference - tracked output")
         self.real_output("controllability", None,
@@ -112,8 +109,13 @@ class SdreController(UamsSlave):
         return len(cls.default_q)
 
     def initial_riccati(self) -> np.ndarray | None:
-        """P(0) from the P0_ij parameters, or None (the default) unless P0_given."""
+        """P(0) from the P0_ij parameters, or None (the default) unless P0_given (online mode
+        only: elsewhere P is not a state, and P0_given is ignored with a warning)."""
         if not self.P0_given:
+            return None
+        if MODES[self.mode] != "online":
+            self.log(f"{self.modelName} '{self.instance_name}': P0_given ignored: P(0) is used by the online "
+                     f"mode only, mode = {self.mode} ({MODES[self.mode]})", status=Fmi2Status.warning)
             return None
         n = self.riccati_order()
         p = np.empty((n, n))
@@ -299,8 +301,8 @@ class SdreIntegralPendubot(SdrePendubot):
         super().__init__(**kwargs)
         self.real_parameter("Qi", 80.0, None, "weight of the integral of the tracking error", NON_NEGATIVE)
         self.real_parameter("Phi_0", 0.0, "rad.s", "initial value of the integral Phi", None)
-        self.Phi = 0.0
-        self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38)")
+        self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38); "
+                         "frozen once the controller is in its safe mode")
 
     Phi = _computed(lambda self: self.tracker.phi if self.tracker else self.Phi_0)
 
@@ -324,7 +326,6 @@ class SmcPendubot(SdrePendubot):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.sigma = 0.0
         self.real_output("sigma", "rad/s", "sliding variable v* - q2'")
         self.real_parameter("k1", DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
         self.real_parameter("k2", DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
