@@ -5,7 +5,8 @@ over the 1 ms sample, measured on the FMI-free model (the FMU adds its FMI call 
 benchmarks/cosim_loop.py) at states along a tracking run. The thesis claims the online form
 is cheaper than solving the Riccati equation at every step; the ratio below measures it, and
 the last line the Riccati solver alone (SLICOT, which we use, against scipy's).
-Usage: python benchmarks/controller_step.py [--steps 2000]   (needs scipy: pip install -e ".[test]")
+Usage: python benchmarks/controller_step.py [--steps 2000] [--fmus build/fmus]
+(needs scipy: pip install -e ".[test]"; --fmus also times the controller FMUs in FMPy)
 """
 from __future__ import annotations
 
@@ -14,7 +15,10 @@ from cosim.blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
+import math
+import shutil
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -61,9 +65,56 @@ def riccati_solvers(xs: np.ndarray) -> str:
             f"solve_continuous_are {1e6 * scipys:.0f} us; scipy / SLICOT = {scipys / ours:.1f}")
 
 
+_PENDUBOT_INPUTS = (("q1", "q2", "dq1", "dq2", "r", "dr"),
+                    lambda x: (x[0] + math.pi / 2, x[1], x[2], x[3], x[1], x[3]))
+FMU_LAWS = {  # FMU: (modes, (input names, their values at a benchmark state x), output)
+    "SdrePendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
+    "SdreIntegralPendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
+    "SmcPendubot": (MODES[:3], _PENDUBOT_INPUTS, "tau"),
+    "SdreRotaryPendulum": (MODES, (("theta", "alpha", "dtheta", "dalpha", "r", "dr"),
+                                   lambda x: (x[1], 0.01, x[3], 0.0, x[1], x[3])), "V"),
+}
+
+
+def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
+    """The same steps through the controller FMUs in FMPy: set the six inputs, get the
+    output, fmi2DoStep; the cost an importer sees at each 1 ms sample."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    from cosim.fmu_info import read_fmu
+    for name, (modes, (inputs, values), output) in FMU_LAWS.items():
+        info = read_fmu(fmu_dir / f"{name}.fmu")
+        md = info.description
+        refs = [info.variable(n).valueReference for n in inputs]
+        out, mode_ref = [info.variable(output).valueReference], info.variable("mode").valueReference
+        cost = {}
+        for index, mode in enumerate(modes):
+            unzipped = extract(str(info.path))
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+            slave.instantiate()
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+            slave.setInteger([mode_ref], [index])
+            slave.exitInitializationMode()
+            start = time.perf_counter()
+            for k, x in enumerate(xs):
+                slave.setReal(refs, list(values(x)))
+                slave.getReal(out)
+                slave.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+            cost[mode] = (time.perf_counter() - start) / len(xs)
+            slave.terminate()
+            slave.freeInstance()
+            shutil.rmtree(unzipped, ignore_errors=True)
+        print(f"{name}.fmu: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items()), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--fmus", type=Path, default=None,
+                        help="folder of built FMUs (cosim build): also time the controller FMUs")
     args = parser.parse_args()
     xs = states(args.steps)
     for name, (modes, make) in LAWS.items():
@@ -80,6 +131,8 @@ def main() -> None:
         print(f"{name}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())
               + f"; algebraic / online = {cost['algebraic'] / cost['online']:.2f}", flush=True)
     print(riccati_solvers(xs))
+    if args.fmus is not None:
+        fmu_steps(args.fmus, xs)
 
 
 if __name__ == "__main__":
