@@ -67,6 +67,8 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
             var = infos[inst.name].variable(name)
             if var.type == "Boolean":
                 execution.boolean_initial_value(index[inst.name], var.valueReference, bool(value))
+            elif var.type == "Integer":
+                execution.integer_initial_value(index[inst.name], var.valueReference, int(value))
             else:
                 execution.real_initial_value(index[inst.name], var.valueReference, float(value))
     for conn in scenario.connections:

@@ -175,6 +175,26 @@ def test_initial_riccati_state_is_ignored_outside_the_online_mode_with_a_warning
         assert any(s == "WARNING" and "P0_given ignored" in m for _, s, m in c.sink.messages)
 
 
+@pytest.mark.parametrize("name", ["SdrePendubot", "SdreIntegralPendubot", "SmcPendubot", "SdreRotaryPendulum"])
+def test_outputs_in_initialisation_mode_are_those_at_t0(fmu_paths, name):
+    """Importers that propagate initial values through a chain (libcosim: controller -> motor
+    -> plant) read the controller's outputs in initialisation mode: they must already be the
+    t = 0 values, and follow a parameter set there."""
+    inputs = (dict(q1=math.pi / 2 + 0.1, q2=-0.05, dq1=0.2, r=0.1) if "Pendubot" in name
+              else dict(theta=0.2, alpha=0.05, dtheta=0.1, r=0.5))
+    output = "V" if name == "SdreRotaryPendulum" else "tau"
+    with instance(fmu_paths[name]) as c:
+        c.slave.enterInitializationMode()
+        c.set(**inputs)
+        before = c.get(output, "controllability")
+        c.set(R=4.0)
+        during = c.get(output, "controllability")
+        c.slave.exitInitializationMode()
+        after = c.get(output, "controllability")
+    assert before[0] != 0.0 and during[0] != before[0]  # computed, and from the current parameters
+    assert during == after
+
+
 def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
     """alpha = pi/2: the pendulum's motion is not coupled to the input (b4 = 0)."""
     with instance(fmu_paths["SdreRotaryPendulum"]) as c:

@@ -53,6 +53,17 @@ def test_riccati_solution_is_scipys_and_stabilising(factorize, design, n):
         assert np.max(np.linalg.eigvals(a - design.brb(b) @ p).real) < 0
 
 
+def test_riccati_solution_moves_at_most_1e8_times_a_relative_change_of_the_state():
+    """The conditioning the libcosim comparison's tolerance relies on: a rounding-size change
+    of x (1e-15 relative) moves P(x) by at most 1e-7 relative on the Pendubot (measured up to
+    1.1e-8 over these states, median 2e-11: the Riccati equation is ill-conditioned there)."""
+    rng = np.random.default_rng(0)
+    for x in _states(4, 100):
+        p = algebraic_riccati(*_pendubot(x), PENDUBOT_DESIGN)
+        moved = algebraic_riccati(*_pendubot(x * (1 + 1e-15 * rng.standard_normal(4))), PENDUBOT_DESIGN)
+        assert np.max(np.abs(moved - p)) <= 1e-7 * np.max(np.abs(p))
+
+
 def test_riccati_refuses_an_unstabilisable_pair():
     a = np.diag([1.0, -1.0])  # the unstable mode is not reached by B
     b = np.array([[0.0], [1.0]])

@@ -111,11 +111,7 @@ class SdreController(UamsSlave):
     def initial_riccati(self) -> np.ndarray | None:
         """P(0) from the P0_ij parameters, or None (the default) unless P0_given (online mode
         only: elsewhere P is not a state, and P0_given is ignored with a warning)."""
-        if not self.P0_given:
-            return None
-        if MODES[self.mode] != "online":
-            self.log(f"{self.modelName} '{self.instance_name}': P0_given ignored: P(0) is used by the online "
-                     f"mode only, mode = {self.mode} ({MODES[self.mode]})", status=Fmi2Status.warning)
+        if not self.P0_given or MODES[self.mode] != "online":
             return None
         n = self.riccati_order()
         p = np.empty((n, n))
@@ -138,6 +134,9 @@ class SdreController(UamsSlave):
         raise NotImplementedError
 
     def initialize(self) -> None:
+        if self.P0_given and MODES[self.mode] != "online":
+            self.log(f"{self.modelName} '{self.instance_name}': P0_given ignored: P(0) is used by the online "
+                     f"mode only, mode = {self.mode} ({MODES[self.mode]})", status=Fmi2Status.warning)
         try:
             self.tracker = self.make_tracker()
         except ControllerFailure as err:
@@ -157,22 +156,39 @@ class SdreController(UamsSlave):
 
     def _evaluate(self) -> dict:
         if self._cache is None:
-            if self.tracker is None:
-                return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
+            tracker = self.tracker
+            if tracker is None:  # initialisation mode: the outputs at t = 0 (see _provisional)
+                tracker = self._provisional()
+                if tracker is None:
+                    return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
             x, ref = self.state(), self.reference()
             try:
                 if self._diverged is not None:
                     raise self._diverged
-                ev = self.tracker.evaluate(x, ref, self.reference_rate())
+                ev = tracker.evaluate(x, ref, self.reference_rate())
             except ControllerFailure as err:
+                if self.tracker is None:
+                    return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
                 ev = self._safe_mode(err)
             u = ev["u"]
             if self.u_max > 0.0:
                 u = min(max(u, -self.u_max), self.u_max)
             ev["u"] = u
+            if self.tracker is None:
+                return ev  # parameters may still change: nothing is kept
             self._last_u = u
             self._cache = ev
         return self._cache
+
+    def _provisional(self):
+        """In initialisation mode, the controller the current parameters make (so that the
+        initial outputs are those at t = 0, as importers that propagate initial values through
+        several FMUs need), or None while they do not make one: fmi2ExitInitializationMode
+        then reports why."""
+        try:
+            return self.make_tracker()
+        except (SlaveError, ControllerFailure, ValueError):
+            return None
 
     def _safe_mode(self, err: ControllerFailure) -> dict:
         if self.on_failure == 0:
