@@ -69,11 +69,23 @@ def test_pendubot_lqr_baseline_loses_the_pendubot_at_the_thesis_amplitude(fmu_di
         _pendubot(fmu_dir, LQR, stop_time=10.0)
 
 
+@pytest.fixture(scope="module")
+def rip_schedule(fmu_dir):
+    """The 120 s eq. 4.29 run of cosim/scenarios/rip_sdre.toml in a given mode (each run once)."""
+    runs = {}
+
+    def data(mode):
+        if mode not in runs:
+            s = scenarios.load(SCENARIOS / "rip_sdre.toml", fmu_dir)
+            runs[mode] = run(s.with_overrides(parameters={"controller.mode": mode})).data
+        return runs[mode]
+    return data
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", [ONLINE, LQR], ids=["online", "lqr"])
-def test_rip_follows_the_4_29_schedule_with_the_motor_fmu(fmu_dir, mode):
-    s = scenarios.load(SCENARIOS / "rip_sdre.toml", fmu_dir)
-    d = run(s.with_overrides(parameters={"controller.mode": mode})).data
+@pytest.mark.parametrize("mode", [ONLINE, LQR, PREVIEW], ids=["online", "lqr", "preview"])
+def test_rip_follows_the_4_29_schedule_with_the_motor_fmu(rip_schedule, mode):
+    d = rip_schedule(mode)
     e = d["reference.r"] - d["plant.theta"]
     assert np.max(np.abs(d["plant.alpha"])) < 0.2
     assert np.max(np.abs(d["motor.V_applied"])) <= 10.0
@@ -83,6 +95,18 @@ def test_rip_follows_the_4_29_schedule_with_the_motor_fmu(fmu_dir, mode):
         assert abs(e[k]) < 0.01, (t_end, e[k])
     sine = (d["time"] > 70.0) & (d["time"] < 111.0)
     assert np.corrcoef(d["reference.r"][sine], d["plant.theta"][sine])[0, 1] > 0.9
+
+
+@pytest.mark.slow
+def test_rip_preview_removes_the_lag_on_the_sine_piece(rip_schedule):
+    """On the 1.1 sin(0.2 t) piece of eq. 4.29 the online form lags (its forward z); the
+    preview mode's z uses the known reference: at least ten times smaller rms error."""
+    rms = {}
+    for mode in (ONLINE, PREVIEW):
+        d = rip_schedule(mode)
+        sine = (d["time"] > 70.0) & (d["time"] < 111.0)
+        rms[mode] = float(np.sqrt(np.mean((d["reference.r"][sine] - d["plant.theta"][sine]) ** 2)))
+    assert rms[PREVIEW] * 10 < rms[ONLINE]
 
 
 # -- configurations where (A(x), B(x)) loses controllability ---------------------------
