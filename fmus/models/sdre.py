@@ -218,8 +218,9 @@ class Tracker:
             a, b = self.factorize(x)
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
                 raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {np.round(x, 6).tolist()}")
-        measure = controllability(a, b)
-        if measure < self.min_controllability:
+        with np.errstate(over="ignore", invalid="ignore"):
+            measure = controllability(a, b)
+        if not measure >= self.min_controllability:  # also a NaN measure (A(x) overflowing)
             raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {np.round(x, 6).tolist()}: "
                                     f"controllability measure {measure:.3g} < {self.min_controllability:g}")
         if self.mode == "online":
@@ -232,13 +233,15 @@ class Tracker:
         else:
             p = self.p0 if self.mode == "lqr" else algebraic_riccati(a, b, self.design)
             z = steady_z(a, b, p, self.design, ref, known)
-        u = control(p, z, x, b, self.design)
+        with np.errstate(over="ignore", invalid="ignore"):  # non-finite values are reported below
+            u = control(p, z, x, b, self.design)
+            e = ref - self.design.c @ x
+            stage_cost = 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u)
         if not np.isfinite(u):
             raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
-        e = ref - self.design.c @ x
-        return {"u": u, "controllability": measure, "error_norm": float(np.linalg.norm(e)),
-                "stage_cost": 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u),
-                "_a": a, "_b": b, "_known": known}
+        if not np.isfinite(stage_cost):
+            raise ControllerFailure(f"the cost's integrand (eq. 3.4) overflows at x = {np.round(x, 6).tolist()}")
+        return {"u": u, "controllability": measure, "stage_cost": stage_cost, "_a": a, "_b": b, "_known": known}
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
         """Accumulate the cost J (eq. 3.4) and, online, integrate P and z over h."""
@@ -246,8 +249,9 @@ class Tracker:
         if self.mode != "online":
             return
         gamma = self.online_speed  # h of plant time is gamma h of the flow's time
-        p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
-                              ref, gamma * h, gamma * self.max_substep, evaluated["_known"])
+        with np.errstate(over="ignore", invalid="ignore"):  # a divergence is reported below
+            p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
+                                  ref, gamma * h, gamma * self.max_substep, evaluated["_known"])
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
                                     f"> {self.p_max:g}) at x = {np.round(x, 6).tolist()}")
