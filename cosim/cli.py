@@ -146,10 +146,14 @@ def cmd_export_ssp(args) -> int:
     return 0
 
 
-def _fmu_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+def _fmu_dir_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR),
                    help="where FMUs named without a path are (default %(default)s)")
+
+
+def _fmu_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("fmu", help="an .fmu path or the name of one of our built FMUs")
+    _fmu_dir_argument(p)
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -173,8 +177,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="result folder (default results/<scenario>)")
     p.add_argument("--set", action="append", default=[], metavar="INSTANCE.NAME=VALUE",
                    help="start value of a parameter or input (repeatable)")
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR),
-                   help="where FMUs named without a path are (default %(default)s)")
+    _fmu_dir_argument(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("info", help="print an FMU's variables")
@@ -184,7 +187,7 @@ def make_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export-ssp", help="export a scenario with its FMUs to an SSP 1.0 file")
     p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
     p.add_argument("--out", help="the .ssp file (default results/<scenario>.ssp)")
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR))
+    _fmu_dir_argument(p)
     p.set_defaults(func=cmd_export_ssp)
 
     p = sub.add_parser("simulate", help="run one FMU on its own and record its outputs to CSV")

@@ -52,6 +52,7 @@ THETA_RULES: dict[str, Rule] = dict(
 )
 
 UPRIGHT: tuple[float, float, float, float] = (math.pi / 2, 0.0, 0.0, 0.0)
+X0_4_1_3: tuple[float, float, float, float] = (1.5607, 0.01, 0.01, 0.01)  # x(0) of section 4.1.3 (errata 9)
 HANGING: tuple[float, float, float, float] = (-math.pi / 2, 0.0, 0.0, 0.0)
 
 

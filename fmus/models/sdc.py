@@ -52,6 +52,23 @@ def pendubot_to_sdc_state(q: tuple[float, float, float, float]) -> tuple[float, 
     return q[0] - math.pi / 2, q[1], q[2], q[3]
 
 
+def sdc_state_to_pendubot(x) -> tuple[float, float, float, float]:
+    """Inverse of :func:`pendubot_to_sdc_state`."""
+    return x[0] + math.pi / 2, x[1], x[2], x[3]
+
+
+def pendubot_reference(chi: float, dchi: float) -> np.ndarray:
+    """Reference state for q2 = chi with link 2 upright (x1 + x2 = 0), eq. 4.2: (-chi, chi, -chi', chi')."""
+    return np.array([-chi, chi, -dchi, dchi])
+
+
+def pendubot_reference_rate(chi: float, dchi: float, omega: float) -> np.ndarray:
+    """d/dt of :func:`pendubot_reference` for a reference of the exosystem (eq. 4.11-4.12) of
+    frequency omega (chi'' = -omega^2 chi)."""
+    w2 = omega * omega
+    return np.array([-dchi, dchi, w2 * chi, -w2 * chi])
+
+
 def pendubot(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
     """A(x), B(x) of the Pendubot (module docstring)."""
     x1, x2, x3, x4 = x

@@ -258,6 +258,14 @@ class Tracker:
         self.p, self.z = p, z
 
 
+def augmented_design(design: Design, qi: float) -> Design:
+    """Q_a = diag(qi, Q), C_a = I on the augmented state x_a = (Phi, x) of Theorem 4 (eq. 3.42)."""
+    n = design.c.shape[1]
+    if design.c.shape != (n, n) or not np.array_equal(design.c, np.eye(n)):
+        raise ValueError("integral action expects C = I (the reference is a full state)")
+    return Design((qi, *design.q), design.r, np.eye(n + 1))
+
+
 class IntegralAction:
     """SDRE tracking with integral action (Theorem 4, eq. 3.38-3.44) around :class:`Tracker`.
 
@@ -271,12 +279,9 @@ class IntegralAction:
 
     def __init__(self, factorize: Factorization, design: Design, qi: float, tracked: int,
                  phi0: float = 0.0, **options):
-        n = design.c.shape[1]
-        if design.c.shape != (n, n) or not np.array_equal(design.c, np.eye(n)):
-            raise ValueError("integral action expects C = I (the reference is a full state)")
-        augmented = Design((qi, *design.q), design.r, np.eye(n + 1))
         self.tracked, self.phi = tracked, float(phi0)
-        self.tracker = Tracker(lambda xa: with_integrator(*factorize(xa[1:]), tracked), augmented, **options)
+        self.tracker = Tracker(lambda xa: with_integrator(*factorize(xa[1:]), tracked),
+                               augmented_design(design, qi), **options)
 
     @property
     def cost(self) -> float:
