@@ -15,7 +15,6 @@ from cosim.blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
-import math
 import shutil
 import time
 from pathlib import Path
@@ -26,19 +25,19 @@ from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
 from fmus.models import sdc
-from fmus.models.sdre import MODES, Design, IntegralAction, Tracker, algebraic_riccati
+from fmus.models import designs
+from fmus.models.sdre import MODES, IntegralAction, Tracker, algebraic_riccati
 from fmus.models.sliding_mode import OptimalSlidingMode, SlidingModeTracker
 
 _PENDUBOT = pb.PendubotParameters.appendix_f()
-_PENDUBOT_DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
 _RIP = (rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3())
 LAWS = {  # name: (modes, law for a mode)
-    "Pendubot SDRE": (MODES, lambda mode: Tracker(lambda x: sdc.pendubot(_PENDUBOT, x), _PENDUBOT_DESIGN, mode=mode)),
+    "Pendubot SDRE": (MODES, lambda mode: Tracker(lambda x: sdc.pendubot(_PENDUBOT, x), designs.PENDUBOT, mode=mode)),
     "Pendubot SDRE + integral": (MODES, lambda mode: IntegralAction(
-        lambda x: sdc.pendubot(_PENDUBOT, x), _PENDUBOT_DESIGN, 80.0, tracked=1, mode=mode)),
+        lambda x: sdc.pendubot(_PENDUBOT, x), designs.PENDUBOT, designs.PENDUBOT_QI, tracked=1, mode=mode)),
     "Pendubot sliding mode": (MODES[:3], lambda mode: SlidingModeTracker(OptimalSlidingMode(_PENDUBOT, mode=mode))),
     "RotaryPendulum+SRV02 SDRE": (MODES, lambda mode: Tracker(
-        lambda x: sdc.rotary_pendulum(*_RIP, x), Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.eye(4)), mode=mode)),
+        lambda x: sdc.rotary_pendulum(*_RIP, x), designs.RIP, mode=mode)),
 }
 
 
@@ -52,21 +51,21 @@ def riccati_solvers(xs: np.ndarray) -> str:
     """The Riccati solve alone on the Pendubot's A(x), B(x): SLICOT (ours) against scipy's."""
     import scipy.linalg as sl
     pairs = [sdc.pendubot(_PENDUBOT, x) for x in xs]
-    r = np.array([[_PENDUBOT_DESIGN.r]])
+    r = np.array([[designs.PENDUBOT.r]])
     start = time.perf_counter()
     for a, b in pairs:
-        algebraic_riccati(a, b, _PENDUBOT_DESIGN)
+        algebraic_riccati(a, b, designs.PENDUBOT)
     ours = (time.perf_counter() - start) / len(pairs)
     start = time.perf_counter()
     for a, b in pairs:
-        sl.solve_continuous_are(a, b, _PENDUBOT_DESIGN.ctqc, r)
+        sl.solve_continuous_are(a, b, designs.PENDUBOT.ctqc, r)
     scipys = (time.perf_counter() - start) / len(pairs)
     return (f"Riccati solve (Pendubot, 4x4): SLICOT SB02MD {1e6 * ours:.0f} us, scipy "
             f"solve_continuous_are {1e6 * scipys:.0f} us; scipy / SLICOT = {scipys / ours:.1f}")
 
 
 _PENDUBOT_INPUTS = (("q1", "q2", "dq1", "dq2", "r", "dr"),
-                    lambda x: (x[0] + math.pi / 2, x[1], x[2], x[3], x[1], x[3]))
+                    lambda x: (*sdc.sdc_state_to_pendubot(x), x[1], x[3]))
 FMU_LAWS = {  # FMU: (modes, (input names, their values at a benchmark state x), output)
     "SdrePendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
     "SdreIntegralPendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
@@ -123,8 +122,8 @@ def main() -> None:
             law = make(mode)
             start = time.perf_counter()
             for x in xs:
-                ref = np.array([-x[1], x[1], -x[3], x[3]])
-                rate = np.array([-x[3], x[3], 0.04 * x[1], -0.04 * x[1]])
+                ref = sdc.pendubot_reference(x[1], x[3])
+                rate = sdc.pendubot_reference_rate(x[1], x[3], 0.2)
                 ev = law.evaluate(x, ref, rate)
                 law.advance(x, ref, 1e-3, ev)
             cost[mode] = (time.perf_counter() - start) / len(xs)

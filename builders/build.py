@@ -48,27 +48,34 @@ def slave_class(name: str):
     return getattr(importlib.import_module(module_name), class_name)
 
 
-def package_name(name: str) -> str:
-    """Name under which the FMU ``name`` bundles the ``fmus`` package.
+def package_digest() -> str:
+    """Short hash of the ``fmus`` package's sources (paths and contents)."""
+    digest = hashlib.sha256()
+    root = Path(fmus.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:10]
+
+
+def package_name(name: str, digest: str) -> str:
+    """Name under which the FMU ``name`` bundles the ``fmus`` package of :func:`package_digest`.
 
     All Python FMUs of a process share one interpreter and ``sys.modules``: a package name
     common to several FMUs would bind every FMU to the copy of whichever was loaded first
     (and break once that FMU's folder is deleted). The name is unique to the FMU and to the
     content of the package, so different FMUs and different builds never meet.
     """
-    digest = hashlib.sha256()
-    root = Path(fmus.__file__).parent
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
-    return f"uams_{name.lower()}_{digest.hexdigest()[:10]}"
+    return f"uams_{name.lower()}_{digest}"
 
 
 def build_fmu(name: str, out_dir: Path = FMU_DIR) -> Path:
     """Build the FMU ``name`` into ``out_dir/<name>.fmu`` and return its path."""
+    return build_all(out_dir, [name])[0]
+
+
+def _build(name: str, out_dir: Path, digest: str, shim: Path) -> Path:
     cls = slave_class(name)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    package = package_name(name)
+    package = package_name(name, digest)
     module = package + cls.__module__.removeprefix("fmus")
     with tempfile.TemporaryDirectory(prefix=f"uams_build_{name}_") as tmp:
         tmp = Path(tmp)
@@ -85,7 +92,6 @@ def build_fmu(name: str, out_dir: Path = FMU_DIR) -> Path:
             sys.path.remove(str(tmp))
             for loaded in [m for m in sys.modules if m.startswith(package)]:
                 del sys.modules[loaded]
-        shim = compile_shim(tmp / f"{name}.so")
         instance = cls(instance_name="build")
         target = out_dir / f"{name}.fmu"
         _repack(raw, target, name, shim, instance)
@@ -112,5 +118,11 @@ def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
 
 
 def build_all(out_dir: Path = FMU_DIR, names: list[str] | None = None) -> list[Path]:
-    """Build every FMU of the catalog (or ``names``) and return their paths."""
-    return [build_fmu(name, out_dir) for name in (names or list(CATALOG))]
+    """Build every FMU of the catalog (or ``names``) and return their paths; the status
+    adapter (the same binary for all) is compiled and the package hashed once."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    digest = package_digest()
+    with tempfile.TemporaryDirectory(prefix="uams_shim_") as tmp:
+        shim = compile_shim(Path(tmp) / "status_shim.so")
+        return [_build(name, out_dir, digest, shim) for name in (names or list(CATALOG))]

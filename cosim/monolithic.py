@@ -1,21 +1,26 @@
-"""The rotary-pendulum loop of cosim/scenarios/rip_state_feedback.toml written as one plain
-Python loop over the same model functions, without FMI.
+"""Closed loops written as plain Python loops over the same model functions, without FMI:
+the rotary-pendulum loop of cosim/scenarios/rip_state_feedback.toml, and the Pendubot under
+a tracking law (the unit of the reports' sweeps).
 
-It follows the same sampled-data schedule as the master's Gauss-Seidel algorithm at one
+The first follows the same sampled-data schedule as the master's Gauss-Seidel algorithm at one
 step for every block (reference, plant, controller, motor), so the two must agree to
 rounding; the benchmark uses it as the cost floor of the FMI layer and the master.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from fmus.models import motor_gearbox as mg
+from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
+from fmus.models import sdc
 from fmus.models.integration import advance
 from fmus.models.linear import state_feedback
 from fmus.models.references import sine
+from fmus.models.sdre import ControllerFailure
 
 
 @dataclass(frozen=True)
@@ -51,15 +56,13 @@ def run_rip_loop(loop: RipLoop, step: float, steps: int) -> np.ndarray:
 
 
 def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float = 1e-3,
-                      omega: float = 0.2, plant=None, x0=(1.5607, 0.01, 0.01, 0.01),
+                      omega: float = 0.2, plant: pb.PendubotParameters | None = None,
+                      x0: tuple[float, float, float, float] = pb.X0_4_1_3,
                       disturbance=lambda t: 0.0) -> np.ndarray:
-    """The Pendubot under an SDRE tracker (fmus.models.sdre.Tracker on the 4-state SDC model)
-    with chi = A sin(omega t), as one plain loop. Rows (t, chi, q1, q2, u); stops early (and
-    returns the rows so far) when the state leaves the finite numbers or the tracker fails."""
-    from fmus.models import pendubot as pb
-    from fmus.models import sdc
-    from fmus.models.sdre import ControllerFailure
-
+    """The Pendubot under a tracking law (evaluate/advance of fmus.models.sdre.Tracker on the
+    4-state SDC model) with chi = A sin(omega t), as one plain loop. Rows (t, chi, q1, q2, u);
+    stops early (and returns the rows so far) when the state leaves the finite numbers or the
+    law fails."""
     plant = plant or pb.PendubotParameters.appendix_f()
     q = tuple(x0)
     steps = round(stop_time / step)
@@ -67,8 +70,8 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
     for k in range(steps):
         t = k * step
         chi, dchi = sine(t, amplitude, omega)
-        ref = np.array([-chi, chi, -dchi, dchi])
-        ref_rate = np.array([-dchi, dchi, omega ** 2 * chi, -omega ** 2 * chi])
+        ref = sdc.pendubot_reference(chi, dchi)
+        ref_rate = sdc.pendubot_reference_rate(chi, dchi, omega)
         x = np.array(sdc.pendubot_to_sdc_state(q))
         try:
             ev = tracker.evaluate(x, ref, ref_rate)
@@ -81,3 +84,11 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
         if not all(np.isfinite(q)):
             return rows[:k + 1]
     return rows
+
+
+def tracking_metrics(rows: np.ndarray, after: float = 5.0) -> tuple[float, float]:
+    """(rms of q2 - chi, largest |q1 + q2 - pi/2|) over the rows of :func:`run_pendubot_sdre`
+    with t > ``after`` [rad]."""
+    m = rows[:, 0] > after
+    rms = float(np.sqrt(np.mean((rows[m, 3] - rows[m, 1]) ** 2)))
+    return rms, float(np.max(np.abs(rows[m, 2] + rows[m, 3] - math.pi / 2)))

@@ -6,19 +6,14 @@ Run: python reports/q_choice.py
 """
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
-from cosim.monolithic import run_pendubot_sdre
+from cosim.monolithic import run_pendubot_sdre, tracking_metrics
+from fmus.models import designs
 from fmus.models import pendubot as pb
 from fmus.models import sdc
 from fmus.models.sdre import Design, Tracker
 
 p = pb.PendubotParameters.appendix_f()
-for q in [(2000.0, 1.0, 10.0, 1.0), (2000.0, 1.0, 1.0, 10.0)]:
-    rows = run_pendubot_sdre(Tracker(lambda x: sdc.pendubot(p, x), Design(q, 1.0, np.eye(4)), "online"), 1.2, 20.0)
-    after = rows[:, 0] > 5.0
-    rms = np.sqrt(np.mean((rows[after, 3] - rows[after, 1]) ** 2))
-    upright = np.max(np.abs(rows[after, 2] + rows[after, 3] - math.pi / 2))
+for q in [designs.PENDUBOT.q, (2000.0, 1.0, 1.0, 10.0)]:  # eq. 4.3, the appendix F code's
+    design = Design(q, designs.PENDUBOT.r, designs.PENDUBOT.c)
+    rms, upright = tracking_metrics(run_pendubot_sdre(Tracker(lambda x: sdc.pendubot(p, x), design, "online"), 1.2, 20.0))
     print(q, f"online rms e {rms:.4f} max|up| {upright:.5f}")

@@ -20,21 +20,20 @@ prefer_single_threaded_blas()  # before numpy loads
 import argparse  # noqa: E402
 import math  # noqa: E402
 
-import numpy as np  # noqa: E402
 
-from cosim.monolithic import run_pendubot_sdre  # noqa: E402
+from cosim.monolithic import run_pendubot_sdre, tracking_metrics  # noqa: E402
+from fmus.models import designs  # noqa: E402
 from fmus.models import pendubot as pb  # noqa: E402
 from fmus.models import sdc  # noqa: E402
-from fmus.models.sdre import MODES, Design, IntegralAction, Tracker  # noqa: E402
+from fmus.models.sdre import MODES, IntegralAction, Tracker  # noqa: E402
 from fmus.models.sliding_mode import OptimalSlidingMode, SlidingModeTracker  # noqa: E402
 
 PERIOD = 2 * math.pi / 0.2
 MODEL = pb.PendubotParameters.appendix_f()
-DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
 CONTROLLERS = {
-    "sdre": (MODES, lambda **options: Tracker(lambda x: sdc.pendubot(MODEL, x), DESIGN, **options)),
-    "integral": (MODES, lambda **options: IntegralAction(lambda x: sdc.pendubot(MODEL, x), DESIGN, 80.0,
-                                                         tracked=1, **options)),
+    "sdre": (MODES, lambda **options: Tracker(lambda x: sdc.pendubot(MODEL, x), designs.PENDUBOT, **options)),
+    "integral": (MODES, lambda **options: IntegralAction(lambda x: sdc.pendubot(MODEL, x), designs.PENDUBOT,
+                                                         designs.PENDUBOT_QI, tracked=1, **options)),
     "smc": (MODES[:3], lambda **options: SlidingModeTracker(OptimalSlidingMode(MODEL, **options))),
 }
 
@@ -43,9 +42,7 @@ def tracks(controller: str, mode: str, amplitude: float, speed: float = 1.0) -> 
     rows = run_pendubot_sdre(CONTROLLERS[controller][1](mode=mode, online_speed=speed), amplitude, PERIOD)
     if len(rows) < round(PERIOD / 1e-3):
         return False, math.inf, math.inf
-    after = rows[:, 0] > 5.0
-    upright = float(np.max(np.abs(rows[after, 2] + rows[after, 3] - math.pi / 2)))
-    rms = float(np.sqrt(np.mean((rows[after, 3] - rows[after, 1]) ** 2)))
+    rms, upright = tracking_metrics(rows)
     return upright < 0.05 and rms < 0.25 * amplitude, upright, rms
 
 

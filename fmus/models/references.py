@@ -32,6 +32,7 @@ SCHEDULE_4_29: tuple[SchedulePiece, ...] = (
     SchedulePiece(63.0, 0.0, 1.1, 0.2),
     SchedulePiece(111.67, 0.0),
 )
+_STARTS_4_29 = tuple(p.start for p in SCHEDULE_4_29)
 
 
 def _piece_value(piece: SchedulePiece, t: float) -> tuple[float, float]:
@@ -48,7 +49,7 @@ def schedule_4_29(t: float) -> tuple[float, float]:
     (t equal to a breakpoint where r is discontinuous) dr is 0: the derivative of a step is a
     Dirac impulse, which a sampled signal cannot represent.
     """
-    index = bisect.bisect_right([p.start for p in SCHEDULE_4_29], t) - 1
+    index = bisect.bisect_right(_STARTS_4_29, t) - 1
     piece = SCHEDULE_4_29[max(index, 0)]
     r, dr = _piece_value(piece, t)
     if index > 0 and t == piece.start and _piece_value(SCHEDULE_4_29[index - 1], t)[0] != r:

@@ -44,10 +44,13 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable
 
+import math
+
 import numpy as np
 import slycot
 from slycot.exceptions import SlycotError
 
+from .integration import substeps
 from .sdc import with_integrator
 
 Factorization = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -161,7 +164,7 @@ def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, d
     brb = design.brb(b)  # held over the step, as A, B and r are
     args = (a, brb, design.ctqc, design.ctq @ ref, known)
     rho = float(np.max(np.abs(np.linalg.eigvals(a - brb @ p))))
-    n = max(1, int(np.ceil(h / max_substep - 1e-9)), int(np.ceil(2.0 * rho * h / 2.5)))
+    n = max(substeps(h, max_substep), math.ceil(2.0 * rho * h / 2.5))
     if n > MAX_SUBSTEPS:
         raise ControllerFailure(f"the Riccati state is too stiff to integrate: the closed loop's "
                                 f"spectral radius {rho:.3g} 1/s needs {n} sub-steps in {h:g} s")
@@ -202,6 +205,7 @@ class Tracker:
         n = design.c.shape[1]
         self.a0, self.b0 = factorize(np.zeros(n))
         self.p0 = algebraic_riccati(self.a0, self.b0, design)
+        self.measure0 = controllability(self.a0, self.b0)  # the lqr mode's, at every step
         p = self.p0 if p_initial is None else np.asarray(p_initial, dtype=float)
         if p.shape != (n, n):
             raise ValueError(f"P(0) must be {n}x{n}, got shape {p.shape}")
@@ -213,13 +217,13 @@ class Tracker:
         ``ref_rate`` is the reference's time derivative (``preview`` mode), ``known`` the known
         input D of eq. 3.37 (the integrator's -r with integral action), ``known_rate`` its rate."""
         if self.mode == "lqr":
-            a, b = self.a0, self.b0
+            a, b, measure = self.a0, self.b0, self.measure0
         else:
             a, b = self.factorize(x)
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
                 raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {np.round(x, 6).tolist()}")
-        with np.errstate(over="ignore", invalid="ignore"):
-            measure = controllability(a, b)
+            with np.errstate(over="ignore", invalid="ignore"):
+                measure = controllability(a, b)
         if not measure >= self.min_controllability:  # also a NaN measure (A(x) overflowing)
             raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {np.round(x, 6).tolist()}: "
                                     f"controllability measure {measure:.3g} < {self.min_controllability:g}")
@@ -302,11 +306,11 @@ class IntegralAction:
     def evaluate(self, x: np.ndarray, ref: np.ndarray, ref_rate: np.ndarray | None = None) -> dict:
         xa, ra, rate, known, known_rate = self._augmented(x, ref, ref_rate)
         evaluated = self.tracker.evaluate(xa, ra, rate, known, known_rate)
-        evaluated["phi"] = self.phi
+        evaluated["_augmented"] = xa, ra
         return evaluated
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
-        """Advance the tracker's state with Phi held, then Phi itself, over h."""
-        xa, ra, *_ = self._augmented(x, ref, None)
-        self.tracker.advance(xa, ra, h, evaluated)
+        """Advance the tracker's state with Phi held, then Phi itself, over h (after
+        ``evaluate(x, ref)`` gave ``evaluated``)."""
+        self.tracker.advance(*evaluated["_augmented"], h, evaluated)
         self.phi += h * (x[self.tracked] - ref[self.tracked])

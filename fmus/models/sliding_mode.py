@@ -100,8 +100,8 @@ import math
 
 import numpy as np
 
-from .pendubot import PendubotParameters, mass_matrix
-from .sdc import sinc
+from .pendubot import PendubotParameters, bias_torques, mass_matrix
+from .sdc import sdc_state_to_pendubot, sinc
 from .sdre import ControllerFailure, Design, Tracker
 
 #: First-block weights on e = r - (x1, x2, x3') and on v (module docstring, "Weights").
@@ -112,14 +112,18 @@ DEFAULT_K1: float = 30.0
 DEFAULT_K2: float = 120.0
 
 
+def _d12(p: PendubotParameters, x2: float) -> float:
+    return mass_matrix(p, x2)[1]
+
+
 def kappa(p: PendubotParameters, x2: float) -> float:
     """kappa = g3/g4 = -D22/D12 (eq. 4.7 prints +D22/D12)."""
-    return -p.theta2 / (p.theta2 + p.theta3 * math.cos(x2))
+    return -p.theta2 / _d12(p, x2)
 
 
 def dkappa(p: PendubotParameters, x2: float) -> float:
     """d kappa / d x2 = -th2 th3 sin x2 / D12^2."""
-    d12 = p.theta2 + p.theta3 * math.cos(x2)
+    d12 = _d12(p, x2)
     return -p.theta2 * p.theta3 * math.sin(x2) / (d12 * d12)
 
 
@@ -131,7 +135,7 @@ def input_gains(p: PendubotParameters, x2: float) -> tuple[float, float]:
 
 
 def _check_admissible(p: PendubotParameters, x2: float) -> None:
-    if p.theta2 + p.theta3 * math.cos(x2) <= 1e-3 * p.theta2:
+    if _d12(p, x2) <= 1e-3 * p.theta2:
         raise ControllerFailure(f"x2 = {x2!r} is outside the regular form's admissible region "
                                 "(D12 = th2 + th3 cos x2 <= 0: kappa is singular)")
 
@@ -152,13 +156,10 @@ def regular_derivative(p: PendubotParameters, x, u: float, d: float = 0.0
                        ) -> tuple[float, float, float, float]:
     """d/dt (x1, x2, x3', x4) from the regular form (module docstring), at state x (original
     coordinates) with input u and disturbance torque d on tau."""
-    x1, x2, x3, x4 = x
+    _, x2, x3, x4 = x
     d11, d12, d22 = mass_matrix(p, x2)
     det = d11 * d22 - d12 * d12
-    s2 = math.sin(x2)
-    h1 = (-p.theta3 * s2 * (2.0 * x3 * x4 + x4 * x4) - p.g * p.theta4 * math.sin(x1)
-          - p.g * p.theta5 * math.sin(x1 + x2) + p.mu1 * x3)
-    h2 = p.theta3 * s2 * x3 * x3 - p.g * p.theta5 * math.sin(x1 + x2) + p.mu2 * x4
+    h1, h2 = bias_torques(p, sdc_state_to_pendubot(x))
     f4 = (d12 * h1 - d11 * h2) / det
     return x3, x4, -h2 / d12 - dkappa(p, x2) * x4 * x4, f4 - d12 / det * (u + d)
 
@@ -166,7 +167,7 @@ def regular_derivative(p: PendubotParameters, x, u: float, d: float = 0.0
 def first_block_sdc(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
     """A1(x), B1(x2) with d/dt x1' = A1 x1' + B1 x4 exactly (module docstring; cf. eq. 4.24)."""
     x1, x2, x3, x4 = x
-    d12 = p.theta2 + p.theta3 * math.cos(x2)
+    d12 = _d12(p, x2)
     k = kappa(p, x2)
     a = p.g * p.theta5 * sinc(x1 + x2) / d12
     a1 = np.array([[0.0, 0.0, 1.0],
@@ -226,8 +227,8 @@ class OptimalSlidingMode:
         return first_block_sdc(self.p, from_regular(self.p, (*xr, self._x4)))
 
     def evaluate(self, x, chi: float, dchi: float) -> dict:
-        """u [N m] and diagnostics: sigma [rad/s], v = v* [rad/s], w, nu, b, the first block's
-        state and reference, controllability of (A1, B1) and the tracker's stage cost."""
+        """u [N m] and diagnostics: sigma [rad/s], the first block's state and reference,
+        controllability of (A1, B1) and the tracker's stage cost."""
         x = np.asarray(x, dtype=float)
         _check_admissible(self.p, x[1])
         self._x4 = float(x[3])
@@ -241,16 +242,14 @@ class OptimalSlidingMode:
         u = nu / b
         if not math.isfinite(u):
             raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
-        return {"u": u, "sigma": sigma, "v": v, "w": self.w, "nu": nu, "b": b,
-                "x_regular": xr, "ref": ref, "controllability": inner["controllability"],
-                "stage_cost": inner["stage_cost"], "_tracker": inner}
+        return {"u": u, "sigma": sigma, "x_regular": xr, "ref": ref,
+                "controllability": inner["controllability"], "stage_cost": inner["stage_cost"],
+                "_tracker": inner}
 
     def advance(self, x, chi: float, dchi: float, h: float, evaluated: dict) -> None:
         """Integrate the tracker's (P, z) (A1, B1 and the reference held) and
         w' = -k2 sign(sigma) (Euler) over h, after ``evaluate(x, chi, dchi)`` gave ``evaluated``."""
-        self._x4 = float(np.asarray(x, dtype=float)[3])
-        self.tracker.advance(np.array(to_regular(self.p, x)[:3]),
-                             first_block_reference(self.p, chi, dchi), h, evaluated["_tracker"])
+        self.tracker.advance(evaluated["x_regular"], evaluated["ref"], h, evaluated["_tracker"])
         self.w -= h * self.k2 * _sign(evaluated["sigma"])
 
 
@@ -261,11 +260,15 @@ class SlidingModeTracker:
     chi') is not an exosystem output, and no preview of it is designed)."""
 
     def __init__(self, smc: OptimalSlidingMode):
-        self.smc, self.cost = smc, 0.0
+        self.smc = smc
+
+    @property
+    def cost(self) -> float:
+        """J of eq. 3.4 on the first block (the inner tracker accumulates it)."""
+        return self.smc.tracker.cost
 
     def evaluate(self, x, ref: np.ndarray, ref_rate: np.ndarray | None = None) -> dict:
         return self.smc.evaluate(x, ref[1], ref[3])
 
     def advance(self, x, ref: np.ndarray, h: float, evaluated: dict) -> None:
-        self.cost += h * evaluated["stage_cost"]
         self.smc.advance(x, ref[1], ref[3], h, evaluated)

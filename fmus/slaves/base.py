@@ -33,6 +33,12 @@ def _then(setter: Callable, after: Callable | None) -> Callable:
     return both
 
 
+def computed(getter: Callable) -> property:
+    """A read-only output computed on demand from the inputs and parameters (pythonfmu's
+    declaration writes the start value into it: ignored)."""
+    return property(getter, lambda self, value: None)
+
+
 class SlaveError(Exception):
     """A problem to report to the importer as fmi2Error (message names what and why)."""
 
@@ -125,14 +131,23 @@ class UamsSlave(Fmi2Slave):
         return setter
 
     def _refuse_after_init(self, name: str, value) -> None:
+        """Every parameter setter's first call: fixed after initialisation."""
         if self.initialized:
             raise SlaveError(f"parameter {name} = {value!r} refused: it is fixed and can only "
                              "be set before fmi2ExitInitializationMode")
+        self.parameters_changed()
+
+    def parameters_changed(self) -> None:
+        """A parameter is being set (initialisation mode): drop anything built from them."""
 
     # -- error discipline ----------------------------------------------------------------
     def report(self, message: str) -> None:
         """Log ``message`` at fmi2Error status, prefixed with the FMU and instance names."""
         self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.error)
+
+    def warn(self, message: str) -> None:
+        """Log ``message`` at fmi2Warning status, prefixed with the FMU and instance names."""
+        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.warning)
 
     def fail(self, message: str) -> None:
         """Report ``message`` and put the instance in the failed state."""
@@ -147,7 +162,7 @@ class UamsSlave(Fmi2Slave):
         try:
             return action()
         except (SlaveError, ParameterError) as err:
-            self.fail(str(err) if isinstance(err, SlaveError) else f"{err}")
+            self.fail(str(err))
         except Exception as err:  # an internal fault must still not escape into pythonfmu
             self.fail(f"internal error in {what}: {type(err).__name__}: {err}")
         return default

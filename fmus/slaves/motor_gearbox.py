@@ -5,9 +5,9 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 from ..models import motor_gearbox as model
 
-from .base import UamsSlave
+from .base import UamsSlave, computed
 
-_PARAMETERS = dict(
+PARAMETERS = dict(
     eta_g=(None, "gearbox efficiency"), eta_m=(None, "motor efficiency"),
     Kg=(None, "total gear ratio (motor turns per load-shaft turn)"),
     kt=("N.m/A", "motor current-torque constant"), km=("V.s/rad", "motor back-emf constant"),
@@ -29,48 +29,25 @@ class MotorGearbox(UamsSlave):
         self.params: model.MotorGearboxParameters | None = None
         self.real_input("V", "V", "commanded motor voltage")
         self.real_input("omega", "rad/s", "load-shaft angular velocity")
-        for name in ("tau", "I_m", "V_applied"):
-            setattr(self, name, 0.0)
         self.real_output("tau", "N.m", "torque on the load shaft")
         self.real_output("I_m", "A", "armature current")
         self.real_output("V_applied", "V", "voltage applied after the amplifier's limit")
-        for name, (unit, text) in _PARAMETERS.items():
+        for name, (unit, text) in PARAMETERS.items():
             self.real_parameter(name, model.TABLE_4_3_MOTOR[name], unit, text, model.RULES[name])
         self.boolean_parameter("limit_voltage", True, "clip the commanded voltage to +-V_max")
 
-    @property
-    def tau(self) -> float:
-        return model.load_torque(self._parameters(), self.V, self.omega)
-
-    @tau.setter
-    def tau(self, value: float) -> None:  # pythonfmu's declaration writes the start value
-        pass
-
-    @property
-    def I_m(self) -> float:
-        return model.armature_current(self._parameters(), self.V, self.omega)
-
-    @I_m.setter
-    def I_m(self, value: float) -> None:
-        pass
-
-    @property
-    def V_applied(self) -> float:
-        return model.applied_voltage(self._parameters(), self.V)
-
-    @V_applied.setter
-    def V_applied(self, value: float) -> None:
-        pass
+    tau = computed(lambda self: model.load_torque(self._parameters(), self.V, self.omega))
+    I_m = computed(lambda self: model.armature_current(self._parameters(), self.V, self.omega))
+    V_applied = computed(lambda self: model.applied_voltage(self._parameters(), self.V))
 
     def _parameters(self) -> model.MotorGearboxParameters:
         if self.params is None or not self.initialized:
             self.params = model.MotorGearboxParameters(
-                **{n: getattr(self, n) for n in _PARAMETERS}, limit_voltage=self.limit_voltage)
+                **{n: getattr(self, n) for n in PARAMETERS}, limit_voltage=self.limit_voltage)
         return self.params
 
     def initialize(self) -> None:
-        self.params = None
-        self._parameters()
+        self._parameters()  # not initialized yet: built from the final parameters
 
     def step(self, t: float, h: float) -> None:
         """No state: the outputs are functions of the present inputs."""

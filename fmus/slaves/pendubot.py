@@ -7,7 +7,7 @@ from ..models import pendubot as model
 
 from .plant import PlantSlave
 
-_PHYSICAL = dict(
+PHYSICAL = dict(
     m1=("kg", "mass of link 1"), m2=("kg", "mass of link 2"),
     l1=("m", "length of link 1"), l2=("m", "length of link 2"),
     lc1=("m", "distance from the shoulder to the centre of mass of link 1"),
@@ -15,12 +15,12 @@ _PHYSICAL = dict(
     I1=("kg.m2", "inertia of link 1 about its centre of mass"),
     I2=("kg.m2", "inertia of link 2 about its centre of mass"),
 )
-_COMMON = dict(
+COMMON = dict(
     mu1=("N.m.s/rad", "viscous friction of the shoulder joint"),
     mu2=("N.m.s/rad", "viscous friction of the elbow joint"),
     g=("m/s2", "gravitational acceleration"),
 )
-_THETA = dict(
+THETA = dict(
     theta1=("kg.m2", "m1 lc1^2 + m2 l1^2 + I1"), theta2=("kg.m2", "m2 lc2^2 + I2"),
     theta3=("kg.m2", "m2 l1 lc2"), theta4=("kg.m", "m1 lc1 + m2 l1"), theta5=("kg.m", "m2 lc2"),
 )
@@ -43,24 +43,24 @@ class Pendubot(PlantSlave):
         self.declare_state(
             ("link 1 angle from the horizontal", "elbow angle, link 2 relative to link 1",
              "link 1 angular velocity", "elbow angular velocity"),
-            (1.5607, 0.01, 0.01, 0.01))  # x(0) of thesis section 4.1.3
-        for name, (unit, text) in (_PHYSICAL | _COMMON).items():
+            model.X0_4_1_3)
+        for name, (unit, text) in (PHYSICAL | COMMON).items():
             rule = model.PHYSICAL_RULES[name]
             self.real_parameter(name, model.TABLE_4_1[name], unit, text, rule)
         self.boolean_parameter("use_theta", False,
                                "true: the plant is given by theta1..theta5 (m1..I2 ignored); "
                                "false: by the physical parameters m1..I2")
-        for name, (unit, text) in _THETA.items():
+        for name, (unit, text) in THETA.items():
             self.real_parameter(name, model.APPENDIX_F_THETA[name], unit,
                                 f"grouped parameter {text} (used when use_theta = true)",
                                 model.THETA_RULES[name])
 
     def build(self) -> model.PendubotParameters:
-        common = {name: getattr(self, name) for name in _COMMON}
+        common = {name: getattr(self, name) for name in COMMON}
         if self.use_theta:
-            return model.PendubotParameters(**{n: getattr(self, n) for n in _THETA}, **common)
+            return model.PendubotParameters(**{n: getattr(self, n) for n in THETA}, **common)
         return model.PendubotParameters.from_physical(
-            **{n: getattr(self, n) for n in _PHYSICAL}, **common)
+            **{n: getattr(self, n) for n in PHYSICAL}, **common)
 
     def derivative_at(self, params):
         tau1, tau2 = self.tau + self.tau_d1, self.tau_d2

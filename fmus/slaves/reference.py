@@ -3,7 +3,7 @@ present time, so they are right in initialisation mode (InitialUnknowns) and aft
 (at the step's end time)."""
 from __future__ import annotations
 
-from .base import UamsSlave
+from .base import UamsSlave, computed
 
 
 class ReferenceSlave(UamsSlave):
@@ -32,8 +32,8 @@ class ReferenceSlave(UamsSlave):
             self._cached_t = self.t
         return self._cached
 
-    r = property(lambda self: self._now()[0], lambda self, value: None)
-    dr = property(lambda self: self._now()[1], lambda self, value: None)
+    r = computed(lambda self: self._now()[0])
+    dr = computed(lambda self: self._now()[1])
 
     def setup_experiment(self, start_time: float, *args) -> None:
         self.t = start_time

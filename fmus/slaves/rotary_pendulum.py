@@ -7,7 +7,7 @@ from ..models import rotary_pendulum as model
 
 from .plant import PlantSlave
 
-_PARAMETERS = dict(
+PARAMETERS = dict(
     mp=("kg", "pendulum mass"), Lr=("m", "arm length (pivot to pendulum hinge)"),
     Lp=("m", "pendulum length (centre of mass at Lp/2)"),
     Jr=("kg.m2", "arm inertia about the pivot (motor) axis"),
@@ -34,11 +34,11 @@ class RotaryPendulum(PlantSlave):
         self.declare_state(("arm angle", "pendulum angle from upright", "arm angular velocity",
                             "pendulum angular velocity"),
                            (-0.01, 0.01, -0.01, 0.01))  # x(0) of thesis section 4.2.1
-        for name, (unit, text) in _PARAMETERS.items():
+        for name, (unit, text) in PARAMETERS.items():
             self.real_parameter(name, model.TABLE_4_3[name], unit, text, model.RULES[name])
 
     def build(self) -> model.RotaryPendulumParameters:
-        return model.RotaryPendulumParameters(**{n: getattr(self, n) for n in _PARAMETERS})
+        return model.RotaryPendulumParameters(**{n: getattr(self, n) for n in PARAMETERS})
 
     def derivative_at(self, params):
         tau1 = self.tau + self.tau_d

@@ -8,26 +8,23 @@ from __future__ import annotations
 
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
-from pythonfmu.enums import Fmi2Status
 
 from ..models import motor_gearbox as mg
 from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
+from ..models import designs
+from ..models import sliding_mode as sm
 from ..models.sdre import MODES, ControllerFailure, Design, IntegralAction, Tracker
-from ..models.sliding_mode import DEFAULT_K1, DEFAULT_K2, OptimalSlidingMode, SlidingModeTracker
 from ..models.validation import NON_NEGATIVE, POSITIVE
 
-from .base import SlaveError, UamsSlave
+from . import motor_gearbox as motor_slave
+from . import pendubot as pendubot_slave
+from . import rotary_pendulum as rip_slave
+from .base import SlaveError, UamsSlave, computed
 
 ON_FAILURE = {0: "fmi2Error", 1: "hold the last input", 2: "output zero"}
-_PENDUBOT_UNITS = dict(theta1="kg.m2", theta2="kg.m2", theta3="kg.m2", theta4="kg.m", theta5="kg.m",
-                       mu1="N.m.s/rad", mu2="N.m.s/rad", g="m/s2")
-
-
-def _computed(getter):
-    """A read-only output computed on demand (pythonfmu writes the declared start: ignored)."""
-    return property(getter, lambda self, value: None)
+_MOTOR_MODEL = ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")  # the motor parameters the controller uses
 
 
 def _dependencies(state_inputs: tuple[str, ...], control: str, tracked: str) -> dict:
@@ -54,6 +51,7 @@ class SdreController(UamsSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.tracker: Tracker | None = None
+        self._provisional_tracker = None
         self._cache: dict | None = None
         self._last_u = 0.0
         self._warned = False
@@ -135,8 +133,8 @@ class SdreController(UamsSlave):
 
     def initialize(self) -> None:
         if self.P0_given and MODES[self.mode] != "online":
-            self.log(f"{self.modelName} '{self.instance_name}': P0_given ignored: P(0) is used by the online "
-                     f"mode only, mode = {self.mode} ({MODES[self.mode]})", status=Fmi2Status.warning)
+            self.warn(f"P0_given ignored: P(0) is used by the online mode only, mode = {self.mode} "
+                      f"({MODES[self.mode]})")
         try:
             self.tracker = self.make_tracker()
         except ControllerFailure as err:
@@ -165,7 +163,9 @@ class SdreController(UamsSlave):
             try:
                 if self._diverged is not None:
                     raise self._diverged
-                ev = tracker.evaluate(x, ref, self.reference_rate())
+                rate = self.reference_rate() if self.modes[self.mode] == "preview" else None
+                ev = tracker.evaluate(x, ref, rate)
+                ev["_x"], ev["_ref"] = x, ref
             except ControllerFailure as err:
                 if self.tracker is None:
                     return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
@@ -184,19 +184,23 @@ class SdreController(UamsSlave):
         """In initialisation mode, the controller the current parameters make (so that the
         initial outputs are those at t = 0, as importers that propagate initial values through
         several FMUs need), or None while they do not make one: fmi2ExitInitializationMode
-        then reports why."""
-        try:
-            return self.make_tracker()
-        except (SlaveError, ControllerFailure, ValueError):
-            return None
+        then reports why. Built once per set of parameters."""
+        if self._provisional_tracker is None:
+            try:
+                self._provisional_tracker = self.make_tracker()
+            except (SlaveError, ControllerFailure, ValueError):
+                return None
+        return self._provisional_tracker
+
+    def parameters_changed(self) -> None:
+        self._provisional_tracker = None
 
     def _safe_mode(self, err: ControllerFailure) -> dict:
         if self.on_failure == 0:
             raise SlaveError(str(err))
         if not self._warned:
             self._warned = True
-            self.log(f"{self.modelName} '{self.instance_name}': {err}; safe mode: "
-                     f"{ON_FAILURE[self.on_failure]}", status=Fmi2Status.warning)
+            self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
         u = self._last_u if self.on_failure == 1 else 0.0
         return {"u": u, "controllability": 0.0, "stage_cost": 0.0, "failed": True}
 
@@ -204,7 +208,7 @@ class SdreController(UamsSlave):
         ev = self._evaluate()
         if self.tracker is not None and not ev.get("failed"):
             try:
-                self.tracker.advance(self.state(), self.reference(), h, ev)
+                self.tracker.advance(ev["_x"], ev["_ref"], h, ev)
             except ControllerFailure as err:
                 self._safe_mode(err)
                 self._diverged = err  # the safe mode holds from now on
@@ -213,8 +217,8 @@ class SdreController(UamsSlave):
     def output_u(self) -> float:
         return self._evaluate()["u"]
 
-    controllability = _computed(lambda self: self._evaluate()["controllability"])
-    J = _computed(lambda self: self.tracker.cost if self.tracker else 0.0)
+    controllability = computed(lambda self: self._evaluate()["controllability"])
+    J = computed(lambda self: self.tracker.cost if self.tracker else 0.0)
 
 
 class SdrePendubot(SdreController):
@@ -226,34 +230,37 @@ class SdrePendubot(SdreController):
     description = __doc__
     state_inputs = ("q1", "q2", "dq1", "dq2")
     control_name, control_unit = "tau", "N.m"
-    default_q, default_r = (2000.0, 1.0, 10.0, 1.0), 1.0  # eq. 4.3
+    default_q, default_r = designs.PENDUBOT.q, designs.PENDUBOT.r
     output_dependencies = _dependencies(state_inputs, "tau", "q2")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         for name, value in pb.APPENDIX_F_THETA.items():
-            self.real_parameter(name, value, _PENDUBOT_UNITS[name], f"controller's plant model: {name}",
-                                pb.THETA_RULES[name])
+            unit = (pendubot_slave.THETA | pendubot_slave.COMMON)[name][0]
+            self.real_parameter(name, value, unit, f"controller's plant model: {name}", pb.THETA_RULES[name])
 
-    tau = _computed(SdreController.output_u)
-    e = _computed(lambda self: self.r - self.q2)
+    tau = computed(SdreController.output_u)
+    e = computed(lambda self: self.r - self.q2)
 
-    def factorization(self):
+    def plant_model(self) -> pb.PendubotParameters:
+        """The controller's Pendubot model from its theta parameters."""
         try:
-            params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+            return pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
         except ValueError as err:
             raise SlaveError(str(err)) from None
+
+    def factorization(self):
+        params = self.plant_model()
         return lambda x: sdc.pendubot(params, x)
 
     def state(self) -> np.ndarray:
         return np.array(sdc.pendubot_to_sdc_state((self.q1, self.q2, self.dq1, self.dq2)))
 
     def reference(self) -> np.ndarray:
-        return np.array([-self.r, self.r, -self.dr, self.dr])
+        return sdc.pendubot_reference(self.r, self.dr)
 
     def reference_rate(self) -> np.ndarray:
-        w2 = self.preview_omega ** 2
-        return np.array([-self.dr, self.dr, w2 * self.r, -w2 * self.r])
+        return sdc.pendubot_reference_rate(self.r, self.dr, self.preview_omega)
 
 
 class SdreRotaryPendulum(SdreController):
@@ -264,27 +271,25 @@ class SdreRotaryPendulum(SdreController):
     description = __doc__
     state_inputs = ("theta", "alpha", "dtheta", "dalpha")
     control_name, control_unit = "V", "V"
-    default_q, default_r = (500.0, 1000.0, 10.0, 10.0), 30.0  # eq. 4.28
+    default_q, default_r = designs.RIP.q, designs.RIP.r
     output_dependencies = _dependencies(state_inputs, "V", "theta")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        units = dict(mp="kg", Lr="m", Lp="m", Jr="kg.m2", Jp="kg.m2", Br="N.m.s/rad", Bp="N.m.s/rad", g="m/s2")
         for name, value in rp.TABLE_4_3.items():
-            self.real_parameter(name, value, units[name], f"controller's plant model: {name}", rp.RULES[name])
-        motor_units = dict(kt="N.m/A", km="V.s/rad", Rm="Ohm")
-        for name in ("eta_g", "eta_m", "Kg", "kt", "km", "Rm"):
-            self.real_parameter(name, mg.TABLE_4_3_MOTOR[name], motor_units.get(name),
+            self.real_parameter(name, value, rip_slave.PARAMETERS[name][0], f"controller's plant model: {name}",
+                                rp.RULES[name])
+        for name in _MOTOR_MODEL:
+            self.real_parameter(name, mg.TABLE_4_3_MOTOR[name], motor_slave.PARAMETERS[name][0],
                                 f"controller's motor model: {name}", mg.RULES[name])
 
-    V = _computed(SdreController.output_u)
-    e = _computed(lambda self: self.r - self.theta)
+    V = computed(SdreController.output_u)
+    e = computed(lambda self: self.r - self.theta)
 
     def factorization(self):
         try:
             plant = rp.RotaryPendulumParameters(**{n: getattr(self, n) for n in rp.TABLE_4_3})
-            motor = mg.MotorGearboxParameters(**{n: getattr(self, n) for n in
-                                                 ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")},
+            motor = mg.MotorGearboxParameters(**{n: getattr(self, n) for n in _MOTOR_MODEL},
                                               limit_voltage=False)
         except ValueError as err:
             raise SlaveError(str(err)) from None
@@ -315,12 +320,12 @@ class SdreIntegralPendubot(SdrePendubot):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("Qi", 80.0, None, "weight of the integral of the tracking error", NON_NEGATIVE)
+        self.real_parameter("Qi", designs.PENDUBOT_QI, None, "weight of the integral of the tracking error", NON_NEGATIVE)
         self.real_parameter("Phi_0", 0.0, "rad.s", "initial value of the integral Phi", None)
         self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38); "
                          "frozen once the controller is in its safe mode")
 
-    Phi = _computed(lambda self: self.tracker.phi if self.tracker else self.Phi_0)
+    Phi = computed(lambda self: self.tracker.phi if self.tracker else self.Phi_0)
 
     def make_tracker(self):
         return IntegralAction(self.factorization(), self.design(), self.Qi, tracked=1, phi0=self.Phi_0,
@@ -336,23 +341,19 @@ class SmcPendubot(SdrePendubot):
 
     description = __doc__
     modes = MODES[:3]  # no preview (SlidingModeTracker says why)
-    default_q, default_r = (2000.0, 1.0, 10.0), 1.0
+    default_q, default_r = sm.DEFAULT_Q, sm.DEFAULT_R
     output_dependencies = {**SdrePendubot.output_dependencies,
                            "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.real_output("sigma", "rad/s", "sliding variable v* - q2'")
-        self.real_parameter("k1", DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
-        self.real_parameter("k2", DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
+        self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
+        self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
 
-    sigma = _computed(lambda self: self._evaluate().get("sigma", 0.0))
+    sigma = computed(lambda self: self._evaluate().get("sigma", 0.0))
 
     def make_tracker(self):
-        try:
-            params = pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
-        except ValueError as err:
-            raise SlaveError(str(err)) from None
         design = self.design()
-        return SlidingModeTracker(OptimalSlidingMode(
-            params, design.q, design.r, self.k1, self.k2, **self.tracker_options()))
+        return sm.SlidingModeTracker(sm.OptimalSlidingMode(
+            self.plant_model(), design.q, design.r, self.k1, self.k2, **self.tracker_options()))

@@ -6,7 +6,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from ..models.linear import state_feedback
 from ..models.validation import FINITE, NON_NEGATIVE
 
-from .base import UamsSlave
+from .base import UamsSlave, computed
 
 _N = 4
 
@@ -32,15 +32,9 @@ class StateFeedback(UamsSlave):
         self.real_parameter("u0", 0.0, None, "feed-forward input", FINITE)
         self.real_parameter("u_max", 0.0, None, "saturation |u| <= u_max (0: none)", NON_NEGATIVE)
 
-    @property
-    def u(self) -> float:
-        return state_feedback([self.k1, self.k2, self.k3, self.k4],
-                              [self.x1, self.x2, self.x3, self.x4],
-                              [self.r1, self.r2, self.r3, self.r4], self.u0, self.u_max)
-
-    @u.setter
-    def u(self, value: float) -> None:  # the output is computed; its declared start is ignored
-        pass
+    u = computed(lambda self: state_feedback([self.k1, self.k2, self.k3, self.k4],
+                                             [self.x1, self.x2, self.x3, self.x4],
+                                             [self.r1, self.r2, self.r3, self.r4], self.u0, self.u_max))
 
     def step(self, t: float, h: float) -> None:
         """No state: u follows the inputs."""
