@@ -1,12 +1,19 @@
-"""Closed-loop scenarios used by the master's tests, built in code (test helper)."""
+"""Closed-loop scenarios used by the master's tests, built in code, and what the tests do
+with scenarios: swap an FMU, compare with libcosim, measure tracking, run the CLI (test helper)."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from dataclasses import replace
 
 import numpy as np
 import scipy.linalg as sl
 
-from cosim.scenario import from_dict
+from cosim.libcosim_run import run_ssp_in_libcosim
+from cosim.master import run
+from cosim.scenario import Scenario, from_dict
+from cosim.ssp import export_ssp
 from fmus.models import pendubot as pb
 from fmus.models.linear import linearise
 
@@ -23,10 +30,10 @@ def pendubot_lqr() -> np.ndarray:
 
 
 def pendubot_loop(paths, step=1e-3, algorithm="gauss-seidel", stop_time=2.0, lag=None,
-                  record_interval=0.01, **extra_controller):
+                  record_interval=0.01):
     """Pendubot + StateFeedback (LQR), optionally with a lag FMU between u and tau."""
     k = pendubot_lqr()
-    controller = {f"k{i + 1}": float(k[i]) for i in range(4)} | {"r1": math.pi / 2} | extra_controller
+    controller = {f"k{i + 1}": float(k[i]) for i in range(4)} | {"r1": math.pi / 2}
     instances = {
         "plant": {"fmu": str(paths["Pendubot"]), "parameters": dict(zip((f"{s}_0" for s in STATE), X0))},
         "controller": {"fmu": str(paths["StateFeedback"]), "parameters": controller},
@@ -42,3 +49,47 @@ def pendubot_loop(paths, step=1e-3, algorithm="gauss-seidel", stop_time=2.0, lag
         "instances": instances, "connections": connections,
         "record": {"interval": record_interval, "variables": [f"plant.{s}" for s in STATE] + ["controller.u"]},
     }, source="<pendubot loop>")
+
+
+def with_fmu(scenario: Scenario, instance: str, fmu_stem: str, parameters: dict | None = None) -> Scenario:
+    """``scenario`` with ``instance`` running ``<fmu_stem>.fmu`` from the same folder (and,
+    if given, these parameters instead of its own)."""
+    def swapped(i):
+        i = replace(i, fmu=i.fmu.with_name(f"{fmu_stem}.fmu"))
+        return i if parameters is None else replace(i, parameters=parameters)
+    return replace(scenario, instances=tuple(swapped(i) if i.name == instance else i
+                                             for i in scenario.instances))
+
+
+def compare_with_libcosim(scenario: Scenario, ssp_path) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (time, *scenario.record) of our master and of libcosim running the scenario
+    exported to ``ssp_path``; our row at t = 0 dropped (libcosim records none there)."""
+    ssp = export_ssp(scenario, ssp_path)
+    data = run(scenario).data
+    theirs = run_ssp_in_libcosim(ssp, scenario.step, scenario.stop_time,
+                                 [tuple(v.split(".")) for v in scenario.record])
+    ours = np.column_stack([data[v] for v in ("time", *scenario.record)])[1:]
+    assert ours.shape == theirs.shape
+    return ours, theirs
+
+
+def _after(d, t0):
+    return d["time"] > t0
+
+
+def rms_after(d, t0: float, reference: str = "reference.r", output: str = "plant.q2") -> float:
+    """rms of reference - output over the recorded rows with t > t0."""
+    m = _after(d, t0)
+    return float(np.sqrt(np.mean((d[reference][m] - d[output][m]) ** 2)))
+
+
+def upright_after(d, t0: float) -> float:
+    """Largest |q1 + q2 - pi/2| (link 2's angle from upright) over the rows with t > t0."""
+    m = _after(d, t0)
+    return float(np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)))
+
+
+def cosim(*args, cwd=None):
+    """The ``cosim`` command line in a subprocess (its exit code and output)."""
+    return subprocess.run([sys.executable, "-m", "cosim.cli", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)

@@ -4,12 +4,15 @@ from __future__ import annotations
 import shutil
 from contextlib import contextmanager
 
+import pytest
 from fmpy import extract
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from cosim.fmu_info import read_fmu
 from cosim.fmu_logging import LogSink, callbacks_for
 
+ERROR = 3  # fmi2Error
 
 class Instance:
     """An instantiated FMU with name-based access and the messages it logged."""
@@ -55,3 +58,15 @@ def instance(path, **kwargs):
         yield inst
     finally:
         inst.close()
+
+
+def expect_error(inst: Instance, call, *words: str) -> str:
+    """``call()`` fails with fmi2Error and ``inst`` logged errors containing every word; the
+    joined messages."""
+    with pytest.raises(FMICallException) as err:
+        call()
+    assert err.value.status == ERROR, err.value
+    messages = " | ".join(inst.sink.errors())
+    for word in words:
+        assert word in messages, (word, messages)
+    return messages

@@ -2,17 +2,12 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
+from tests.closed_loop import cosim
+
 COMMANDS = ["build", "validate", "info", "run", "export-ssp", "simulate"]
-
-
-def cosim(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "cosim.cli", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
 
 
 @pytest.mark.parametrize("command", COMMANDS)

@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 
 from cosim import scenario as scenarios
-from cosim.libcosim_run import run_ssp_in_libcosim
-from cosim.master import run
-from cosim.ssp import export_ssp
+from tests.closed_loop import compare_with_libcosim, pendubot_loop, with_fmu
 
 SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
 STOP = 1.0
@@ -24,15 +22,10 @@ CASES = ([("pendubot_sdre", "SdrePendubot", "Sine", m) for m in range(4)]
 
 
 def _scenario(fmu_dir, name, controller, reference, mode):
-    s = scenarios.load(SCENARIOS / f"{name}.toml", fmu_dir)
-    instances = []
-    for i in s.instances:
-        if i.name == "controller":
-            i = replace(i, fmu=i.fmu.with_name(f"{controller}.fmu"))
-        elif i.name == "reference" and i.fmu.stem != reference:  # that source's defaults
-            i = replace(i, fmu=i.fmu.with_name(f"{reference}.fmu"), parameters={})
-        instances.append(i)
-    s = replace(s, instances=tuple(instances), record_interval=None)
+    s = with_fmu(scenarios.load(SCENARIOS / f"{name}.toml", fmu_dir), "controller", controller)
+    if s.instance("reference").fmu.stem != reference:
+        s = with_fmu(s, "reference", reference, parameters={})  # that source's defaults
+    s = replace(s, record_interval=None)
     return s.with_overrides(stop_time=STOP, algorithm="jacobi", parameters={"controller.mode": mode})
 
 
@@ -40,11 +33,8 @@ def _scenario(fmu_dir, name, controller, reference, mode):
                          ids=[f"{c}-mode{m}-{r}" for _, c, r, m in CASES])
 def test_libcosim_gives_our_masters_numbers(fmu_dir, tmp_path, name, controller, reference, mode):
     s = _scenario(fmu_dir, name, controller, reference, mode)
-    ours = run(s).data
-    theirs = run_ssp_in_libcosim(export_ssp(s, tmp_path / "system.ssp"), s.step, s.stop_time,
-                                 [tuple(v.split(".")) for v in s.record])
-    ours = np.column_stack([ours[v] for v in ("time", *s.record)])[1:]  # libcosim: no row at t = 0
-    assert ours.shape == theirs.shape == (round(STOP / s.step), 1 + len(s.record))
+    ours, theirs = compare_with_libcosim(s, tmp_path / "system.ssp")
+    assert ours.shape == (round(STOP / s.step), 1 + len(s.record))
     control = 1 + s.record.index(f"controller.{'V' if controller == 'SdreRotaryPendulum' else 'tau'}")
     assert np.ptp(ours[:, control]) > 1e-3  # the loop is doing something
     # libcosim passes fmi2DoStep the step double(t + h) - double(t) of its nanosecond clock
@@ -62,16 +52,11 @@ def test_libcosim_gives_our_masters_numbers(fmu_dir, tmp_path, name, controller,
 def test_libcosim_runs_the_main_job_and_a_loop_with_a_lag_like_our_master(fmu_dir, fmu_paths, tmp_path):
     """The other FMUs: the README's main scenario (StateFeedback, Sine, MotorGearbox,
     RotaryPendulum) and a Pendubot + StateFeedback loop through a FirstOrderLag."""
-    from tests.closed_loop import pendubot_loop
-
     main = scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
     loops = [replace(main, record_interval=None).with_overrides(stop_time=STOP, algorithm="jacobi"),
              replace(pendubot_loop(fmu_paths, algorithm="jacobi", stop_time=STOP, lag=fmu_paths["FirstOrderLag"]),
                      record_interval=None)]
     for k, s in enumerate(loops):
-        ours = run(s).data
-        theirs = run_ssp_in_libcosim(export_ssp(s, tmp_path / f"system{k}.ssp"), s.step, s.stop_time,
-                                     [tuple(v.split(".")) for v in s.record])
-        ours = np.column_stack([ours[v] for v in ("time", *s.record)])[1:]
-        assert ours.shape == theirs.shape and np.ptp(ours[:, -1]) > 1e-3
+        ours, theirs = compare_with_libcosim(s, tmp_path / f"system{k}.ssp")
+        assert np.ptp(ours[:, -1]) > 1e-3
         assert np.max(np.abs(ours - theirs) / np.maximum(1.0, np.max(np.abs(ours), axis=0))) < 1e-12

@@ -5,21 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from fmpy.fmi1 import FMICallException
 
-from tests.fmi_harness import instance
-
-ERROR = 3
-
-
-def _expect_error(inst, call, *words):
-    with pytest.raises(FMICallException) as err:
-        call()
-    assert err.value.status == ERROR, err.value
-    messages = " | ".join(inst.sink.errors())
-    for word in words:
-        assert word in messages, (word, messages)
-    return messages
+from tests.fmi_harness import expect_error, instance
 
 
 # (FMU, parameters to set before initialisation, where the error comes, words in the message)
@@ -44,12 +31,12 @@ def test_invalid_parameter_returns_error(fmu_paths, capfd, name, params, where, 
     with instance(fmu_paths[name]) as inst:
         inst.slave.enterInitializationMode()
         if where == "set":
-            _expect_error(inst, lambda: inst.set(**params), name, *words)
+            expect_error(inst, lambda: inst.set(**params), name, *words)
         else:
             inst.set(**params)
-            _expect_error(inst, inst.slave.exitInitializationMode, name, *words)
+            expect_error(inst, inst.slave.exitInitializationMode, name, *words)
         # the instance stays failed: stepping is refused with the first error again
-        _expect_error(inst, lambda: inst.slave.doStep(0.0, 1e-3), "failed earlier", words[0])
+        expect_error(inst, lambda: inst.slave.doStep(0.0, 1e-3), "failed earlier", words[0])
     assert "Traceback" not in capfd.readouterr().err
 
 
@@ -65,7 +52,7 @@ def test_non_finite_input_returns_error_and_outputs_stay_finite(fmu_paths, capfd
         inst.slave.enterInitializationMode()
         inst.slave.exitInitializationMode()
         (var, value), = inputs.items()
-        _expect_error(inst, lambda: inst.set(**inputs), name, f"input {var} = {value!r}")
+        expect_error(inst, lambda: inst.set(**inputs), name, f"input {var} = {value!r}")
         assert all(math.isfinite(v) for v in inst.get(*outputs))
     assert "Traceback" not in capfd.readouterr().err
 
@@ -76,7 +63,7 @@ def test_state_overflow_is_an_error_not_a_nan(fmu_paths, capfd):
         inst.slave.exitInitializationMode()
         inst.set(tau=1e305)
         before = inst.get("q1", "dq1")
-        _expect_error(inst, lambda: inst.slave.doStep(0.0, 1e-2), "became", "t = 0.01")
+        expect_error(inst, lambda: inst.slave.doStep(0.0, 1e-2), "became", "t = 0.01")
         assert inst.get("q1", "dq1") == before
     assert "Traceback" not in capfd.readouterr().err
 
@@ -86,13 +73,13 @@ def test_unknown_value_reference_returns_error(fmu_paths, capfd, call):
     with instance(fmu_paths["Pendubot"]) as inst:
         fn = getattr(inst.slave, call)
         args = ([999], [1.0]) if call == "setReal" else ([999], [True]) if call == "setBoolean" else ([999],)
-        _expect_error(inst, lambda: fn(*args), "unknown value reference 999")
+        expect_error(inst, lambda: fn(*args), "unknown value reference 999")
     assert "Traceback" not in capfd.readouterr().err
 
 
 def test_type_mismatch_returns_error(fmu_paths):
     with instance(fmu_paths["Pendubot"]) as inst:
-        _expect_error(inst, lambda: inst.slave.setBoolean([inst.ref("m1")], [True]),
+        expect_error(inst, lambda: inst.slave.setBoolean([inst.ref("m1")], [True]),
                       "m1", "is a Real, not a Boolean")
 
 
@@ -100,7 +87,7 @@ def test_parameter_change_after_initialisation_returns_error(fmu_paths):
     with instance(fmu_paths["MotorGearbox"]) as inst:
         inst.slave.enterInitializationMode()
         inst.slave.exitInitializationMode()
-        _expect_error(inst, lambda: inst.set(Kg=50.0), "Kg", "50.0", "fixed")
+        expect_error(inst, lambda: inst.set(Kg=50.0), "Kg", "50.0", "fixed")
 
 
 def test_valid_input_is_silent(fmu_paths):

@@ -8,6 +8,7 @@ import sys
 import textwrap
 import xml.etree.ElementTree as ET
 import zipfile
+from contextlib import ExitStack
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from fmpy.validation import validate_fmu
 
 from cosim.fmu_info import read_fmu
 from cosim.single_fmu import SingleRun, run_with_fmpy, run_with_libcosim
+from tests.fmi_harness import instance
 
 # A run of each FMU with inputs that make every output move.
 RUNS = {
@@ -104,39 +106,29 @@ def test_fmu_runs_from_an_empty_folder_without_this_repository(fmu_paths, tmp_pa
 def test_all_fmus_and_a_second_instance_in_one_process(fmu_paths):
     """Two Pendubots, a rotary pendulum and a motor stepped interleaved in one process give
     the same results as each alone."""
-    from fmpy import extract
-    from fmpy.fmi2 import FMU2Slave
-
     cases = [("Pendubot", {"q1_0": -1.2}), ("Pendubot", {"q1_0": -1.0, "tau": 0.02}),
              ("RotaryPendulum", {"alpha_0": 3.0}), ("MotorGearbox", {"V": 2.0, "omega": 1.0})]
-    slaves, refs, alone = [], [], []
-    for k, (name, start) in enumerate(cases):
-        info = read_fmu(fmu_paths[name])
-        outputs = RUNS[name][0]
-        alone.append(run_with_fmpy(SingleRun(info, outputs, 1e-3, 200, start)))
-        s = FMU2Slave(guid=info.description.guid, unzipDirectory=extract(str(info.path)),
-                      modelIdentifier=name, instanceName=f"{name}{k}")
-        s.instantiate()
-        s.setupExperiment(startTime=0.0)
-        s.enterInitializationMode()
-        s.setReal([info.variable(n).valueReference for n in start], list(start.values()))
-        s.exitInitializationMode()
-        slaves.append(s)
-        refs.append([info.variable(n).valueReference for n in outputs])
-    for step in range(200):
-        for s in slaves:
-            s.doStep(step * 1e-3, 1e-3)
-    for s, r, a in zip(slaves, refs, alone):
-        assert np.array_equal(np.array(s.getReal(r)), a[-1, 1:])
-        s.terminate()
-        s.freeInstance()
+    runs = []
+    with ExitStack() as stack:
+        for k, (name, start) in enumerate(cases):
+            outputs = RUNS[name][0]
+            alone = run_with_fmpy(SingleRun(read_fmu(fmu_paths[name]), outputs, 1e-3, 200, start))
+            inst = stack.enter_context(instance(fmu_paths[name], instance_name=f"{name}{k}"))
+            inst.slave.enterInitializationMode()
+            inst.set(**start)
+            inst.slave.exitInitializationMode()
+            runs.append((inst, outputs, alone))
+        for step in range(200):
+            for inst, _, _ in runs:
+                inst.slave.doStep(step * 1e-3, 1e-3)
+        for inst, outputs, alone in runs:
+            assert np.array_equal(np.array(inst.get(*outputs)), alone[-1, 1:])
+            inst.slave.terminate()
 
 
 def test_outputs_in_initialisation_mode_follow_the_parameters(fmu_paths):
     """InitialUnknowns: a master reading outputs in initialisation mode sees the values the
     parameters imply (the plant's initial state, the reference at the start time)."""
-    from tests.fmi_harness import instance
-
     with instance(fmu_paths["Pendubot"]) as plant:
         plant.slave.enterInitializationMode()
         plant.set(q1_0=-1.0, dq2_0=0.5)

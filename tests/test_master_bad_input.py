@@ -3,7 +3,6 @@ expected; runs that fail keep what they recorded; the CLI exits non-zero."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -13,6 +12,7 @@ from pythonfmu.builder import FmuBuilder
 from cosim.fmu_info import FmuInputError
 from cosim.master import MasterError, run
 from cosim.scenario import from_dict, load
+from tests.closed_loop import cosim
 from tests.fake_fmus import make_fmu, model_description
 
 HERE = Path(__file__).parent
@@ -209,15 +209,13 @@ def test_foreign_fmu_discard_or_nan(misbehaving, fmu_paths, tmp_path, kind, word
     assert 45 <= len(_read_rows(tmp_path / kind)) <= 52
 
 
-def test_cli_exit_codes_and_messages(tmp_path, fmu_paths):
+def test_cli_exit_codes_and_messages(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(f'[instances.p]\nfmu = "{tmp_path / "missing.fmu"}"\n')
-    result = subprocess.run([sys.executable, "-m", "cosim.cli", "run", str(bad), "--out", str(tmp_path / "o")],
-                            capture_output=True, text=True)
+    result = cosim("run", str(bad), "--out", str(tmp_path / "o"))
     assert result.returncode == 2 and "missing.fmu" in result.stderr and "not found" in result.stderr
     assert "Traceback" not in result.stderr
-    result = subprocess.run([sys.executable, "-m", "cosim.cli", "run", str(bad), "--step", "0"],
-                            capture_output=True, text=True)
+    result = cosim("run", str(bad), "--step", "0")
     assert result.returncode == 2 and "step = 0.0" in result.stderr
 
 
@@ -251,7 +249,7 @@ def test_run_length_must_be_a_multiple_of_every_instance_step(fmu_paths):
             "stop_time - start_time = 0.1 s is not an integer multiple of instance p's step 0.03 s")
 
 
-def test_failed_run_writes_run_json_and_removes_stale_results(fmu_paths, tmp_path):
+def test_failed_run_writes_run_json_and_removes_stale_results(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "results.csv").write_text("old")

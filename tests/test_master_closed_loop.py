@@ -17,13 +17,12 @@ from cosim.fmu_info import read_fmu
 from fmus.models import pendubot as pb
 from fmus.models.linear import state_feedback
 from tests.c_fmu.build_c_fmu import build_first_order_lag
-from tests.closed_loop import PLANT, X0, pendubot_loop, pendubot_lqr
+from tests.closed_loop import PLANT, STATE, X0, pendubot_loop, pendubot_lqr
 
 
 def _monolithic(t_eval):
     k = pendubot_lqr()
-    ref = (math.pi / 2, 0.0, 0.0, 0.0)
-    sol = solve_ivp(lambda t, x: pb.derivative(PLANT, x, state_feedback(k, x, ref), 0.0),
+    sol = solve_ivp(lambda t, x: pb.derivative(PLANT, x, state_feedback(k, x, pb.UPRIGHT), 0.0),
                     (0.0, t_eval[-1]), X0, method="DOP853", rtol=1e-10, atol=1e-12, t_eval=t_eval)
     assert sol.success
     return sol.y.T
@@ -34,7 +33,7 @@ def test_cosimulation_converges_to_the_monolithic_solution(fmu_paths, algorithm)
     errors = []
     for step in (4e-3, 2e-3, 1e-3):
         result = run(pendubot_loop(fmu_paths, step=step, algorithm=algorithm, record_interval=0.02))
-        states = np.column_stack([result.data[f"plant.{s}"] for s in ("q1", "q2", "dq1", "dq2")])
+        states = np.column_stack([result.data[f"plant.{s}"] for s in STATE])
         errors.append(np.max(np.abs(states[:, :2] - _monolithic(result.data["time"])[:, :2])))
     # zero-order hold makes the error first order in the step: halving the step about
     # halves it (ratio 2 expected; at least 1.6 each time)
@@ -43,7 +42,7 @@ def test_cosimulation_converges_to_the_monolithic_solution(fmu_paths, algorithm)
     assert abs(result.data["plant.q1"][-1] - math.pi / 2) < 0.01  # and the loop is stable
 
 
-def test_gauss_seidel_order_follows_feedthrough(fmu_paths, tmp_path):
+def test_gauss_seidel_order_follows_feedthrough(fmu_paths):
     s = from_dict({
         "experiment": {"stop_time": 0.01, "step": 1e-3},
         "instances": {name: {"fmu": str(fmu_paths[fmu])} for name, fmu in
@@ -65,10 +64,9 @@ def test_gauss_seidel_has_no_delay_through_feedthrough_and_jacobi_one_step(fmu_p
     gs = run(pendubot_loop(fmu_paths, algorithm="gauss-seidel", stop_time=0.05, record_interval=1e-3))
     ja = run(pendubot_loop(fmu_paths, algorithm="jacobi", stop_time=0.05, record_interval=1e-3))
     k = pendubot_lqr()
-    ref = (math.pi / 2, 0.0, 0.0, 0.0)
     for data, delay in ((gs.data, 0), (ja.data, 1)):
-        x = np.column_stack([data[f"plant.{s}"] for s in ("q1", "q2", "dq1", "dq2")])
-        u = np.array([state_feedback(k, xi, ref) for xi in x])
+        x = np.column_stack([data[f"plant.{s}"] for s in STATE])
+        u = np.array([state_feedback(k, xi, pb.UPRIGHT) for xi in x])
         # recorded u at t_k equals the feedback of the state at t_(k - delay)
         assert np.allclose(data["controller.u"][5:], u[5 - delay:len(u) - delay], rtol=0, atol=1e-12)
 

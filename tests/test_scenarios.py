@@ -13,12 +13,9 @@ from cosim.monolithic import RipLoop, run_rip_loop
 from fmus.models import motor_gearbox as mg
 from fmus.models import rotary_pendulum as rp
 from fmus.models.linear import linearise
+from tests.closed_loop import rms_after
 
 SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
-
-
-def _with_fmus(path, fmu_dir):
-    return scenarios.load(path, fmu_dir)
 
 
 def test_rip_gains_are_the_lqr_gains_of_eq_4_28():
@@ -32,19 +29,17 @@ def test_rip_gains_are_the_lqr_gains_of_eq_4_28():
 
 
 def test_rip_scenario_balances_and_tracks(fmu_dir):
-    data = run(_with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)).data
-    after = data["time"] > 5.0
-    err = data["plant.theta"][after] - data["reference.r"][after]
+    data = run(scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)).data
     # a linear state feedback has no integral action: a small lag behind the slow sine remains
     # (0.2 rad/s reference, closed-loop bandwidth of a few rad/s: a few hundredths of a rad)
-    assert np.sqrt(np.mean(err ** 2)) < 0.05
+    assert rms_after(data, 5.0, output="plant.theta") < 0.05
     assert np.max(np.abs(data["plant.alpha"])) < 0.1  # upright throughout
     assert np.max(np.abs(data["motor.V_applied"])) <= 10.0
 
 
 def test_master_equals_a_plain_loop_over_the_same_model_functions(fmu_dir):
     """Gauss-Seidel at one step for all blocks is exactly the sampled-data loop."""
-    s = _with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
+    s = scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
     s = replace(s, instances=tuple(replace(i, step=None) for i in s.instances), stop_time=3.0,
                 record_interval=None,
                 record=("reference.r", "plant.theta", "plant.alpha", "controller.u", "motor.tau"))
@@ -60,7 +55,7 @@ def test_master_jacobi_equals_libcosim_on_the_four_fmu_loop(fmu_dir):
     passes fmi2DoStep a step size that differs from h by an ulp now and then: 1e-12)."""
     from cosim.libcosim_run import run_in_libcosim
 
-    s = _with_fmus(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
+    s = scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
     s = replace(s, instances=tuple(replace(i, step=None) for i in s.instances), stop_time=3.0,
                 algorithm="jacobi")
     data = run(s).data

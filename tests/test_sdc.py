@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from fmus.models import designs
 from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
@@ -34,7 +35,7 @@ def _check(a, b, x, u, want):
 def test_pendubot_factorization_is_exact(params):
     rng = np.random.default_rng(7)
     for x, u in zip(_states(rng, 10_000), rng.uniform(-3, 3, 10_000)):
-        q = (x[0] + math.pi / 2, x[1], x[2], x[3])
+        q = sdc.sdc_state_to_pendubot(x)
         a, b = sdc.pendubot(params, x)
         _check(a, b, x, u, np.array(pb.derivative(params, q, u, 0.0)))
 
@@ -60,7 +61,7 @@ def test_factorization_at_the_origin_is_the_linearisation():
 
     p = pb.PendubotParameters.appendix_f()
     a, b = sdc.pendubot(p, (0.0, 0.0, 0.0, 0.0))
-    a_lin, b_lin = linearise(lambda x, u: pb.derivative(p, (x[0] + math.pi / 2, *x[1:]), u, 0.0),
+    a_lin, b_lin = linearise(lambda x, u: pb.derivative(p, sdc.sdc_state_to_pendubot(x), u, 0.0),
                              (0.0, 0.0, 0.0, 0.0))
     assert np.allclose(a, a_lin, atol=1e-6) and np.allclose(b, b_lin, atol=1e-6)
 
@@ -69,10 +70,10 @@ def test_online_riccati_integration_stays_stable_after_a_state_jump():
     """From P(0) at the origin, a state far away makes the closed loop fast (an eigenvalue
     near -4300 1/s): a fixed 1 ms RK4 step would diverge; the sub-stepping converges to the
     algebraic solution at that state instead."""
-    from fmus.models.sdre import Design, Tracker, algebraic_riccati
+    from fmus.models.sdre import Tracker, algebraic_riccati
 
     p = pb.PendubotParameters.appendix_f()
-    design = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+    design = designs.PENDUBOT
     tracker = Tracker(lambda x: sdc.pendubot(p, x), design, "online")
     x = np.array([-1.0, 1.01, -0.24, 0.24])
     ref = np.zeros(4)

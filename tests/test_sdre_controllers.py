@@ -3,6 +3,7 @@ master with the real FMUs, and their behaviour at uncontrollable configurations.
 from __future__ import annotations
 
 import math
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,12 @@ from fmpy.fmi1 import FMICallException
 
 from cosim import scenario as scenarios
 from cosim.master import MasterError, run
-from tests.fmi_harness import instance
+from cosim.scenario import from_dict
+from fmus.models import designs, sdc
+from fmus.models import pendubot as pb
+from fmus.models.sdre import Tracker, algebraic_riccati, augmented_design
+from tests.closed_loop import rms_after, upright_after, with_fmu
+from tests.fmi_harness import ERROR, instance
 
 SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
 ONLINE, ALGEBRAIC, LQR, PREVIEW = 0, 1, 2, 3
@@ -35,12 +41,10 @@ def pendubot_online(fmu_dir):
 def test_pendubot_online_keeps_link_2_upright_and_tracks(pendubot_online):
     d = pendubot_online
     m = _after(d, 5.0)
-    upright = d["plant.q1"] + d["plant.q2"] - math.pi / 2
-    assert np.max(np.abs(upright[m])) < 0.05  # the issue's bound
-    e = d["reference.r"] - d["plant.q2"]
+    assert upright_after(d, 5.0) < 0.05  # the issue's bound
     # tracking: the error stays a small fraction of the 1.2 rad amplitude (the thesis shows a
     # "constant error", Fig. 4.2); 0.2 rad rms is 1/6 of the amplitude
-    assert np.sqrt(np.mean(e[m] ** 2)) < 0.2
+    assert rms_after(d, 5.0) < 0.2
     # and q2 follows the reference's shape: strongly correlated with it
     assert np.corrcoef(d["reference.r"][m], d["plant.q2"][m])[0, 1] > 0.95
     assert np.all(np.isfinite(d["controller.tau"]))
@@ -51,16 +55,13 @@ def test_pendubot_online_keeps_link_2_upright_and_tracks(pendubot_online):
 @pytest.mark.slow
 def test_pendubot_algebraic_tracks_closer_than_online(fmu_dir, pendubot_online):
     d = _pendubot(fmu_dir, ALGEBRAIC)
-    m = _after(d, 5.0)
-    rms = lambda data: float(np.sqrt(np.mean((data["reference.r"][m] - data["plant.q2"][m]) ** 2)))  # noqa: E731
-    assert rms(d) < rms(pendubot_online)
+    assert rms_after(d, 5.0) < rms_after(pendubot_online, 5.0)
 
 
 def test_pendubot_lqr_baseline_tracks_small_references(fmu_dir):
     d = _pendubot(fmu_dir, LQR, stop_time=10.0, amplitude=0.2)
-    m = _after(d, 5.0)
-    assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
-    assert np.sqrt(np.mean((d["reference.r"][m] - d["plant.q2"][m]) ** 2)) < 0.1
+    assert upright_after(d, 5.0) < 0.05
+    assert rms_after(d, 5.0) < 0.1
 
 
 def test_pendubot_lqr_baseline_loses_the_pendubot_at_the_thesis_amplitude(fmu_dir):
@@ -121,7 +122,7 @@ def test_uncontrollable_configuration_is_an_error_by_default(fmu_paths):
         c.set(**UNCONTROLLABLE)
         with pytest.raises(FMICallException) as err:
             c.get("tau")
-        assert err.value.status == 3
+        assert err.value.status == ERROR
         assert "not controllable" in " ".join(c.sink.errors())
 
 
@@ -159,16 +160,13 @@ def _p0_parameters(p: np.ndarray) -> dict:
 
 def test_initial_riccati_state_is_a_parameter_of_the_online_mode(fmu_paths):
     """P0_given + P0_ij set P(0); the output is the FMI-free tracker's with that P(0)."""
-    from fmus.models import pendubot as pb
-    from fmus.models import sdc
-    from fmus.models.sdre import Design, Tracker
     model = pb.PendubotParameters.appendix_f()
-    design = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
+    design = designs.PENDUBOT
     factorize = lambda x: sdc.pendubot(model, x)  # noqa: E731
     p0 = 2.0 * Tracker(factorize, design).p0
     q = dict(q1=math.pi / 2 + 0.1, q2=-0.05, dq1=0.2, dq2=0.0, r=0.1, dr=0.02)
     x = np.array(sdc.pendubot_to_sdc_state((q["q1"], q["q2"], q["dq1"], q["dq2"])))
-    ref = np.array([-0.1, 0.1, -0.02, 0.02])
+    ref = sdc.pendubot_reference(q["r"], q["dr"])
     taus = []
     for given in (False, True):
         with instance(fmu_paths["SdrePendubot"]) as c:
@@ -230,13 +228,6 @@ def test_rip_controller_reports_the_horizontal_pendulum(fmu_paths):
         assert "not controllable" in " ".join(c.sink.errors())
 
 
-def _with_controller(s, fmu_name):
-    from dataclasses import replace
-    return replace(s, instances=tuple(
-        replace(i, fmu=i.fmu.with_name(f"{fmu_name}.fmu")) if i.name == "controller" else i
-        for i in s.instances))
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("mode, amplitude, speed", [(ALGEBRAIC, 1.2, 1.0), (PREVIEW, 1.2, 1.0),
                                                     (ONLINE, 0.9, 1.0), (ONLINE, 1.2, 3.0)],
@@ -252,21 +243,17 @@ def test_integral_action_tracks_closer_than_plain_sdre_in_the_same_mode(fmu_dir,
                                     "controller.online_speed": speed})
     rms = {}
     for name in ("SdrePendubot", "SdreIntegralPendubot"):
-        d = run(_with_controller(s, name)).data
-        m = _after(d, 5.0)
-        rms[name] = float(np.sqrt(np.mean((d["reference.r"][m] - d["plant.q2"][m]) ** 2)))
-        assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+        d = run(with_fmu(s, "controller", name)).data
+        rms[name] = rms_after(d, 5.0)
+        assert upright_after(d, 5.0) < 0.05
     assert rms["SdreIntegralPendubot"] < rms["SdrePendubot"]
 
 
 def _slowest_closed_loop_rate(qi: float, q2: float) -> float:
     """Real part of the slowest eigenvalue of A_a - B_a R^-1 B_a^T P at the equilibrium with
     q2 = r, link 2 upright (appendix F model, eq. 4.3 weights): the integrator's mode."""
-    from fmus.models import pendubot as pb
-    from fmus.models import sdc
-    from fmus.models.sdre import Design, algebraic_riccati
     a, b = sdc.with_integrator(*sdc.pendubot(pb.PendubotParameters.appendix_f(), np.array([-q2, q2, 0, 0])), 1)
-    design = Design((qi, 2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(5))
+    design = augmented_design(designs.PENDUBOT, qi)
     eig = np.linalg.eigvals(a - design.brb(b) @ algebraic_riccati(a, b, design))
     return float(eig[np.argmin(np.abs(eig.real))].real)
 
@@ -282,23 +269,20 @@ def test_integral_action_removes_the_steady_error_of_a_constant_disturbance(fmu_
                                     "reference.offset": 0.3, "plant.tau_d1": 0.05})
     errors = {}
     for name in ("SdrePendubot", "SdreIntegralPendubot"):
-        d = run(_with_controller(s, name)).data
+        d = run(with_fmu(s, "controller", name)).data
         e = d["reference.r"] - d["plant.q2"]
         errors[name] = np.abs(e[np.searchsorted(d["time"], [20.0, 30.0, 39.9])])
     plain, integral = errors["SdrePendubot"], errors["SdreIntegralPendubot"]
     assert plain[-1] > 1e-4 and np.ptp(plain) < 1e-2 * plain[-1]  # a steady error without the integrator
     assert integral[-1] < 0.1 * plain[-1]
     measured = math.log(integral[2] / integral[1]) / 9.9
-    predicted = _slowest_closed_loop_rate(80.0, 0.3)
+    predicted = _slowest_closed_loop_rate(designs.PENDUBOT_QI, 0.3)
     assert measured == pytest.approx(predicted, rel=0.05)
     assert math.log(integral[1] / integral[0]) / 10.0 == pytest.approx(predicted, rel=0.05)
 
 
 # -- optimal sliding mode (section 3.3, 4.1.5) ----------------------------------------------
 def _pendubot_with_disturbance(fmu_dir, controller, disturbance, stop_time=16.0):
-    import tomllib
-
-    from cosim.scenario import from_dict
     data = tomllib.loads((SCENARIOS / "pendubot_sdre.toml").read_text())
     data["instances"]["controller"]["fmu"] = controller
     data["experiment"]["stop_time"] = stop_time
@@ -323,9 +307,9 @@ def test_sliding_mode_tracks_and_rejects_matched_disturbances_better_than_sdre(f
     for controller in ("SdrePendubot", "SmcPendubot"):
         d = _pendubot_with_disturbance(fmu_dir, controller, disturbance)
         m = _after(d, 5.0)
-        e = d["reference.r"][m] - d["plant.q2"][m]
-        rms[controller], worst[controller] = float(np.sqrt(np.mean(e ** 2))), float(np.max(np.abs(e)))
-        assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+        rms[controller] = rms_after(d, 5.0)
+        worst[controller] = float(np.max(np.abs(d["reference.r"][m] - d["plant.q2"][m])))
+        assert upright_after(d, 5.0) < 0.05
         if controller == "SmcPendubot":
             # sigma is held near zero once the sliding mode is reached (0.5 s here)
             assert np.max(np.abs(d["controller.sigma"][d["time"] > 0.5])) < 0.05
@@ -338,10 +322,8 @@ def test_preview_mode_cuts_the_tracking_error_tenfold(fmu_dir, pendubot_online):
     """z from its backward-time equation over the known (exosystem) reference instead of the
     thesis's forward integration: the lag, and so the error, nearly vanish."""
     d = _pendubot(fmu_dir, PREVIEW)
-    m = _after(d, 5.0)
-    rms = lambda data: float(np.sqrt(np.mean((data["reference.r"][m] - data["plant.q2"][m]) ** 2)))  # noqa: E731
-    assert rms(d) * 10 < rms(pendubot_online)
-    assert np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)) < 0.05
+    assert rms_after(d, 5.0) * 10 < rms_after(pendubot_online, 5.0)
+    assert upright_after(d, 5.0) < 0.05
 
 
 def test_preview_is_not_offered_with_the_sliding_mode(fmu_paths):

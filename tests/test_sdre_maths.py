@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
+from fmus.models import designs, sdc
 from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
-from fmus.models import sdc
 from fmus.models.sdre import (ControllerFailure, Design, IntegralAction, Tracker, advance_online,
                               algebraic_riccati, preview_z, steady_z)
 
 PENDUBOT = pb.PendubotParameters.appendix_f()
-PENDUBOT_DESIGN = Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))
-RIP_DESIGN = Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.eye(4))
-AUGMENTED_DESIGN = Design((80.0, 2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(5))
+PENDUBOT_DESIGN = designs.PENDUBOT
+RIP_DESIGN = designs.RIP
+AUGMENTED_DESIGN = designs.PENDUBOT_INTEGRAL
 
 
 def _pendubot(x):
@@ -111,7 +111,7 @@ def test_preview_z_solves_the_backward_equation_for_a_sinusoidal_reference():
 
     def signals(t):
         chi, dchi = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t)
-        ref, rate = np.array([0, -chi, chi, -dchi, dchi]), np.array([0, -dchi, dchi, w * w * chi, -w * w * chi])
+        ref, rate = np.r_[0.0, sdc.pendubot_reference(chi, dchi)], np.r_[0.0, sdc.pendubot_reference_rate(chi, dchi, w)]
         return ref, rate, np.array([-chi, 0, 0, 0, 0]), np.array([-dchi, 0, 0, 0, 0])
 
     def z(t):
@@ -127,8 +127,8 @@ def test_preview_z_solves_the_backward_equation_for_a_sinusoidal_reference():
 def test_integral_action_is_the_tracker_on_the_augmented_state():
     """IntegralAction = Tracker on x_a = (Phi, x) with A_a, B_a of eq. 3.41 and D = (-r, 0):
     same u as a hand-built augmented tracker, and Phi integrates q2 - r."""
-    x, ref = np.array([0.05, 0.2, 0.1, -0.1]), np.array([-0.3, 0.3, -0.02, 0.02])
-    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, 80.0, tracked=1, phi0=0.5, mode="algebraic")
+    x, ref = np.array([0.05, 0.2, 0.1, -0.1]), sdc.pendubot_reference(0.3, 0.02)
+    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, designs.PENDUBOT_QI, tracked=1, phi0=0.5, mode="algebraic")
     hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="algebraic")
     expected = hand.evaluate(np.r_[0.5, x], np.r_[0.0, ref], known=np.array([-0.3, 0, 0, 0, 0]))["u"]
     evaluated = law.evaluate(x, ref)
@@ -146,13 +146,13 @@ def test_integral_action_preview_uses_the_rates_of_its_augmented_signals():
 
     def reference(t):
         chi, dchi = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t)
-        return np.array([-chi, chi, -dchi, dchi]), np.array([-dchi, dchi, w * w * chi, -w * w * chi])
+        return sdc.pendubot_reference(chi, dchi), sdc.pendubot_reference_rate(chi, dchi, w)
 
     def augmented(t):
         ref = reference(t)[0]
         return np.r_[0.0, ref], np.r_[-ref[1], 0.0, 0.0, 0.0, 0.0]
 
-    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, 80.0, tracked=1, phi0=0.5, mode="preview")
+    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, designs.PENDUBOT_QI, tracked=1, phi0=0.5, mode="preview")
     hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="preview")
     for t in (1.0, 7.0, 20.0):
         (ra, known), (ra_plus, known_plus), (ra_minus, known_minus) = augmented(t), augmented(t + h), augmented(t - h)

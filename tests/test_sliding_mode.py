@@ -14,13 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
+from fmus.models import designs, sdc, sdre
 from fmus.models import pendubot as pb
-from fmus.models import sdc, sdre
 from fmus.models import sliding_mode as sm
 from fmus.models.integration import advance
 
 P = pb.PendubotParameters.appendix_f()
-X0 = (1.5607, 0.01, 0.01, 0.01)  # (q1, q2, q1', q2'), section 4.1.6
+X0 = pb.X0_4_1_3  # (q1, q2, q1', q2'), section 4.1.6
 H, T_END, AMPLITUDE, OMEGA = 1e-3, 20.0, 1.2, 0.2
 DISTURBANCES = {
     "none": lambda t: 0.0,
@@ -56,7 +56,7 @@ def _dkappa(x2: float, p=P) -> float:
 
 def _first_block_rate(x, u: float, p=P) -> np.ndarray:
     """d/dt (x1, x2, x3 - kappa x4) from the plant model's accelerations."""
-    q = (x[0] + math.pi / 2, x[1], x[2], x[3])
+    q = sdc.sdc_state_to_pendubot(x)
     _, _, dd1, dd2 = pb.derivative(p, q, u, 0.0)
     _, d12, d22 = pb.mass_matrix(p, x[1])
     return np.array([x[2], x[3], dd1 + d22 / d12 * dd2 - _dkappa(x[1], p) * x[3] ** 2])
@@ -87,7 +87,7 @@ def test_regular_form_first_block_does_not_depend_on_u_and_matches_the_plant():
         assert _close(_first_block_rate(x, u), want)          # eq. 2.15 holds: no u in x1'
         got = sm.regular_derivative(P, x, u, d)
         assert _close(got[:3], want)
-        q = (x[0] + math.pi / 2, x[1], x[2], x[3])
+        q = sdc.sdc_state_to_pendubot(x)
         assert _close([got[3]], [pb.derivative(P, q, u + d, 0.0)[3]])  # second block
 
 
@@ -117,7 +117,7 @@ def test_first_block_factorization_at_the_origin_is_the_linearisation():
 
 def test_first_block_reference_is_the_upright_state_in_regular_coordinates():
     for chi, dchi in [(0.0, 0.24), (1.2, 0.0), (-0.7, 0.19), (0.3, -0.1)]:
-        want = sm.to_regular(P, (-chi, chi, -dchi, dchi))[:3]
+        want = sm.to_regular(P, sdc.pendubot_reference(chi, dchi))[:3]
         assert np.allclose(sm.first_block_reference(P, chi, dchi), want, rtol=0, atol=1e-15)
 
 
@@ -152,8 +152,7 @@ def _simulate(controller: str, disturbance: str) -> Run:
     if controller == "smc":
         c = sm.OptimalSlidingMode(P)
     else:
-        design = sdre.Design((2000, 1, 10, 1), 1.0, np.eye(4))  # eq. 4.3, the SDRE alone
-        c = sdre.Tracker(lambda x: sdc.pendubot(P, x), design, "online")
+        c = sdre.Tracker(lambda x: sdc.pendubot(P, x), designs.PENDUBOT, "online")  # eq. 4.3, the SDRE alone
     n = int(round(T_END / H))
     t, q, u, sig, ref = np.arange(n) * H, np.zeros((n, 4)), np.zeros(n), np.zeros(n), np.zeros(n)
     state = X0
@@ -164,7 +163,7 @@ def _simulate(controller: str, disturbance: str) -> Run:
             e = c.evaluate(x, chi, dchi)
             sig[i] = e["sigma"]
         else:
-            r = np.array([-chi, chi, -dchi, dchi])
+            r = sdc.pendubot_reference(chi, dchi)
             e = c.evaluate(x, r)
         q[i], u[i], ref[i] = state, e["u"], chi
         tau = e["u"] + d_of_t(t[i])
@@ -272,9 +271,10 @@ def test_sign_conventions_and_admissible_region():
         assert -sm.input_gains(P, x2)[1] > 0
     c = sm.OptimalSlidingMode(P)
     # x4 below v* (sigma > 0) must rise; x4' = f4 + g4 u with g4 < 0, so that takes u < 0
-    e = c.evaluate(np.array([0.0, 0.0, 0.0, -0.5]), 0.0, 0.0)
+    x = np.array([0.0, 0.0, 0.0, -0.5])
+    e = c.evaluate(x, 0.0, 0.0)
     assert e["sigma"] > 0 and e["u"] < 0
-    q = (math.pi / 2, 0.0, 0.0, -0.5)
+    q = sdc.sdc_state_to_pendubot(x)
     assert pb.derivative(P, q, e["u"], 0.0)[3] > pb.derivative(P, q, 0.0, 0.0)[3]
     with pytest.raises(ValueError):
         sm.OptimalSlidingMode(P, k1=-1.0)

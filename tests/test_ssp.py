@@ -14,6 +14,7 @@ from cosim.fmu_info import FmuInputError
 from cosim.scenario import Scenario, from_dict
 from cosim.libcosim_run import run_ssp_in_libcosim
 from cosim.ssp import SSD_NAME, _osp_seconds, export_ssp, import_ssp
+from tests.closed_loop import compare_with_libcosim
 
 RECORD = ["RotaryPendulum.theta", "RotaryPendulum.alpha", "RotaryPendulum.dtheta",
           "RotaryPendulum.dalpha", "MotorGearbox.tau"]
@@ -218,15 +219,9 @@ def test_import_takes_the_direction_of_a_connection_from_the_connector_kinds(exp
 # ------------------------------------------------------------------------------- libcosim
 
 def _compare(fmu_paths, tmp_path, stop_time=1.0, **steps):
-    from cosim.master import run
-
     scenario = motor_pendulum(fmu_paths, stop_time=stop_time, **steps)
-    ssp = export_ssp(scenario, tmp_path / "system.ssp")
-    ours = run(scenario).data
-    theirs = run_ssp_in_libcosim(ssp, scenario.step, scenario.stop_time,
-                                 [tuple(v.split(".")) for v in RECORD])
-    ours = np.column_stack([ours["time"], *(ours[v] for v in RECORD)])[1:]  # libcosim: no t = 0
-    assert ours.shape == theirs.shape == (round(stop_time / 1e-3), 1 + len(RECORD))
+    ours, theirs = compare_with_libcosim(scenario, tmp_path / "system.ssp")
+    assert ours.shape == (round(stop_time / 1e-3), 1 + len(RECORD))
     return ours, theirs
 
 
