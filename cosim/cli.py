@@ -12,7 +12,7 @@ prefer_single_threaded_blas()  # before numpy is first imported
 from builders import FMU_DIR as DEFAULT_FMU_DIR
 
 from .fmu_info import FmuInputError
-
+from .scenario import ALGORITHMS
 
 
 def _resolve_fmu(name_or_path: str, fmu_dir: Path) -> Path:
@@ -156,6 +156,15 @@ def _fmu_arguments(p: argparse.ArgumentParser) -> None:
     _fmu_dir_argument(p)
 
 
+def _scenario_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
+
+
+def _set_argument(p: argparse.ArgumentParser, metavar: str) -> None:
+    p.add_argument("--set", action="append", default=[], metavar=metavar,
+                   help="start value of a parameter or input (repeatable)")
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -170,13 +179,12 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("run", help="run a co-simulation scenario (TOML or .ssp/.ssd)")
-    p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
+    _scenario_argument(p)
     p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
     p.add_argument("--step", type=float, help="override the base communication step [s]")
-    p.add_argument("--algorithm", choices=("jacobi", "gauss-seidel"))
+    p.add_argument("--algorithm", choices=ALGORITHMS)
     p.add_argument("--out", help="result folder (default results/<scenario>)")
-    p.add_argument("--set", action="append", default=[], metavar="INSTANCE.NAME=VALUE",
-                   help="start value of a parameter or input (repeatable)")
+    _set_argument(p, "INSTANCE.NAME=VALUE")
     _fmu_dir_argument(p)
     p.set_defaults(func=cmd_run)
 
@@ -185,7 +193,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser("export-ssp", help="export a scenario with its FMUs to an SSP 1.0 file")
-    p.add_argument("scenario", help="a scenario file, or the name of one in cosim/scenarios/")
+    _scenario_argument(p)
     p.add_argument("--out", help="the .ssp file (default results/<scenario>.ssp)")
     _fmu_dir_argument(p)
     p.set_defaults(func=cmd_export_ssp)
@@ -194,8 +202,7 @@ def make_parser() -> argparse.ArgumentParser:
     _fmu_arguments(p)
     p.add_argument("--stop-time", type=float, default=5.0, help="[s] (default %(default)s)")
     p.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default %(default)s)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="start value of a parameter or input (repeatable)")
+    _set_argument(p, "NAME=VALUE")
     p.add_argument("--outputs", help="comma-separated outputs to record (default: all)")
     p.add_argument("--out", help="CSV file (default results/<Name>.csv)")
     p.set_defaults(func=cmd_simulate)

@@ -1,15 +1,30 @@
 """Open an FMU file safely: checks before extraction, then FMPy's model description."""
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from fmpy.fmi2 import FMU2Slave
+
 from builders import PLATFORM
 
 from .fmu_info import FmuInfo, FmuInputError, read_fmu
 
+
+class BinaryLoadError(RuntimeError):
+    """The FMU's shared library could not be loaded; the message is the loader's own."""
+
+
+def check_entries(path: Path, names: list[str]) -> None:
+    """FmuInputError unless every zip entry of ``path`` stays inside the extraction folder."""
+    for name in names:
+        parts = PurePosixPath(name).parts
+        if "\\" in name or name.startswith("/") or ":" in name or ".." in parts:
+            raise FmuInputError(f"{path}: zip entry {name!r} would escape the extraction folder; "
+                                "expected relative paths inside the archive")
 
 
 def check_archive(path: Path) -> None:
@@ -20,10 +35,7 @@ def check_archive(path: Path) -> None:
         raise FmuInputError(f"{path}: not an FMU: the file is not a zip archive")
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
-    for name in names:
-        parts = PurePosixPath(name).parts
-        if "\\" in name or name.startswith("/") or ":" in name or ".." in parts:
-            raise FmuInputError(f"{path}: zip entry {name!r} would escape the extraction folder")
+    check_entries(path, names)
     if "modelDescription.xml" not in names:
         raise FmuInputError(f"{path}: not an FMU: no modelDescription.xml at the archive's root")
 
@@ -47,3 +59,19 @@ def open_fmu(path: str | Path) -> tuple[FmuInfo, Path]:
 
 def remove_extracted(unzipdir: Path) -> None:
     shutil.rmtree(unzipdir, ignore_errors=True)
+
+
+def load_binary(info: FmuInfo, unzipdir: Path, instance_name: str) -> FMU2Slave:
+    """Load the FMU's shared library (not yet instantiated); BinaryLoadError if it fails.
+
+    FMPy changes the working folder while it loads; it is restored.
+    """
+    cwd = os.getcwd()
+    try:
+        return FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
+                         modelIdentifier=info.description.coSimulation.modelIdentifier,
+                         instanceName=instance_name)
+    except Exception as err:
+        raise BinaryLoadError(str(err)) from None
+    finally:
+        os.chdir(cwd)

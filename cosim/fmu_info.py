@@ -60,8 +60,27 @@ def read_fmu(path: str | Path) -> FmuInfo:
         md = read_model_description(str(path), validate=False)
     except Exception as err:
         raise FmuInputError(f"{path}: not a readable FMU: {err}") from None
-    if md.fmiVersion != "2.0":
-        raise FmuInputError(f"{path}: FMU {md.modelName} is FMI {md.fmiVersion}; expected FMI 2.0")
     if md.coSimulation is None:
         raise FmuInputError(f"{path}: FMU {md.modelName} has no co-simulation interface")
     return FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+
+
+_TYPED = {"Real": float, "Integer": int, "Boolean": bool}
+
+
+def start_value(info: FmuInfo, name: str, value: float | bool,
+                where: str) -> tuple[ScalarVariable, float | int | bool]:
+    """The variable ``name`` and ``value`` converted to its type (float, int or bool).
+
+    FmuInputError, prefixed with ``where`` (e.g. "scenario.toml: instance plant"), unless the
+    variable is a non-constant parameter or input of type Real, Integer or Boolean and the value
+    is a bool exactly when the variable is Boolean. An Integer takes ``int(value)``.
+    """
+    var = info.variable(name)
+    if var.causality not in ("parameter", "input") or var.variability == "constant":
+        raise FmuInputError(f"{where}: {name} is {var.causality}/{var.variability}; "
+                            "only parameters and inputs take values")
+    convert = _TYPED.get(var.type)
+    if convert is None or (var.type == "Boolean") != isinstance(value, bool):
+        raise FmuInputError(f"{where}: {name} is {var.type}; value {value!r} does not fit")
+    return var, convert(value)

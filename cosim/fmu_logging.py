@@ -9,7 +9,8 @@ from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYP
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
-STATUS_NAMES = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")  # fmi2Status, by value
+STATUS_NAMES = tuple(name.upper() for name in STATUS)  # as the logger reports them
 
 
 @dataclass

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu_info import FmuInputError, read_fmu
+from .fmu_info import FmuInputError, read_fmu, start_value
 from .scenario import Scenario, multiple
 
 
@@ -56,6 +56,8 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
     quiet_libcosim()
     step_ns = round(scenario.step * 1e9)
     execution = CosimExecution.from_step_size(step_ns)
+    set_initial = {"Real": execution.real_initial_value, "Integer": execution.integer_initial_value,
+                   "Boolean": execution.boolean_initial_value}
     infos, index = {}, {}
     for inst in scenario.instances:
         if inst.step not in (None, scenario.step):
@@ -64,13 +66,9 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
         infos[inst.name] = read_fmu(inst.fmu)
         index[inst.name] = execution.add_local_slave(CosimLocalSlave(str(inst.fmu), inst.name))
         for name, value in inst.parameters.items():
-            var = infos[inst.name].variable(name)
-            if var.type == "Boolean":
-                execution.boolean_initial_value(index[inst.name], var.valueReference, bool(value))
-            elif var.type == "Integer":
-                execution.integer_initial_value(index[inst.name], var.valueReference, int(value))
-            else:
-                execution.real_initial_value(index[inst.name], var.valueReference, float(value))
+            var, typed = start_value(infos[inst.name], name, value,
+                                     f"{scenario.source}: instance {inst.name}")
+            set_initial[var.type](index[inst.name], var.valueReference, typed)
     for conn in scenario.connections:
         if conn.converts:
             raise FmuInputError(f"{scenario.source}: connection {conn}: libcosim connections "

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import ctypes
 import math
-import os
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -30,15 +30,14 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from .csv_recorder import CsvRecorder
-from .fmu_archive import open_fmu, remove_extracted
-from .fmu_info import FmuInfo, FmuInputError
-from .fmu_logging import LogSink, callbacks_for
+from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
+from .fmu_info import FmuInfo, FmuInputError, start_value
+from .fmu_logging import STATUS, LogSink, callbacks_for
 from .results import Result, scenario_dict, sha256, versions, write_metadata
 from .scenario import Scenario, check_experiment, multiple
 from .wiring import Link, check_links, gauss_seidel_order
 
 FMI_OK_OR_WARNING = 1
-STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 Real = ctypes.c_double
 VR = ctypes.c_uint
 
@@ -57,7 +56,6 @@ class Slave:
 
     name: str
     info: FmuInfo
-    unzipdir: Path
     fmu: FMU2Slave
     period: int
     out_names: list[str] = field(default_factory=list)
@@ -143,7 +141,6 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     try:
         for inst in scenario.instances:  # everything is checked before anything is instantiated
             opened[inst.name] = open_fmu(inst.fmu)
-            slaves[inst.name] = None
         infos = {name: info for name, (info, _) in opened.items()}
         links = check_links(scenario, infos)
         order = gauss_seidel_order(list(infos), links, scenario.source)
@@ -151,14 +148,16 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             info, unzipdir = opened[inst.name]
             period = 1 if inst.step is None else multiple(
                 scenario.source, f"instance {inst.name}: step", inst.step, scenario.step)
-            fmu = _load_binary(info, unzipdir, inst.name)
-            slaves[inst.name] = Slave(inst.name, info, unzipdir, fmu, period)
+            try:
+                fmu = load_binary(info, unzipdir, inst.name)
+            except BinaryLoadError as err:
+                raise MasterError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot load "
+                                  f"its binary (fmi2Instantiate not reached): {err}") from None
+            slaves[inst.name] = Slave(inst.name, info, fmu, period)
             meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
                                        "sha256": sha256(inst.fmu), "model": info.name}
         _wire(slaves, links)
-        record = _record_plan(scenario, slaves)
-        columns = ["time", *(f"{n}.{v}" for n, refs in record for v in refs[0])]
-        units = ["s", *(slaves[n].info.unit(v) for n, refs in record for v in refs[0])]
+        record, columns, units = _record_plan(scenario, slaves)
         for slave in slaves.values():
             _call(sink, slave.name, "fmi2Instantiate",
                   lambda: slave.fmu.instantiate(callbacks=callbacks))
@@ -189,11 +188,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             _release(slaves, opened)
 
 
-def _release(slaves: dict[str, Slave | None], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
+def _release(slaves: dict[str, Slave], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
     """Free every instance (or unload a binary never instantiated) and remove the folders."""
     for slave in slaves.values():
-        if slave is None:
-            continue
         try:
             if getattr(slave.fmu, "component", None) is not None:
                 slave.fmu.freeInstance()
@@ -203,20 +200,6 @@ def _release(slaves: dict[str, Slave | None], opened: dict[str, tuple[FmuInfo, P
             pass
     for _, unzipdir in opened.values():
         remove_extracted(unzipdir)
-
-
-def _load_binary(info: FmuInfo, unzipdir: Path, name: str) -> FMU2Slave:
-    """Load the FMU's shared library (FMPy changes the working folder while it does)."""
-    cwd = os.getcwd()
-    try:
-        return FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
-                         modelIdentifier=info.description.coSimulation.modelIdentifier,
-                         instanceName=name)
-    except Exception as err:
-        raise MasterError(f"instance {name}: {info.path}: FMU {info.name}: cannot load its "
-                          f"binary (fmi2Instantiate not reached): {err}") from None
-    finally:
-        os.chdir(cwd)
 
 
 def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None = None):
@@ -251,14 +234,27 @@ def _wire(slaves: dict[str, Slave], links: list[Link]) -> None:
         slave.bind(inputs)
 
 
+@dataclass
+class Recorded:
+    """The recorded variables of one instance: names, and the ref/value arrays read into."""
+
+    slave: Slave
+    names: list[str]
+    refs: object
+    values: object
+    n: int
+
+
 def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
-    """Per instance, the recorded variables' names and a ctypes ref/value array pair."""
+    """The recorded variables grouped per instance (in order of first mention), with the
+    result's column names and units."""
     wanted = scenario.record or tuple(f"{n}.{v}" for n, s in slaves.items() for v in
                                       (x.name for x in s.info.description.modelVariables
                                        if x.causality == "output" and x.type == "Real"))
+    counts = Counter(wanted)
     plan: dict[str, list[str]] = {}
-    for text in sorted(set(wanted), key=list(wanted).index):
-        if list(wanted).count(text) > 1:
+    for text in counts:  # each text once, in order of first mention
+        if counts[text] > 1:
             raise FmuInputError(f"{scenario.source}: record variable {text!r} is listed twice")
         inst, _, var = text.partition(".")
         if inst not in slaves:
@@ -267,8 +263,15 @@ def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
         if v.type != "Real":
             raise FmuInputError(f"{scenario.source}: record variable {text!r} is {v.type}; only Real is recorded")
         plan.setdefault(inst, []).append(var)
-    return [(inst, (names, _array(VR, [slaves[inst].info.variable(v).valueReference for v in names]),
-                    _array(Real, [0.0] * len(names)))) for inst, names in plan.items()]
+    record, columns, units = [], ["time"], ["s"]
+    for inst, names in plan.items():
+        info = slaves[inst].info
+        refs = [info.variable(v).valueReference for v in names]
+        record.append(Recorded(slaves[inst], names, _array(VR, refs), _array(Real, [0.0] * len(names)),
+                               len(names)))
+        columns += (f"{inst}.{v}" for v in names)
+        units += (info.unit(v) for v in names)
+    return record, columns, units
 
 
 def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave], sink: LogSink) -> None:
@@ -278,17 +281,11 @@ def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave]
             startTime=scenario.start_time, stopTime=scenario.stop_time))
         _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
         for name, value in inst.parameters.items():
-            var = s.info.variable(name)
-            if var.causality not in ("parameter", "input") or var.variability == "constant":
-                raise FmuInputError(f"{scenario.source}: instance {s.name}: {name} is "
-                                    f"{var.causality}/{var.variability}; only parameters and inputs take values")
+            var, typed = start_value(s.info, name, value, f"{scenario.source}: instance {s.name}")
             setter = {"Real": s.fmu.setReal, "Boolean": s.fmu.setBoolean,
-                      "Integer": s.fmu.setInteger}.get(var.type)
-            if setter is None or (var.type == "Boolean") != isinstance(value, bool):
-                raise FmuInputError(f"{scenario.source}: instance {s.name}: {name} is {var.type}; "
-                                    f"value {value!r} does not fit")
+                      "Integer": s.fmu.setInteger}[var.type]
             _call(sink, s.name, f"setting {name} = {value!r}",
-                  lambda: setter([var.valueReference], [int(value) if var.type == "Integer" else value]))
+                  lambda: setter([var.valueReference], [typed]))
     _propagate(order, None)  # initial unknowns, in initialisation mode
     for s in order:
         _call(sink, s.name, "fmi2ExitInitializationMode", s.fmu.exitInitializationMode)
@@ -301,35 +298,45 @@ def _propagate(order: list[Slave], t: float | None) -> None:
         s.push(t)
 
 
-def _sample(t: float, record, slaves: dict[str, Slave], sink: LogSink, fresh: bool) -> list[float]:
+def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> list[float]:
     """One recorded row. An instance stepping slower than the base step is read when its
     outputs are published (see :func:`_execute`) and held in between, unless ``fresh``."""
     row = [t]
-    for inst, (names, refs, values) in record:
-        s = slaves[inst]
-        if fresh or s.period == 1:
-            _read_record(s, names, refs, values, sink, t)
-        row.extend(values[:len(names)])
+    for r in record:
+        if fresh or r.slave.period == 1:
+            _read_record(r, sink, t)
+        row.extend(r.values[:r.n])
     return row
 
 
-def _read_record(s: Slave, names, refs, values, sink: LogSink, t) -> None:
-    if s.get_real(s.c, refs, len(names), values) > FMI_OK_OR_WARNING:
+def _read_record(r: Recorded, sink: LogSink, t) -> None:
+    s = r.slave
+    if s.get_real(s.c, r.refs, r.n, r.values) > FMI_OK_OR_WARNING:
         raise MasterError(_failure(sink, s.name, "fmi2GetReal (recording)", "Error", t))
 
 
-def _publish(slow: list[Slave], publish_at: dict[str, int], k: int, slow_record, sink, t) -> None:
-    for s in slow:
-        if publish_at[s.name] == k:
-            s.push(t)
-            if s.name in slow_record:
-                _read_record(s, *slow_record[s.name], sink, t)
+def _publish(publish: list[tuple[Slave, Recorded | None]], sink: LogSink, t: float) -> None:
+    for s, recorded in publish:
+        s.push(t)
+        if recorded is not None:
+            _read_record(recorded, sink, t)
 
 
-def _schedule(order: list[Slave]) -> list[list[Slave]]:
-    """The instances due at each phase k mod L of the base steps (L: lcm of the periods)."""
+def _schedule(order: list[Slave], record: list[Recorded]):
+    """Per phase k mod L of the base steps (L: lcm of the periods): the instances due (in
+    ``order``), those of them with the base step (their outputs are read right after the
+    step) and the slower instances whose step ends with this base step, each with its
+    recorded variables (read when its outputs are published): a slave with period m steps
+    at the base steps k with k % m == 0 and publishes at those with (k + 1) % m == 0."""
     cycle = math.lcm(*(s.period for s in order))
-    return [[s for s in order if k % s.period == 0] for k in range(cycle)]
+    recorded = {r.slave.name: r for r in record}
+    phases = []
+    for k in range(cycle):
+        due = [s for s in order if k % s.period == 0]
+        phases.append((due, [s for s in due if s.period == 1],
+                       [(s, recorded.get(s.name)) for s in order
+                        if s.period > 1 and (k + 1) % s.period == 0]))
+    return phases
 
 
 def _execute(scenario, slaves, order_names, record, recorder, sink, progress) -> list[list[float]]:
@@ -345,40 +352,32 @@ def _execute(scenario, slaves, order_names, record, recorder, sink, progress) ->
     n_steps = multiple(scenario.source, "experiment stop_time", scenario.stop_time - t0, h)
     every = 1 if scenario.record_interval is None else multiple(
         scenario.source, "record interval", scenario.record_interval, h)
-    rows = [_sample(t0, record, slaves, sink, fresh=True)]
+    rows = [_sample(t0, record, sink, fresh=True)]
     if recorder:
         recorder.write(rows[0])
     jacobi = scenario.algorithm == "jacobi"
-    schedule, cycle = _schedule(order), math.lcm(*(s.period for s in order))
-    slow = [s for s in order if s.period > 1]
-    slow_record = {inst: plan for inst, plan in record if slaves[inst].period > 1}
-    publish_at = {s.name: -1 for s in slow}
+    schedule = _schedule(order, record)
+    cycle = len(schedule)
     for k in range(n_steps):
         t = t0 + k * h
-        if not jacobi:  # values of the steps that end at t + h
-            _publish(slow, publish_at, k, slow_record, sink, t + h)
-        due = schedule[k % cycle]
+        due, fast, publish = schedule[k % cycle]
         if jacobi:
             for s in due:
                 s.pull(t)
             for s in due:
                 s.advance(t)
-                if s.period > 1:
-                    publish_at[s.name] = k + s.period - 1
-            for s in due:
-                if s.period == 1:
-                    s.push(t + h)
-            _publish(slow, publish_at, k, slow_record, sink, t + h)
+            for s in fast:
+                s.push(t + h)
+            _publish(publish, sink, t + h)
         else:
+            _publish(publish, sink, t + h)  # values of the steps that end at t + h
             for s in due:
                 s.pull(t)
                 s.advance(t)
-                if s.period > 1:
-                    publish_at[s.name] = k + s.period - 1
-                else:
+                if s.period == 1:
                     s.push(t + h)
         if (k + 1) % every == 0:
-            row = _sample(t0 + (k + 1) * h, record, slaves, sink, fresh=False)
+            row = _sample(t0 + (k + 1) * h, record, sink, fresh=False)
             rows.append(row)
             if recorder:
                 recorder.write(row)

@@ -6,16 +6,15 @@ our FMUs are checked against a second, independent FMI implementation (libcosim)
 """
 from __future__ import annotations
 
-import shutil
+from contextlib import suppress
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from fmpy import extract
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
-from .fmu_info import FmuInfo
+from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
+from .fmu_info import FmuInfo, start_value
 from .fmu_logging import LogSink, callbacks_for
 
 
@@ -34,12 +33,15 @@ class SingleRun:
     start_values: dict[str, float | bool] = field(default_factory=dict)
 
 
-def _split(run: SingleRun):
-    reals, bools = {}, {}
+def _typed_start_values(run: SingleRun) -> dict[str, dict[int, float | int | bool]]:
+    """The start values checked and converted (see :func:`cosim.fmu_info.start_value`), by
+    type ("Real", "Integer", "Boolean") and value reference."""
+    typed: dict[str, dict[int, float | int | bool]] = {"Real": {}, "Integer": {}, "Boolean": {}}
+    where = f"{run.fmu.path}: FMU {run.fmu.name}"
     for name, value in run.start_values.items():
-        var = run.fmu.variable(name)
-        (bools if var.type == "Boolean" else reals)[var.valueReference] = value
-    return reals, bools
+        var, converted = start_value(run.fmu, name, value, where)
+        typed[var.type][var.valueReference] = converted
+    return typed
 
 
 def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink | None = None,
@@ -51,28 +53,31 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
     FMU's logged errors (also kept in ``sink``).
     """
     on_row = on_row or (lambda row: None)
-    md = run.fmu.description
     sink = sink if sink is not None else LogSink()
     callbacks = callbacks_for(sink)
-    reals, bools = _split(run)
+    typed = _typed_start_values(run)
     out_refs = [run.fmu.variable(n).valueReference for n in run.outputs]
-    unzipdir = extract(str(run.fmu.path))
+    _, unzipdir = open_fmu(run.fmu.path)
     try:
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                          modelIdentifier=md.coSimulation.modelIdentifier,
-                          instanceName=instance_name)
+        try:
+            slave = load_binary(run.fmu, unzipdir, instance_name)
+        except BinaryLoadError as err:
+            raise FmuRunError(f"{run.fmu.path}: FMU {run.fmu.name}: cannot load its binary: "
+                              f"{err}") from None
         try:
             slave.instantiate(callbacks=callbacks)
         except Exception:
+            with suppress(Exception):  # unloading must not hide the instantiation error
+                slave.freeLibrary()
             raise FmuRunError(f"{run.fmu.path}: FMU {run.fmu.name} could not be instantiated: "
                               f"{'; '.join(sink.errors()) or 'no message'}") from None
         try:
             slave.setupExperiment(startTime=0.0)
             slave.enterInitializationMode()
-            if reals:
-                slave.setReal(list(reals), list(reals.values()))
-            if bools:
-                slave.setBoolean(list(bools), list(bools.values()))
+            for setter, values in ((slave.setReal, typed["Real"]), (slave.setInteger, typed["Integer"]),
+                                   (slave.setBoolean, typed["Boolean"])):
+                if values:
+                    setter(list(values), list(values.values()))
             slave.exitInitializationMode()
             rows = np.empty((run.steps + 1, len(out_refs) + 1))
             rows[0] = [0.0, *slave.getReal(out_refs)]
@@ -89,39 +94,37 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
         finally:
             slave.freeInstance()
     finally:
-        shutil.rmtree(unzipdir, ignore_errors=True)
+        remove_extracted(unzipdir)
     return rows
 
 
 def run_with_libcosim(run: SingleRun, instance_name: str = "single") -> np.ndarray:
-    """The same rows as :func:`run_with_fmpy`, computed by libcosim (libcosimpy)."""
-    from libcosimpy.CosimEnums import CosimExecutionState
+    """The same rows as :func:`run_with_fmpy`, computed by libcosim (libcosimpy).
+
+    libcosim exposes no values before its first step (when it initialises): row 0 is NaN.
+    """
     from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
-    log_output_level(CosimLogLevel.ERROR)
+    from .libcosim_run import quiet_libcosim, step_and_observe
+
+    quiet_libcosim()
     step_ns = round(run.step * 1e9)
     if abs(step_ns * 1e-9 - run.step) > 1e-15:
         raise ValueError(f"step {run.step!r} s is not a whole number of nanoseconds (libcosim)")
-    reals, bools = _split(run)
+    typed = _typed_start_values(run)
     out_refs = [run.fmu.variable(n).valueReference for n in run.outputs]
     execution = CosimExecution.from_step_size(step_ns)
     index = execution.add_local_slave(CosimLocalSlave(str(run.fmu.path), instance_name))
-    for ref, value in reals.items():
-        execution.real_initial_value(index, ref, float(value))
-    for ref, value in bools.items():
-        execution.boolean_initial_value(index, ref, bool(value))
+    for kind, set_initial in (("Real", execution.real_initial_value),
+                              ("Integer", execution.integer_initial_value),
+                              ("Boolean", execution.boolean_initial_value)):
+        for ref, value in typed[kind].items():
+            set_initial(index, ref, value)
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
     rows = np.empty((run.steps + 1, len(out_refs) + 1))
-    execution.step(1)  # libcosim initialises on its first step
-    rows[1] = [run.step, *observer.last_real_values(index, out_refs)]
-    for k in range(1, run.steps):
-        execution.step(1)
-        rows[k + 1] = [(k + 1) * run.step, *observer.last_real_values(index, out_refs)]
-    if CosimExecutionState(execution.status().state) == CosimExecutionState.ERROR:
-        raise RuntimeError(f"libcosim stopped with an error running {run.fmu.path}")
-    rows[0] = np.nan  # libcosim exposes no values before its first step
+    rows[0] = np.nan
+    rows[1:] = step_and_observe(execution, observer, [(index, out_refs)], run.steps, run.step)
     return rows

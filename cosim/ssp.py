@@ -39,11 +39,12 @@ from __future__ import annotations
 import math
 import shutil
 import zipfile
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from urllib.parse import quote, unquote, urlparse
 from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
 
+from .fmu_archive import check_entries
 from .fmu_info import FmuInfo, FmuInputError, read_fmu
 from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
 
@@ -62,8 +63,7 @@ EXTRACT_MARKER = ".uams-ssp-extracted"
 DEFAULT_STEP = 1e-3
 DEFAULT_ALGORITHM = "jacobi"  # libcosim's fixed-step algorithm is a Jacobi scheme
 
-_KIND = {"input": "input", "output": "output", "parameter": "parameter",
-         "calculatedParameter": "calculatedParameter"}
+_KINDS = ("input", "output", "parameter", "calculatedParameter")  # connector kind = causality
 _TYPES = ("Real", "Integer", "Boolean", "String")
 _BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -104,12 +104,11 @@ def _file_stem(name: str) -> str:
 
 
 def _connector_kind(scenario: Scenario, inst: Instance, info: FmuInfo, var) -> str:
-    kind = _KIND.get(var.causality)
-    if kind is None:
+    if var.causality not in _KINDS:
         raise FmuInputError(f"{scenario.source}: instance {inst.name}: {info.path}: variable "
                             f"{var.name} has causality {var.causality}; an SSP connector needs "
                             "input, output, parameter or calculatedParameter")
-    return kind
+    return var.causality
 
 
 def _type_element(parent: ET.Element, var, info: FmuInfo, units: dict) -> None:
@@ -272,21 +271,12 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
 
 # ---------------------------------------------------------------------------------------- import
 
-def _check_entries(path: Path, names: list[str]) -> None:
-    for name in names:
-        parts = PurePosixPath(name).parts
-        if (name.startswith("/") or "\\" in name or ".." in parts
-                or (parts and ":" in parts[0])):
-            raise FmuInputError(f"{path}: zip entry {name!r} would escape the extraction folder; "
-                                "expected relative paths inside the archive")
-
-
 def _extract(path: Path, extract_dir: Path | None) -> Path:
     if not zipfile.is_zipfile(path):
         raise FmuInputError(f"{path}: not an SSP archive: expected a zip file")
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
-        _check_entries(path, names)
+        check_entries(path, names)
         if SSD_NAME not in names:
             raise FmuInputError(f"{path}: no {SSD_NAME} at the archive's root; an .ssp must "
                                 f"contain one")
