@@ -10,8 +10,9 @@ from .blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy is first imported
 
 from builders import FMU_DIR as DEFAULT_FMU_DIR
+from builders.status_shim import BuildError
 
-from .fmu_info import FmuInputError
+from .errors import CosimError, InputError
 from .scenario import ALGORITHMS
 
 
@@ -21,7 +22,7 @@ def _resolve_fmu(name_or_path: str, fmu_dir: Path) -> Path:
         return path
     built = fmu_dir / f"{name_or_path}.fmu"
     if not built.exists():
-        raise FmuInputError(f"{built}: no built FMU named {name_or_path!r}; run `cosim build` "
+        raise InputError(f"{built}: no built FMU named {name_or_path!r}; run `cosim build` "
                             "first or give the path of an .fmu file")
     return built
 
@@ -37,11 +38,11 @@ def _parse_sets(items: list[str]) -> dict[str, float | bool]:
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name:
-            raise FmuInputError(f"--set {item!r}: expected NAME=VALUE")
+            raise InputError(f"--set {item!r}: expected NAME=VALUE")
         try:
             values[name] = _parse_value(text)
         except ValueError:
-            raise FmuInputError(f"--set {item!r}: {text!r} is not a number or true/false") from None
+            raise InputError(f"--set {item!r}: {text!r} is not a number or true/false") from None
     return values
 
 
@@ -70,10 +71,10 @@ def cmd_simulate(args) -> int:
 
     fmu = read_fmu(_resolve_fmu(args.fmu, Path(args.fmu_dir)))
     if not (args.step > 0 and args.stop_time > 0):
-        raise FmuInputError(f"--step {args.step} and --stop-time {args.stop_time}: expected both > 0 s")
+        raise InputError(f"--step {args.step} and --stop-time {args.stop_time}: expected both > 0 s")
     steps = round(args.stop_time / args.step)
     if abs(steps * args.step - args.stop_time) > 1e-9 * args.stop_time:
-        raise FmuInputError(f"--stop-time {args.stop_time} is not a whole number of --step {args.step}")
+        raise InputError(f"--stop-time {args.stop_time} is not a whole number of --step {args.step}")
     outputs = tuple(args.outputs.split(",")) if args.outputs else tuple(
         v.name for v in fmu.description.modelVariables if v.causality == "output")
     run = SingleRun(fmu, outputs, args.step, steps, _parse_sets(args.set))
@@ -213,10 +214,10 @@ def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     try:
         return args.func(args)
-    except FmuInputError as err:
+    except InputError as err:
         print(f"cosim: error: {err}", file=sys.stderr)
         return 2
-    except RuntimeError as err:  # FmuRunError, BuildError: already name the file and FMU
+    except (CosimError, BuildError) as err:  # a run or a build failed: the message names it
         print(f"cosim: error: {err}", file=sys.stderr)
         return 1
 

@@ -11,33 +11,34 @@ from fmpy.fmi2 import FMU2Slave
 
 from builders import PLATFORM
 
-from .fmu_info import FmuInfo, FmuInputError, read_fmu
+from .errors import InputError, RunError
+from .fmu_info import FmuInfo, read_fmu
 
 
-class BinaryLoadError(RuntimeError):
+class BinaryLoadError(RunError):
     """The FMU's shared library could not be loaded; the message is the loader's own."""
 
 
 def check_entries(path: Path, names: list[str]) -> None:
-    """FmuInputError unless every zip entry of ``path`` stays inside the extraction folder."""
+    """InputError unless every zip entry of ``path`` stays inside the extraction folder."""
     for name in names:
         parts = PurePosixPath(name).parts
         if "\\" in name or name.startswith("/") or ":" in name or ".." in parts:
-            raise FmuInputError(f"{path}: zip entry {name!r} would escape the extraction folder; "
+            raise InputError(f"{path}: zip entry {name!r} would escape the extraction folder; "
                                 "expected relative paths inside the archive")
 
 
 def check_archive(path: Path) -> None:
-    """FmuInputError unless ``path`` is a zip with a modelDescription.xml and safe entries."""
+    """InputError unless ``path`` is a zip with a modelDescription.xml and safe entries."""
     if not path.is_file():
-        raise FmuInputError(f"{path}: FMU file not found")
+        raise InputError(f"{path}: FMU file not found")
     if not zipfile.is_zipfile(path):
-        raise FmuInputError(f"{path}: not an FMU: the file is not a zip archive")
+        raise InputError(f"{path}: not an FMU: the file is not a zip archive")
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
     check_entries(path, names)
     if "modelDescription.xml" not in names:
-        raise FmuInputError(f"{path}: not an FMU: no modelDescription.xml at the archive's root")
+        raise InputError(f"{path}: not an FMU: no modelDescription.xml at the archive's root")
 
 
 def open_fmu(path: str | Path) -> tuple[FmuInfo, Path]:
@@ -51,7 +52,7 @@ def open_fmu(path: str | Path) -> tuple[FmuInfo, Path]:
     binary = f"binaries/{PLATFORM}/{info.description.coSimulation.modelIdentifier}.so"
     with zipfile.ZipFile(path) as z:
         if binary not in z.namelist():
-            raise FmuInputError(f"{path}: FMU {info.name} has no binary for {PLATFORM} ({binary})")
+            raise InputError(f"{path}: FMU {info.name} has no binary for {PLATFORM} ({binary})")
         unzipdir = Path(tempfile.mkdtemp(prefix=f"uams_{info.name}_"))
         z.extractall(unzipdir)
     return info, unzipdir

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu_info import FmuInputError, read_fmu, start_value
+from .errors import InputError, RunError
+from .fmu_info import read_fmu, start_value
 from .scenario import Scenario, multiple
 
 
@@ -35,7 +36,7 @@ def step_and_observe(execution, observer, record: list[tuple[int, list[int]]], s
     rows = np.empty((steps // every, width))
     for k in range(steps):
         if not execution.step(1):
-            raise RuntimeError(f"libcosim step {k + 1} failed: {get_last_error_message()}")
+            raise RunError(f"libcosim step {k + 1} failed: {get_last_error_message()}")
         if (k + 1) % every:
             continue
         row = [(k + 1) * step]
@@ -43,7 +44,7 @@ def step_and_observe(execution, observer, record: list[tuple[int, list[int]]], s
             row.extend(observer.last_real_values(index, refs))
         rows[(k + 1) // every - 1] = row
     if CosimExecutionState(execution.status().state) == CosimExecutionState.ERROR:
-        raise RuntimeError(f"libcosim stopped with an error: {get_last_error_message()}")
+        raise RunError(f"libcosim stopped with an error: {get_last_error_message()}")
     return rows
 
 
@@ -61,7 +62,7 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
     infos, index = {}, {}
     for inst in scenario.instances:
         if inst.step not in (None, scenario.step):
-            raise FmuInputError(f"{scenario.source}: instance {inst.name}: per-instance steps "
+            raise InputError(f"{scenario.source}: instance {inst.name}: per-instance steps "
                                 "are not supported by this libcosim runner")
         infos[inst.name] = read_fmu(inst.fmu)
         index[inst.name] = execution.add_local_slave(CosimLocalSlave(str(inst.fmu), inst.name))
@@ -71,7 +72,7 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
             set_initial[var.type](index[inst.name], var.valueReference, typed)
     for conn in scenario.connections:
         if conn.converts:
-            raise FmuInputError(f"{scenario.source}: connection {conn}: libcosim connections "
+            raise InputError(f"{scenario.source}: connection {conn}: libcosim connections "
                                 "take no factor/offset")
         (a, x), (b, y) = conn.source, conn.target
         execution.connect_real_variables(index[a], infos[a].variable(x).valueReference,
@@ -138,16 +139,16 @@ def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
 
     ssp_path = Path(ssp_path)
     if not ssp_path.exists():
-        raise FmuInputError(f"{ssp_path}: SSP file not found")
+        raise InputError(f"{ssp_path}: SSP file not found")
     step_ns = round(step * 1e9)
     if step_ns < 1 or abs(step_ns * 1e-9 - step) > 1e-15 * max(1.0, step):
-        raise FmuInputError(f"{ssp_path}: step {step!r} s is not a whole number of nanoseconds "
+        raise InputError(f"{ssp_path}: step {step!r} s is not a whole number of nanoseconds "
                             "(libcosim counts time in ns)")
     quiet_libcosim()
     try:
         execution = CosimExecution.from_ssp_file(str(ssp_path), step_ns)
     except AssertionError:
-        raise FmuInputError(f"{ssp_path}: libcosim could not load it: "
+        raise InputError(f"{ssp_path}: libcosim could not load it: "
                             f"{get_last_error_message()}") from None
     start = execution.status().current_time * 1e-9
     n_steps = multiple(str(ssp_path), "stop_time - start time", stop_time - start, step)
@@ -155,10 +156,10 @@ def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
     for inst, var in record:
         index = execution.slave_index_from_instance_name(inst)
         if index is None:
-            raise FmuInputError(f"{ssp_path}: record {inst}.{var}: libcosim has no component {inst!r}")
+            raise InputError(f"{ssp_path}: record {inst}.{var}: libcosim has no component {inst!r}")
         refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
         if var not in refs:
-            raise FmuInputError(f"{ssp_path}: record {inst}.{var}: component {inst} has no "
+            raise InputError(f"{ssp_path}: record {inst}.{var}: component {inst} has no "
                                 f"variable {var!r}")
         if plan and plan[-1][0] == index:
             plan[-1][1].append(refs[var])

@@ -13,7 +13,7 @@ and holds its inputs over that step (zero-order hold); its outputs reach the oth
 global time reaches the end of its step (see :func:`_execute`). The loop uses preallocated ctypes
 arrays and the FMUs' own fmi2 functions: no allocation, name lookup or dict building per step.
 A failing FMI call, an FMU error message or a non-finite output stops the run with a
-MasterError naming the instance (and variable); what was recorded stays on disk.
+RunError naming the instance (and variable); what was recorded stays on disk.
 """
 from __future__ import annotations
 
@@ -31,7 +31,8 @@ from fmpy.fmi2 import FMU2Slave
 
 from .csv_recorder import CsvRecorder
 from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
-from .fmu_info import FmuInfo, FmuInputError, start_value
+from .errors import InputError, RunError
+from .fmu_info import FmuInfo, start_value
 from .fmu_logging import STATUS, LogSink, callbacks_for
 from .results import Result, scenario_dict, sha256, versions, write_metadata
 from .scenario import Scenario, check_experiment, multiple
@@ -40,10 +41,6 @@ from .wiring import Link, check_links, gauss_seidel_order
 FMI_OK_OR_WARNING = 1
 Real = ctypes.c_double
 VR = ctypes.c_uint
-
-
-class MasterError(RuntimeError):
-    """A run failed; the message names the instance, the call or variable, and the time."""
 
 
 def _array(kind, values):
@@ -95,24 +92,24 @@ class Slave:
             for j, values, pos, factor, offset in scaled:
                 in_values[j] = factor * values[pos] + offset
             if n_in and set_real(c, in_refs, n_in, in_values) > FMI_OK_OR_WARNING:
-                raise MasterError(_failure(sink, name, "fmi2SetReal", "Error", t))
+                raise RunError(_failure(sink, name, "fmi2SetReal", "Error", t))
 
         def advance(t):
             status = do_step(c, t, step, 1)
             if status > FMI_OK_OR_WARNING:
-                raise MasterError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
+                raise RunError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
 
         def push(t):
             if not n_out:
                 return
             if get_real(c, out_refs, n_out, out_values) > FMI_OK_OR_WARNING:
-                raise MasterError(_failure(sink, name, "fmi2GetReal", "Error", t))
+                raise RunError(_failure(sink, name, "fmi2GetReal", "Error", t))
             total = sum(out_values)
             if total - total != 0.0:  # some output is NaN or infinite (or the sum overflowed)
                 bad = next((k for k in range(n_out) if not math.isfinite(out_values[k])), None)
                 if bad is None:
                     return
-                raise MasterError(f"instance {name}: output {self.out_names[bad]} became "
+                raise RunError(f"instance {name}: output {self.out_names[bad]} became "
                                   f"{out_values[bad]!r}" + ("" if t is None else f" at t = {t:.9g} s"))
 
         self.pull, self.advance, self.push = pull, advance, push
@@ -123,7 +120,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     """Run ``scenario``; record to ``out_dir`` (results.csv, run.json) when given.
 
     Returns the recorded values as data. ``progress(done, total)`` is called every 1000 base
-    steps. Raises FmuInputError for a bad scenario or FMU, MasterError when the run fails.
+    steps. Raises InputError for a bad scenario or FMU, RunError when the run fails.
     """
     check_experiment(scenario)
     out = Path(out_dir) if out_dir is not None else None
@@ -151,7 +148,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             try:
                 fmu = load_binary(info, unzipdir, inst.name)
             except BinaryLoadError as err:
-                raise MasterError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot load "
+                raise RunError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot load "
                                   f"its binary (fmi2Instantiate not reached): {err}") from None
             slaves[inst.name] = Slave(inst.name, info, fmu, period)
             meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
@@ -171,7 +168,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         meta["status"] = "completed"
         return Result(np.rec.fromarrays(np.array(rows).T, names=columns), meta,
                       recorder.path if recorder else None)
-    except (FmuInputError, MasterError) as err:
+    except (InputError, RunError) as err:
         meta["status"], meta["error"] = "failed", str(err)
         raise
     except BaseException as err:  # interrupted, or an unexpected fault: say so in run.json
@@ -206,9 +203,9 @@ def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None
     try:
         return action()
     except FMICallException as err:
-        raise MasterError(_failure(sink, name, what, _status_name(err.status), t)) from None
+        raise RunError(_failure(sink, name, what, _status_name(err.status), t)) from None
     except Exception as err:
-        raise MasterError(_failure(sink, name, what, str(err), t)) from None
+        raise RunError(_failure(sink, name, what, str(err), t)) from None
 
 
 def _failure(sink: LogSink, name: str, what: str, status: str, t: float | None) -> str:
@@ -255,13 +252,13 @@ def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
     plan: dict[str, list[str]] = {}
     for text in counts:  # each text once, in order of first mention
         if counts[text] > 1:
-            raise FmuInputError(f"{scenario.source}: record variable {text!r} is listed twice")
+            raise InputError(f"{scenario.source}: record variable {text!r} is listed twice")
         inst, _, var = text.partition(".")
         if inst not in slaves:
-            raise FmuInputError(f"{scenario.source}: record variable {text!r}: unknown instance {inst!r}")
+            raise InputError(f"{scenario.source}: record variable {text!r}: unknown instance {inst!r}")
         v = slaves[inst].info.variable(var)
         if v.type != "Real":
-            raise FmuInputError(f"{scenario.source}: record variable {text!r} is {v.type}; only Real is recorded")
+            raise InputError(f"{scenario.source}: record variable {text!r} is {v.type}; only Real is recorded")
         plan.setdefault(inst, []).append(var)
     record, columns, units = [], ["time"], ["s"]
     for inst, names in plan.items():
@@ -312,7 +309,7 @@ def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> lis
 def _read_record(r: Recorded, sink: LogSink, t) -> None:
     s = r.slave
     if s.get_real(s.c, r.refs, r.n, r.values) > FMI_OK_OR_WARNING:
-        raise MasterError(_failure(sink, s.name, "fmi2GetReal (recording)", "Error", t))
+        raise RunError(_failure(sink, s.name, "fmi2GetReal (recording)", "Error", t))
 
 
 def _publish(publish: list[tuple[Slave, Recorded | None]], sink: LogSink, t: float) -> None:

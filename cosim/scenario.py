@@ -39,19 +39,24 @@ from typing import Any
 
 from builders import FMU_DIR as DEFAULT_FMU_DIR
 
-from .fmu_info import FmuInputError
+from .errors import InputError
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 
 
 @dataclass(frozen=True)
 class Instance:
-    """One FMU instance: name, FMU file, start values, communication step (None: base step)."""
+    """One FMU instance: name, FMU file, start values, communication step (None: base step).
+
+    ``member`` names the FMU's entry inside ``fmu`` when ``fmu`` is an SSP archive holding it
+    (``resources/plant.fmu``); None when ``fmu`` is the .fmu file itself.
+    """
 
     name: str
     fmu: Path
     parameters: dict[str, float | bool] = field(default_factory=dict)
     step: float | None = None
+    member: str | None = None
 
 
 @dataclass(frozen=True)
@@ -86,7 +91,7 @@ class Scenario:
         for inst in self.instances:
             if inst.name == name:
                 return inst
-        raise FmuInputError(f"{self.source}: unknown instance {name!r}; instances are "
+        raise InputError(f"{self.source}: unknown instance {name!r}; instances are "
                             f"{', '.join(i.name for i in self.instances)}")
 
     def with_overrides(self, stop_time: float | None = None, step: float | None = None,
@@ -97,8 +102,8 @@ class Scenario:
         for key, value in (parameters or {}).items():
             inst_name, _, var = key.partition(".")
             if not var:
-                raise FmuInputError(f"--set {key}: expected INSTANCE.PARAMETER=VALUE")
-            self.instance(inst_name)  # FmuInputError for an unknown instance
+                raise InputError(f"--set {key}: expected INSTANCE.PARAMETER=VALUE")
+            self.instance(inst_name)  # InputError for an unknown instance
             k = next(i for i, x in enumerate(instances) if x.name == inst_name)
             instances[k] = replace(instances[k], parameters={**instances[k].parameters, var: value})
         new = replace(self, instances=tuple(instances),
@@ -110,50 +115,50 @@ class Scenario:
 
 
 def check_experiment(s: Scenario) -> None:
-    """FmuInputError unless times and steps are positive and steps are base-step multiples."""
+    """InputError unless times and steps are positive and steps are base-step multiples."""
     for label, value in (("stop_time", s.stop_time), ("step", s.step)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise FmuInputError(f"{s.source}: experiment {label} = {value!r}: expected a "
+            raise InputError(f"{s.source}: experiment {label} = {value!r}: expected a "
                                 "finite number > 0 s")
     if not s.stop_time > s.start_time:
-        raise FmuInputError(f"{s.source}: stop_time {s.stop_time} must exceed start_time {s.start_time}")
+        raise InputError(f"{s.source}: stop_time {s.stop_time} must exceed start_time {s.start_time}")
     if s.algorithm not in ALGORITHMS:
-        raise FmuInputError(f"{s.source}: algorithm {s.algorithm!r}: expected one of {ALGORITHMS}")
+        raise InputError(f"{s.source}: algorithm {s.algorithm!r}: expected one of {ALGORITHMS}")
     multiple(s.source, "experiment stop_time", s.stop_time - s.start_time, s.step)
     for inst in s.instances:
         if inst.step is not None:
             if not (math.isfinite(inst.step) and inst.step > 0):
-                raise FmuInputError(f"{s.source}: instance {inst.name}: step {inst.step!r}: "
+                raise InputError(f"{s.source}: instance {inst.name}: step {inst.step!r}: "
                                     "expected a finite number > 0 s")
             multiple(s.source, f"instance {inst.name}: step", inst.step, s.step)
             multiple(s.source, "experiment stop_time - start_time", s.stop_time - s.start_time,
                      inst.step, f"instance {inst.name}'s step")
     if s.record_interval is not None:
         if not (math.isfinite(s.record_interval) and s.record_interval > 0):
-            raise FmuInputError(f"{s.source}: record interval {s.record_interval!r}: expected > 0 s")
+            raise InputError(f"{s.source}: record interval {s.record_interval!r}: expected > 0 s")
         multiple(s.source, "record interval", s.record_interval, s.step)
 
 
 def multiple(source: str, label: str, value: float, base: float,
              base_label: str = "the base step") -> int:
-    """``value / base`` as an int, or FmuInputError when it is not a whole number."""
+    """``value / base`` as an int, or InputError when it is not a whole number."""
     n = round(value / base)
     if n < 1 or abs(n * base - value) > 1e-9 * max(abs(value), base):
-        raise FmuInputError(f"{source}: {label} = {value!r} s is not an integer multiple of "
+        raise InputError(f"{source}: {label} = {value!r} s is not an integer multiple of "
                             f"{base_label} {base!r} s")
     return n
 
 
 def _port(source: str, text: Any, where: str) -> tuple[str, str]:
     if not isinstance(text, str) or text.count(".") < 1:
-        raise FmuInputError(f"{source}: {where} = {text!r}: expected 'instance.variable'")
+        raise InputError(f"{source}: {where} = {text!r}: expected 'instance.variable'")
     inst, _, var = text.partition(".")
     return inst, var
 
 
 def _resolve_fmu(source_dir: Path, text: Any, where: str, fmu_dir: Path) -> Path:
     if not isinstance(text, str) or not text:
-        raise FmuInputError(f"{where}: fmu = {text!r}: expected a path or an FMU name")
+        raise InputError(f"{where}: fmu = {text!r}: expected a path or an FMU name")
     path = Path(text)
     if path.suffix.lower() == ".fmu" or "/" in text:
         return path if path.is_absolute() else source_dir / path
@@ -166,19 +171,19 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
     exp = data.get("experiment", {})
     unknown = set(data) - {"experiment", "instances", "connections", "record"}
     if unknown:
-        raise FmuInputError(f"{source}: unknown section(s) {sorted(unknown)}; expected "
+        raise InputError(f"{source}: unknown section(s) {sorted(unknown)}; expected "
                             "experiment, instances, connections, record")
     if not isinstance(data.get("instances"), dict) or not data["instances"]:
-        raise FmuInputError(f"{source}: no [instances.NAME] table: a scenario needs at least one FMU")
+        raise InputError(f"{source}: no [instances.NAME] table: a scenario needs at least one FMU")
     instances = []
     for name, spec in data["instances"].items():
         where = f"{source}: instance {name}"
         if not isinstance(spec, dict) or "fmu" not in spec:
-            raise FmuInputError(f"{where}: expected a table with an 'fmu' entry")
+            raise InputError(f"{where}: expected a table with an 'fmu' entry")
         params = spec.get("parameters", {})
         if not isinstance(params, dict) or not all(
                 isinstance(v, (int, float, bool)) for v in params.values()):
-            raise FmuInputError(f"{where}: parameters must be a table of numbers or booleans")
+            raise InputError(f"{where}: parameters must be a table of numbers or booleans")
         step = spec.get("step")
         instances.append(Instance(name, _resolve_fmu(base_dir, spec["fmu"], where, fmu_dir),
                                   {k: (v if isinstance(v, bool) else float(v)) for k, v in params.items()},
@@ -187,7 +192,7 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
     for k, spec in enumerate(data.get("connections", [])):
         where = f"connection {k + 1}"
         if not isinstance(spec, dict) or "from" not in spec or "to" not in spec:
-            raise FmuInputError(f"{source}: {where}: expected 'from' and 'to'")
+            raise InputError(f"{source}: {where}: expected 'from' and 'to'")
         converts = "factor" in spec or "offset" in spec
         connections.append(Connection(_port(source, spec["from"], f"{where} from"),
                                       _port(source, spec["to"], f"{where} to"),
@@ -203,7 +208,7 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
             record_interval=None if rec.get("interval") is None else float(rec["interval"]),
             record=tuple(rec.get("variables", ())), source=source)
     except (TypeError, ValueError) as err:
-        raise FmuInputError(f"{source}: {err}") from None
+        raise InputError(f"{source}: {err}") from None
     for text in scenario.record:
         _port(source, text, "record variable")
     check_experiment(scenario)
@@ -211,12 +216,12 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
 
 
 def load(path: str | Path, fmu_dir: Path = DEFAULT_FMU_DIR) -> Scenario:
-    """Read a TOML scenario; FmuInputError names the file and what is wrong."""
+    """Read a TOML scenario; InputError names the file and what is wrong."""
     path = Path(path)
     if not path.is_file():
-        raise FmuInputError(f"{path}: scenario file not found")
+        raise InputError(f"{path}: scenario file not found")
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
-        raise FmuInputError(f"{path}: malformed TOML: {err}") from None
+        raise InputError(f"{path}: malformed TOML: {err}") from None
     return from_dict(data, str(path), path.parent, fmu_dir)

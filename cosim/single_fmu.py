@@ -13,13 +13,10 @@ from typing import Callable
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
+from .errors import RunError
 from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
 from .fmu_info import FmuInfo, start_value
 from .fmu_logging import LogSink, callbacks_for
-
-
-class FmuRunError(RuntimeError):
-    """An FMI call failed; the message carries the FMU's own error messages."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +46,7 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
     """Rows (t, outputs...) at t = 0, h, ..., steps*h, stepped through FMPy's FMU2Slave.
 
     ``on_row`` receives each row as soon as it is computed (a recorder writes it out), so a
-    failure loses nothing already computed. A failing FMI call raises FmuRunError with the
+    failure loses nothing already computed. A failing FMI call raises RunError with the
     FMU's logged errors (also kept in ``sink``).
     """
     on_row = on_row or (lambda row: None)
@@ -62,14 +59,14 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
         try:
             slave = load_binary(run.fmu, unzipdir, instance_name)
         except BinaryLoadError as err:
-            raise FmuRunError(f"{run.fmu.path}: FMU {run.fmu.name}: cannot load its binary: "
+            raise RunError(f"{run.fmu.path}: FMU {run.fmu.name}: cannot load its binary: "
                               f"{err}") from None
         try:
             slave.instantiate(callbacks=callbacks)
         except Exception:
             with suppress(Exception):  # unloading must not hide the instantiation error
                 slave.freeLibrary()
-            raise FmuRunError(f"{run.fmu.path}: FMU {run.fmu.name} could not be instantiated: "
+            raise RunError(f"{run.fmu.path}: FMU {run.fmu.name} could not be instantiated: "
                               f"{'; '.join(sink.errors()) or 'no message'}") from None
         try:
             slave.setupExperiment(startTime=0.0)
@@ -89,7 +86,7 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
                 on_row(rows[k + 1])
             slave.terminate()
         except FMICallException as err:
-            raise FmuRunError(f"{run.fmu.path}: FMU {run.fmu.name}: {err}: "
+            raise RunError(f"{run.fmu.path}: FMU {run.fmu.name}: {err}: "
                               f"{'; '.join(sink.errors()) or 'no message'}") from None
         finally:
             slave.freeInstance()

@@ -32,7 +32,7 @@ picklable data that names FMU files, so the files must outlive the call and any 
 scenario is sent to -- a temporary folder tied to a Python object would not. The folder holds a
 marker file; re-importing replaces a folder with the marker and refuses any other non-empty one.
 
-All bad input raises FmuInputError naming the file and what was expected.
+All bad input raises InputError naming the file and what was expected.
 """
 from __future__ import annotations
 
@@ -45,7 +45,8 @@ from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
 
 from .fmu_archive import check_entries
-from .fmu_info import FmuInfo, FmuInputError, read_fmu
+from .errors import InputError
+from .fmu_info import FmuInfo, read_fmu
 from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
 
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -105,7 +106,7 @@ def _file_stem(name: str) -> str:
 
 def _connector_kind(scenario: Scenario, inst: Instance, info: FmuInfo, var) -> str:
     if var.causality not in _KINDS:
-        raise FmuInputError(f"{scenario.source}: instance {inst.name}: {info.path}: variable "
+        raise InputError(f"{scenario.source}: instance {inst.name}: {info.path}: variable "
                             f"{var.name} has causality {var.causality}; an SSP connector needs "
                             "input, output, parameter or calculatedParameter")
     return var.causality
@@ -113,7 +114,7 @@ def _connector_kind(scenario: Scenario, inst: Instance, info: FmuInfo, var) -> s
 
 def _type_element(parent: ET.Element, var, info: FmuInfo, units: dict) -> None:
     if var.type not in _TYPES:
-        raise FmuInputError(f"{info.path}: variable {var.name} is of type {var.type}; export "
+        raise InputError(f"{info.path}: variable {var.name} is of type {var.type}; export "
                             f"supports {', '.join(_TYPES)}")
     elem = ET.SubElement(parent, _q("ssc", var.type))
     if var.type == "Real" and var.unit:
@@ -130,18 +131,18 @@ def _parameter_element(parent: ET.Element, scenario: Scenario, inst: Instance, i
     param = ET.SubElement(parent, _q("ssv", "Parameter"), name=name)
     if var.type == "Boolean":
         if not isinstance(value, bool):
-            raise FmuInputError(f"{where}: {name} is Boolean; expected true or false")
+            raise InputError(f"{where}: {name} is Boolean; expected true or false")
         ET.SubElement(param, _q("ssv", "Boolean"), value="true" if value else "false")
     elif var.type == "Real":
         if isinstance(value, bool):
-            raise FmuInputError(f"{where}: {name} is Real; expected a number")
+            raise InputError(f"{where}: {name} is Real; expected a number")
         ET.SubElement(param, _q("ssv", "Real"), value=_xs_double(value))
     elif var.type == "Integer":
         if isinstance(value, bool) or float(value) != int(value):
-            raise FmuInputError(f"{where}: {name} is Integer; expected a whole number")
+            raise InputError(f"{where}: {name} is Integer; expected a whole number")
         ET.SubElement(param, _q("ssv", "Integer"), value=str(int(value)))
     else:
-        raise FmuInputError(f"{where}: {name} is {var.type}; expected Real, Integer or Boolean")
+        raise InputError(f"{where}: {name} is {var.type}; expected Real, Integer or Boolean")
 
 
 def _annotation(parent: ET.Element, kind: str) -> ET.Element:
@@ -228,11 +229,11 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
 
     Every distinct FMU file is stored once, as ``resources/<first instance using it>.fmu``.
     The archive is written beside ``path`` and renamed into place, so a failure leaves no
-    half-written file. FmuInputError for a bad scenario, a missing FMU or an unknown variable.
+    half-written file. InputError for a bad scenario, a missing FMU or an unknown variable.
     """
     path = Path(path)
     if path.suffix.lower() != ".ssp":
-        raise FmuInputError(f"{path}: expected a file name ending in .ssp")
+        raise InputError(f"{path}: expected a file name ending in .ssp")
     check_experiment(scenario)
     infos: dict[str, FmuInfo] = {}
     sources: dict[str, str] = {}
@@ -253,7 +254,7 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
     for conn in scenario.connections:
         for end in (conn.source, conn.target):
             if end[0] not in infos:
-                raise FmuInputError(f"{scenario.source}: connection {conn}: unknown instance "
+                raise InputError(f"{scenario.source}: connection {conn}: unknown instance "
                                     f"{end[0]!r}; instances are {', '.join(infos)}")
     tree = _ssd_tree(scenario, path.stem or "system", infos, sources)
     partial = path.with_name(path.name + ".partial")
@@ -273,19 +274,19 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
 
 def _extract(path: Path, extract_dir: Path | None) -> Path:
     if not zipfile.is_zipfile(path):
-        raise FmuInputError(f"{path}: not an SSP archive: expected a zip file")
+        raise InputError(f"{path}: not an SSP archive: expected a zip file")
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
         check_entries(path, names)
         if SSD_NAME not in names:
-            raise FmuInputError(f"{path}: no {SSD_NAME} at the archive's root; an .ssp must "
+            raise InputError(f"{path}: no {SSD_NAME} at the archive's root; an .ssp must "
                                 f"contain one")
         dest = Path(extract_dir) if extract_dir is not None else path.with_suffix(".extracted")
         if dest.exists():
             if (dest / EXTRACT_MARKER).is_file():
                 shutil.rmtree(dest)
             elif not dest.is_dir() or any(dest.iterdir()):
-                raise FmuInputError(f"{path}: extraction folder {dest} exists and was not made "
+                raise InputError(f"{path}: extraction folder {dest} exists and was not made "
                                     "by import_ssp; expected it absent or empty (or pass extract_dir)")
         dest.mkdir(parents=True, exist_ok=True)
         (dest / EXTRACT_MARKER).write_text(f"extracted from {path.resolve()}\n")
@@ -297,9 +298,9 @@ def _parse_xml(file: Path, label: str) -> ET.Element:
     try:
         return ET.parse(file).getroot()
     except ET.ParseError as err:
-        raise FmuInputError(f"{label}: malformed XML: {err}") from None
+        raise InputError(f"{label}: malformed XML: {err}") from None
     except OSError as err:
-        raise FmuInputError(f"{label}: cannot be read: {err}") from None
+        raise InputError(f"{label}: cannot be read: {err}") from None
 
 
 class _Reader:
@@ -309,8 +310,8 @@ class _Reader:
     def __init__(self, label: str, ssd_dir: Path, confine: Path | None):
         self.label, self.ssd_dir, self.confine = label, ssd_dir, confine
 
-    def error(self, what: str) -> FmuInputError:
-        return FmuInputError(f"{self.label}: {what}")
+    def error(self, what: str) -> InputError:
+        return InputError(f"{self.label}: {what}")
 
     def number(self, elem: ET.Element, attr: str, where: str, default: float | None = None) -> float | None:
         text = elem.get(attr)
@@ -421,7 +422,7 @@ def import_ssp(path: Path, step: float | None = None, extract_dir: Path | None =
     """
     path = Path(path)
     if not path.is_file():
-        raise FmuInputError(f"{path}: SSP file not found")
+        raise InputError(f"{path}: SSP file not found")
     if path.suffix.lower() == ".ssd":
         ssd_file, reader = path, _Reader(str(path), path.parent, None)
     else:

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 from fmpy.model_description import ScalarVariable
 
-from .fmu_info import FmuInfo, FmuInputError
+from .errors import InputError
+from .fmu_info import FmuInfo
 from .scenario import Connection, Scenario
 
 
@@ -40,7 +41,7 @@ def feedthrough_inputs(info: FmuInfo) -> set[str]:
 
 
 def check_links(scenario: Scenario, infos: dict[str, FmuInfo]) -> list[Link]:
-    """Validate every connection; FmuInputError names the scenario, instance and variable."""
+    """Validate every connection; InputError names the scenario, instance and variable."""
     src = scenario.source
     links, fed = [], {}
     direct = {name: feedthrough_inputs(info) for name, info in infos.items()}
@@ -48,31 +49,31 @@ def check_links(scenario: Scenario, infos: dict[str, FmuInfo]) -> list[Link]:
         ends = []
         for role, (inst, var) in (("from", conn.source), ("to", conn.target)):
             if inst not in infos:
-                raise FmuInputError(f"{src}: connection {conn}: unknown instance {inst!r}; "
+                raise InputError(f"{src}: connection {conn}: unknown instance {inst!r}; "
                                     f"instances are {', '.join(infos)}")
             info = infos[inst]
             if var not in info.variables:
-                raise FmuInputError(f"{src}: connection {conn}: {info.path}: FMU {info.name} "
+                raise InputError(f"{src}: connection {conn}: {info.path}: FMU {info.name} "
                                     f"(instance {inst}) has no variable {var!r}")
             ends.append(info.variables[var])
         source, target = ends
         if source.causality != "output":
-            raise FmuInputError(f"{src}: connection {conn}: {'.'.join(conn.source)} is "
+            raise InputError(f"{src}: connection {conn}: {'.'.join(conn.source)} is "
                                 f"{source.causality}; a connection must start at an output")
         if target.causality != "input":
-            raise FmuInputError(f"{src}: connection {conn}: {'.'.join(conn.target)} is "
+            raise InputError(f"{src}: connection {conn}: {'.'.join(conn.target)} is "
                                 f"{target.causality}; a connection must end at an input")
         if target.name in fed.get(conn.target[0], {}):
-            raise FmuInputError(f"{src}: input {'.'.join(conn.target)} is connected twice "
+            raise InputError(f"{src}: input {'.'.join(conn.target)} is connected twice "
                                 f"(from {fed[conn.target[0]][target.name]} and {'.'.join(conn.source)})")
         fed.setdefault(conn.target[0], {})[target.name] = ".".join(conn.source)
         if source.type != target.type:
-            raise FmuInputError(f"{src}: connection {conn}: type mismatch, {source.type} "
+            raise InputError(f"{src}: connection {conn}: type mismatch, {source.type} "
                                 f"output to {target.type} input")
         if source.type != "Real" and conn.converts:
-            raise FmuInputError(f"{src}: connection {conn}: a factor/offset needs Real variables")
+            raise InputError(f"{src}: connection {conn}: a factor/offset needs Real variables")
         if source.unit and target.unit and source.unit != target.unit and not conn.converts:
-            raise FmuInputError(
+            raise InputError(
                 f"{src}: connection {conn}: unit mismatch, {source.unit or 'no unit'} output "
                 f"to {target.unit or 'no unit'} input; declare the conversion with "
                 "factor = ... (and offset = ...) on the connection")
@@ -83,7 +84,7 @@ def check_links(scenario: Scenario, infos: dict[str, FmuInfo]) -> list[Link]:
 def gauss_seidel_order(names: list[str], links: list[Link], source: str) -> list[str]:
     """Instances in an order where every feedthrough consumer follows its producers.
 
-    Ties keep the scenario's order. FmuInputError names an algebraic loop if there is one.
+    Ties keep the scenario's order. InputError names an algebraic loop if there is one.
     """
     edges = {n: [] for n in names}
     for link in links:
@@ -91,7 +92,7 @@ def gauss_seidel_order(names: list[str], links: list[Link], source: str) -> list
         if link.feedthrough and a != b:
             edges[a].append((b, link))
         elif link.feedthrough:
-            raise FmuInputError(f"{source}: algebraic loop: {link.connection} feeds instance "
+            raise InputError(f"{source}: algebraic loop: {link.connection} feeds instance "
                                 f"{a}'s own output through its direct feedthrough")
     indegree = {n: 0 for n in names}
     for a in names:
@@ -108,7 +109,7 @@ def gauss_seidel_order(names: list[str], links: list[Link], source: str) -> list
                 ready.sort(key=names.index)
     if len(order) < len(names):
         loop = _find_cycle([n for n in names if n not in order], edges)
-        raise FmuInputError(f"{source}: algebraic loop of direct-feedthrough FMUs: "
+        raise InputError(f"{source}: algebraic loop of direct-feedthrough FMUs: "
                             + "; ".join(str(link.connection) for link in loop)
                             + " (break it with an FMU without direct feedthrough)")
     return order

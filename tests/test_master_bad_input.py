@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 from pythonfmu.builder import FmuBuilder
 
-from cosim.fmu_info import FmuInputError
-from cosim.master import MasterError, run
+from cosim.errors import InputError
+from cosim.errors import RunError
+from cosim.master import run
 from cosim.scenario import from_dict, load
 from tests.closed_loop import cosim
 from tests.fake_fmus import make_fmu, model_description
@@ -46,37 +47,37 @@ def misbehaving(tmp_path_factory):
 # -- the FMU files -----------------------------------------------------------------------
 def test_missing_fmu(tmp_path):
     s = _scenario({"a": {"fmu": str(tmp_path / "nowhere.fmu")}})
-    _expect(FmuInputError, lambda: run(s), "nowhere.fmu", "not found")
+    _expect(InputError, lambda: run(s), "nowhere.fmu", "not found")
 
 
 def test_not_a_zip(tmp_path):
     (tmp_path / "x.fmu").write_text("hello")
-    _expect(FmuInputError, lambda: run(_scenario({"a": {"fmu": str(tmp_path / "x.fmu")}})),
+    _expect(InputError, lambda: run(_scenario({"a": {"fmu": str(tmp_path / "x.fmu")}})),
             "x.fmu", "not a zip")
 
 
 def test_zip_entry_escaping_the_folder(tmp_path):
     path = make_fmu(tmp_path / "evil.fmu", model_description(), {"../../evil.txt": b"x"})
-    _expect(FmuInputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
+    _expect(InputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
             "evil.fmu", "../../evil.txt", "escape")
 
 
 def test_no_model_description(tmp_path):
     path = make_fmu(tmp_path / "empty.fmu", None)
-    _expect(FmuInputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
+    _expect(InputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
             "empty.fmu", "no modelDescription.xml")
 
 
 @pytest.mark.parametrize("version", ["1.0", "3.0"])
 def test_wrong_fmi_version(tmp_path, version):
     path = make_fmu(tmp_path / "v.fmu", model_description(fmi_version=version))
-    _expect(FmuInputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
+    _expect(InputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
             "v.fmu", f"FMI {version}; expected FMI 2.0")
 
 
 def test_model_exchange_only(tmp_path):
     path = make_fmu(tmp_path / "me.fmu", model_description(cosim=False))
-    _expect(FmuInputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
+    _expect(InputError, lambda: run(_scenario({"a": {"fmu": str(path)}})),
             "me.fmu", "no co-simulation interface")
 
 
@@ -89,28 +90,28 @@ def plant_and_motor(fmu_paths):
 
 def test_unknown_instance(plant_and_motor):
     s = _scenario(plant_and_motor, [{"from": "motr.tau", "to": "plant.tau"}])
-    _expect(FmuInputError, lambda: run(s), "test.toml", "motr.tau -> plant.tau", "unknown instance 'motr'")
+    _expect(InputError, lambda: run(s), "test.toml", "motr.tau -> plant.tau", "unknown instance 'motr'")
 
 
 def test_unknown_variable(plant_and_motor):
     s = _scenario(plant_and_motor, [{"from": "motor.torque", "to": "plant.tau"}])
-    _expect(FmuInputError, lambda: run(s), "test.toml", "MotorGearbox.fmu", "no variable 'torque'")
+    _expect(InputError, lambda: run(s), "test.toml", "MotorGearbox.fmu", "no variable 'torque'")
 
 
 def test_input_connected_twice(plant_and_motor):
     s = _scenario(plant_and_motor, [{"from": "motor.tau", "to": "plant.tau"},
                                     {"from": "motor.I_m", "to": "plant.tau"}])
-    _expect(FmuInputError, lambda: run(s), "plant.tau", "connected twice", "motor.tau", "motor.I_m")
+    _expect(InputError, lambda: run(s), "plant.tau", "connected twice", "motor.tau", "motor.I_m")
 
 
 def test_output_to_output(plant_and_motor):
     s = _scenario(plant_and_motor, [{"from": "motor.tau", "to": "plant.theta"}])
-    _expect(FmuInputError, lambda: run(s), "plant.theta is output", "must end at an input")
+    _expect(InputError, lambda: run(s), "plant.theta is output", "must end at an input")
 
 
 def test_input_as_source(plant_and_motor):
     s = _scenario(plant_and_motor, [{"from": "plant.tau", "to": "motor.V"}])
-    _expect(FmuInputError, lambda: run(s), "plant.tau is input", "must start at an output")
+    _expect(InputError, lambda: run(s), "plant.tau is input", "must start at an output")
 
 
 def test_type_mismatch(tmp_path, fmu_paths):
@@ -118,7 +119,7 @@ def test_type_mismatch(tmp_path, fmu_paths):
         "Flag", variables=[("on", "Boolean", "output", None)]), identifier="Flag")
     s = _scenario({"flag": {"fmu": str(flag)}, "plant": {"fmu": str(fmu_paths["Pendubot"])}},
                   [{"from": "flag.on", "to": "plant.tau"}])
-    _expect(FmuInputError, lambda: run(s), "flag.on -> plant.tau", "type mismatch", "Boolean", "Real")
+    _expect(InputError, lambda: run(s), "flag.on -> plant.tau", "type mismatch", "Boolean", "Real")
 
 
 def test_unit_mismatch_and_declared_conversion(tmp_path, fmu_paths):
@@ -126,22 +127,22 @@ def test_unit_mismatch_and_declared_conversion(tmp_path, fmu_paths):
         "Deg", variables=[("angle", "Real", "input", "deg")]), identifier="Deg")
     instances = {"plant": {"fmu": str(fmu_paths["Pendubot"])}, "display": {"fmu": str(deg)}}
     s = _scenario(instances, [{"from": "plant.q1", "to": "display.angle"}])
-    _expect(FmuInputError, lambda: run(s), "plant.q1 -> display.angle", "unit mismatch", "rad", "deg", "factor")
+    _expect(InputError, lambda: run(s), "plant.q1 -> display.angle", "unit mismatch", "rad", "deg", "factor")
     declared = _scenario(instances, [{"from": "plant.q1", "to": "display.angle", "factor": 57.29577951308232}])
     # the wiring is accepted; the fake FMU then fails to load, which proves the check passed
-    _expect(MasterError, lambda: run(declared), "instance display", "cannot load its binary")
+    _expect(RunError, lambda: run(declared), "instance display", "cannot load its binary")
 
 
 def test_algebraic_loop_is_named(fmu_paths):
     instances = {"a": {"fmu": str(fmu_paths["StateFeedback"])},
                  "b": {"fmu": str(fmu_paths["StateFeedback"])}}
     s = _scenario(instances, [{"from": "a.u", "to": "b.x1"}, {"from": "b.u", "to": "a.x1"}])
-    _expect(FmuInputError, lambda: run(s), "algebraic loop", "a.u -> b.x1", "b.u -> a.x1")
+    _expect(InputError, lambda: run(s), "algebraic loop", "a.u -> b.x1", "b.u -> a.x1")
 
 
 def test_setting_an_output_is_refused(fmu_paths):
     s = _scenario({"plant": {"fmu": str(fmu_paths["Pendubot"]), "parameters": {"q1": 1.0}}})
-    _expect(FmuInputError, lambda: run(s), "plant", "q1 is output", "only parameters and inputs")
+    _expect(InputError, lambda: run(s), "plant", "q1 is output", "only parameters and inputs")
 
 
 # -- the experiment and the file -----------------------------------------------------------
@@ -152,12 +153,12 @@ def test_setting_an_output_is_refused(fmu_paths):
     (dict(algorithm="euler"), ["algorithm 'euler'"]),
 ])
 def test_bad_experiment(fmu_paths, experiment, words):
-    _expect(FmuInputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"])}}, **experiment),
+    _expect(InputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"])}}, **experiment),
             "test.toml", *words)
 
 
 def test_instance_step_not_a_multiple(fmu_paths):
-    _expect(FmuInputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "step": 0.0025}},
+    _expect(InputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "step": 0.0025}},
                                              step=1e-3),
             "instance p: step = 0.0025", "integer multiple of the base step 0.001")
 
@@ -165,11 +166,11 @@ def test_instance_step_not_a_multiple(fmu_paths):
 def test_malformed_toml(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[experiment\nstop_time = 1")
-    _expect(FmuInputError, lambda: load(bad), "bad.toml", "malformed TOML")
+    _expect(InputError, lambda: load(bad), "bad.toml", "malformed TOML")
 
 
 def test_missing_scenario_file(tmp_path):
-    _expect(FmuInputError, lambda: load(tmp_path / "none.toml"), "none.toml", "not found")
+    _expect(InputError, lambda: load(tmp_path / "none.toml"), "none.toml", "not found")
 
 
 # -- failures during the run keep what was recorded ------------------------------------
@@ -186,7 +187,7 @@ def test_do_step_error_stops_the_run_and_keeps_the_results(fmu_paths, tmp_path):
         "connections": [{"from": "reference.r", "to": "controller.r1"},
                         {"from": "controller.u", "to": "plant.tau"}],
         "record": {"variables": ["plant.q1"]}}, source="overflow.toml")
-    message = _expect(MasterError, lambda: run(s, tmp_path / "out"),
+    message = _expect(RunError, lambda: run(s, tmp_path / "out"),
                       "instance plant", "fmi2DoStep returned Error", "became")
     meta = json.loads((tmp_path / "out" / "run.json").read_text())
     assert meta["status"] == "failed" and meta["error"] == message
@@ -205,7 +206,7 @@ def test_foreign_fmu_discard_or_nan(misbehaving, fmu_paths, tmp_path, kind, word
                       "lag": {"fmu": str(fmu_paths["FirstOrderLag"])}},
         "connections": [{"from": "source.y", "to": "lag.u"}],
         "record": {"variables": ["lag.y"]}}, source=f"{kind}.toml")
-    _expect(MasterError, lambda: run(s, tmp_path / kind), "instance source", *words)
+    _expect(RunError, lambda: run(s, tmp_path / kind), "instance source", *words)
     assert 45 <= len(_read_rows(tmp_path / kind)) <= 52
 
 
@@ -223,14 +224,14 @@ def test_overrides_of_several_parameters_of_one_instance(fmu_paths):
     s = _scenario({"p": {"fmu": str(fmu_paths["Pendubot"])}})
     o = s.with_overrides(parameters={"p.q1_0": 1.0, "p.q2_0": 0.5})
     assert o.instance("p").parameters == {"q1_0": 1.0, "q2_0": 0.5}
-    _expect(FmuInputError, lambda: s.with_overrides(parameters={"x.q1_0": 1.0}), "unknown instance 'x'")
+    _expect(InputError, lambda: s.with_overrides(parameters={"x.q1_0": 1.0}), "unknown instance 'x'")
 
 
 def test_recording_a_variable_twice(fmu_paths):
     s = from_dict({"experiment": {"stop_time": 0.01, "step": 1e-3},
                    "instances": {"p": {"fmu": str(fmu_paths["Pendubot"])}},
                    "record": {"variables": ["p.q1", "p.q1"]}}, source="twice.toml")
-    _expect(FmuInputError, lambda: run(s), "twice.toml", "p.q1", "listed twice")
+    _expect(InputError, lambda: run(s), "twice.toml", "p.q1", "listed twice")
 
 
 def test_algebraic_loop_found_from_a_downstream_instance(fmu_paths):
@@ -240,11 +241,11 @@ def test_algebraic_loop_found_from_a_downstream_instance(fmu_paths):
                  "b": {"fmu": str(fmu_paths["StateFeedback"])}}
     s = _scenario(instances, [{"from": "a.u", "to": "b.x1"}, {"from": "b.u", "to": "a.x1"},
                               {"from": "a.u", "to": "d.x1"}])
-    _expect(FmuInputError, lambda: run(s), "algebraic loop", "a.u -> b.x1", "b.u -> a.x1")
+    _expect(InputError, lambda: run(s), "algebraic loop", "a.u -> b.x1", "b.u -> a.x1")
 
 
 def test_run_length_must_be_a_multiple_of_every_instance_step(fmu_paths):
-    _expect(FmuInputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "step": 0.03}},
+    _expect(InputError, lambda: _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "step": 0.03}},
                                              stop_time=0.1),
             "stop_time - start_time = 0.1 s is not an integer multiple of instance p's step 0.03 s")
 
@@ -254,7 +255,7 @@ def test_failed_run_writes_run_json_and_removes_stale_results(tmp_path):
     out.mkdir()
     (out / "results.csv").write_text("old")
     s = _scenario({"p": {"fmu": str(tmp_path / "missing.fmu")}})
-    with pytest.raises(FmuInputError):
+    with pytest.raises(InputError):
         run(s, out)
     assert not (out / "results.csv").exists()
     meta = json.loads((out / "run.json").read_text())

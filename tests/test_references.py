@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 import builders.build
 import builders.catalog
 from cosim.fmu_info import read_fmu
-from cosim.single_fmu import FmuRunError, SingleRun, run_with_fmpy
+from cosim.errors import RunError
+from cosim.single_fmu import SingleRun, run_with_fmpy
 from fmus.models.references import SCHEDULE_4_29, exosystem, schedule_4_29, steps_and_ramps
 from tests.fmi_harness import instance
 
@@ -220,7 +221,7 @@ def test_outputs_are_right_in_initialisation_mode(reference_fmus):
 ])
 def test_invalid_parameter_fails_the_run_naming_it(reference_fmus, capfd, name, start, words):
     run = SingleRun(read_fmu(reference_fmus[name]), ("r", "dr"), 0.01, 10, start)
-    with pytest.raises(FmuRunError) as err:
+    with pytest.raises(RunError) as err:
         run_with_fmpy(run)
     message = str(err.value)
     for word in [name, *words]:

@@ -11,7 +11,8 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from cosim import scenario as scenarios
-from cosim.master import MasterError, run
+from cosim.errors import RunError
+from cosim.master import run
 from cosim.scenario import from_dict
 from fmus.models import designs, sdc
 from fmus.models import pendubot as pb
@@ -66,7 +67,7 @@ def test_pendubot_lqr_baseline_tracks_small_references(fmu_dir):
 
 def test_pendubot_lqr_baseline_loses_the_pendubot_at_the_thesis_amplitude(fmu_dir):
     """The linear design's tracking range is smaller than 1.2 rad: the run fails, and says so."""
-    with pytest.raises(MasterError, match="overflows|became nan|became inf"):
+    with pytest.raises(RunError, match="overflows|became nan|became inf"):
         _pendubot(fmu_dir, LQR, stop_time=10.0)
 
 

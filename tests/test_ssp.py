@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.fmu_info import FmuInputError
+from cosim.errors import InputError
 from cosim.scenario import Scenario, from_dict
 from cosim.libcosim_run import run_ssp_in_libcosim
 from cosim.ssp import SSD_NAME, _osp_seconds, export_ssp, import_ssp
@@ -263,20 +263,20 @@ def test_libcosim_transfers_between_unrelated_rates_only_at_their_lcm(fmu_paths,
 
 
 def test_libcosim_runner_rejects_bad_input_naming_the_file(exported, tmp_path):
-    with pytest.raises(FmuInputError, match=r"motor_pendulum\.ssp.*nanoseconds"):
+    with pytest.raises(InputError, match=r"motor_pendulum\.ssp.*nanoseconds"):
         run_ssp_in_libcosim(exported, 1e-3 / 3, 1.0, [])
-    with pytest.raises(FmuInputError, match=r"motor_pendulum\.ssp: record RotaryPendulum\.beta"):
+    with pytest.raises(InputError, match=r"motor_pendulum\.ssp: record RotaryPendulum\.beta"):
         run_ssp_in_libcosim(exported, 1e-3, 0.01, [("RotaryPendulum", "beta")])
     bad = with_ssd(tmp_path, exported, read_ssd(exported).replace('startConnector="tau"',
                                                                   'startConnector="torque"'))
-    with pytest.raises(FmuInputError, match=r"edited\.ssp: libcosim could not load it: .*torque"):
+    with pytest.raises(InputError, match=r"edited\.ssp: libcosim could not load it: .*torque"):
         run_ssp_in_libcosim(bad, 1e-3, 0.01, [])
 
 
 # ------------------------------------------------------------------------------- bad input
 
 def _raises(path: Path, pattern: str, **kwargs):
-    with pytest.raises(FmuInputError) as info:
+    with pytest.raises(InputError) as info:
         import_ssp(path, **kwargs)
     message = str(info.value)
     assert str(path) in message, message
@@ -371,12 +371,12 @@ def test_missing_file(tmp_path):
 
 
 def test_export_rejects_bad_targets_and_unknown_variables(fmu_paths, tmp_path):
-    with pytest.raises(FmuInputError, match=r"system\.zip: expected a file name ending in \.ssp"):
+    with pytest.raises(InputError, match=r"system\.zip: expected a file name ending in \.ssp"):
         export_ssp(motor_pendulum(fmu_paths), tmp_path / "system.zip")
     s = motor_pendulum(fmu_paths).with_overrides(parameters={"RotaryPendulum.alpha_zero": 1.0})
-    with pytest.raises(FmuInputError, match=r"RotaryPendulum\.fmu: FMU RotaryPendulum has no variable 'alpha_zero'"):
+    with pytest.raises(InputError, match=r"RotaryPendulum\.fmu: FMU RotaryPendulum has no variable 'alpha_zero'"):
         export_ssp(s, tmp_path / "typo.ssp")
     assert not (tmp_path / "typo.ssp").exists() and not list(tmp_path.glob("*.partial"))
-    with pytest.raises(FmuInputError, match="is Boolean; expected true or false"):
+    with pytest.raises(InputError, match="is Boolean; expected true or false"):
         export_ssp(motor_pendulum(fmu_paths).with_overrides(
             parameters={"MotorGearbox.limit_voltage": 1.0}), tmp_path / "bool.ssp")

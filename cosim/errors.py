@@ -1,0 +1,27 @@
+"""The errors of uams-cosim's co-simulation layer: one family, two branches.
+
+* :class:`InputError`: the input is wrong (a scenario or SSP file, an FMU file, a CLI argument,
+  a result folder); the message names the file, key or instance, variable, value and what was
+  expected. Found before any FMU is instantiated wherever it can be known then.
+* :class:`RunError`: a run that started failed (an FMU call, a non-finite value, an
+  interruption); the message names the instance, the call or variable and the time.
+
+The command line catches :class:`CosimError` only: anything else is a bug and keeps its traceback.
+"""
+from __future__ import annotations
+
+
+class CosimError(Exception):
+    """Root of the errors the co-simulation layer raises on purpose."""
+
+
+class InputError(CosimError, ValueError):
+    """Bad input naming the file, the FMU, the variable and what was expected."""
+
+
+class RunError(CosimError, RuntimeError):
+    """A run failed; the message names the instance, the call or variable, and the time."""
+
+
+class Interrupted(RunError):
+    """The run was stopped by SIGINT or SIGTERM between two steps."""
