@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -12,37 +13,34 @@ prefer_single_threaded_blas()  # before numpy is first imported
 from builders import FMU_DIR as DEFAULT_FMU_DIR
 from builders.status_shim import BuildError
 
-from .errors import CosimError, InputError
-from .scenario import ALGORITHMS
+from .errors import CosimError, InputError, Interrupted
+from .scenario import ALGORITHMS, Value, resolve_fmu
 
 
-def _resolve_fmu(name_or_path: str, fmu_dir: Path) -> Path:
-    path = Path(name_or_path)
-    if path.suffix == ".fmu" or path.exists():
-        return path
-    built = fmu_dir / f"{name_or_path}.fmu"
-    if not built.exists():
-        raise InputError(f"{built}: no built FMU named {name_or_path!r}; run `cosim build` "
-                            "first or give the path of an .fmu file")
-    return built
+def _fmu_path(text: str, fmu_dir: str) -> Path:
+    return resolve_fmu(text, Path.cwd(), Path(fmu_dir), "cosim")
 
 
-def _parse_value(text: str) -> float | bool:
+def _parse_value(text: str) -> Value:
+    """A start value typed on the command line: true/false, a whole number, a number, or
+    else a string (whether it fits its variable is checked against the FMU)."""
     if text.lower() in ("true", "false"):
         return text.lower() == "true"
-    return float(text)
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
-def _parse_sets(items: list[str]) -> dict[str, float | bool]:
+def _parse_sets(items: list[str]) -> dict[str, Value]:
     values = {}
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name:
             raise InputError(f"--set {item!r}: expected NAME=VALUE")
-        try:
-            values[name] = _parse_value(text)
-        except ValueError:
-            raise InputError(f"--set {item!r}: {text!r} is not a number or true/false") from None
+        values[name] = _parse_value(text)
     return values
 
 
@@ -55,7 +53,11 @@ def cmd_build(args) -> int:
 
 def cmd_validate(args) -> int:
     from fmpy.validation import validate_fmu
-    path = _resolve_fmu(args.fmu, Path(args.fmu_dir))
+
+    from .fmu_archive import check_archive
+
+    path = _fmu_path(args.fmu, args.fmu_dir)
+    check_archive(path)
     problems = validate_fmu(str(path))
     for problem in problems:
         print(f"{path}: {problem}")
@@ -64,42 +66,61 @@ def cmd_validate(args) -> int:
     return 1 if problems else 0
 
 
-def cmd_simulate(args) -> int:
-    from .csv_recorder import CsvRecorder
-    from .fmu_info import read_fmu
-    from .single_fmu import SingleRun, run_with_fmpy
-
-    fmu = read_fmu(_resolve_fmu(args.fmu, Path(args.fmu_dir)))
-    if not (args.step > 0 and args.stop_time > 0):
-        raise InputError(f"--step {args.step} and --stop-time {args.stop_time}: expected both > 0 s")
-    steps = round(args.stop_time / args.step)
-    if abs(steps * args.step - args.stop_time) > 1e-9 * args.stop_time:
-        raise InputError(f"--stop-time {args.stop_time} is not a whole number of --step {args.step}")
-    outputs = tuple(args.outputs.split(",")) if args.outputs else tuple(
-        v.name for v in fmu.description.modelVariables if v.causality == "output")
-    run = SingleRun(fmu, outputs, args.step, steps, _parse_sets(args.set))
-    out = Path(args.out) if args.out else Path("results") / f"{fmu.name}.csv"
-    with CsvRecorder(out, ("time", *outputs), ("s", *(fmu.unit(n) for n in outputs))) as rec:
-        rows = run_with_fmpy(run, on_row=rec.write)
-    print(f"{out}: {len(rows)} rows, t = 0..{rows[-1, 0]:g} s")
-    for name, value in zip(outputs, rows[-1, 1:]):
-        print(f"  {name} = {value:.6g} {fmu.unit(name)}")
-    return 0
-
-
 def _scenario_path(text: str) -> Path:
     """A scenario file, or the name of one shipped in cosim/scenarios/."""
     path = Path(text)
     if path.suffix or path.exists():
         return path
-    return Path(__file__).parent / "scenarios" / f"{text}.toml"
+    shipped = Path(__file__).parent / "scenarios" / f"{text}.toml"
+    if not shipped.is_file():
+        names = sorted(p.stem for p in shipped.parent.glob("*.toml"))
+        raise InputError(f"{text}: no such scenario file, and no shipped scenario of that name; "
+                         f"shipped: {', '.join(names)}")
+    return shipped
+
+
+def _run_and_report(s, out: Path) -> int:
+    """Run ``s`` into ``out`` with a progress bar; print how it ended."""
+    from tqdm import tqdm
+
+    from .master import run
+    from .scenario import check_experiment
+
+    total = check_experiment(s).n_steps
+    with tqdm(total=total, delay=1.0, unit="step", file=sys.stderr, leave=False) as bar:
+        result = run(s, out, progress=lambda done, _: bar.update(done - bar.n))
+    meta = result.metadata
+    wall, rows = meta["wall_time_s"], meta["rows"]
+    reached = s.stop_time if meta["status"] == "completed" else float(result.data.time[-1])
+    print(f"{out}/results.csv: {rows} rows, t = {s.start_time:g}..{reached:g} s, "
+          f"{s.algorithm}, {wall:.2f} s wall ({(reached - s.start_time) / wall:.1f}x real time)")
+    if meta["status"] != "completed":
+        print(f"{meta['status']}: {meta['reason']}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from .fmu_info import read_fmu
+    from .scenario import Instance, Scenario
+
+    path = _fmu_path(args.fmu, args.fmu_dir)
+    info = read_fmu(path)
+    record = tuple(f"fmu.{n}" for n in args.outputs.split(",")) if args.outputs else ()
+    s = Scenario(instances=(Instance("fmu", path),), stop_time=1.0, step=1.0, record=record,
+                 source=f"cosim simulate {args.fmu}")
+    s = s.with_overrides(stop_time=args.stop_time, step=args.step, parameters={
+        f"fmu.{k}": v for k, v in _parse_sets(args.set).items()})
+    out = Path(args.out) if args.out else Path("results") / info.name
+    code = _run_and_report(s, out)
+    from .results import load_results
+    result = load_results(out)
+    for name in result.data.dtype.names[1:]:
+        print(f"  {name.partition('.')[2]} = {result.data[name][-1]:.6g} {info.unit(name.partition('.')[2])}")
+    return code
 
 
 def cmd_run(args) -> int:
-    from tqdm import tqdm
-
     from . import scenario as scenarios
-    from .master import run
 
     path = _scenario_path(args.scenario)
     if path.suffix.lower() in (".ssp", ".ssd"):
@@ -108,21 +129,14 @@ def cmd_run(args) -> int:
     else:
         loaded = scenarios.load(path, Path(args.fmu_dir))
     s = loaded.with_overrides(args.stop_time, args.step, args.algorithm, _parse_sets(args.set))
-    out = Path(args.out) if args.out else Path("results") / path.stem
-    total = round((s.stop_time - s.start_time) / s.step)
-    with tqdm(total=total, delay=1.0, unit="step", file=sys.stderr, leave=False) as bar:
-        result = run(s, out, progress=lambda done, _: bar.update(done - bar.n))
-    wall = result.metadata["wall_time_s"]
-    print(f"{out}/results.csv: {len(result.data)} rows, t = {s.start_time:g}..{s.stop_time:g} s, "
-          f"{s.algorithm}, {wall:.2f} s wall ({(s.stop_time - s.start_time) / wall:.1f}x real time)")
-    return 0
+    return _run_and_report(s, Path(args.out) if args.out else Path("results") / path.stem)
 
 
 def cmd_info(args) -> int:
     from .fmu_archive import check_archive
     from .fmu_info import read_fmu
 
-    path = _resolve_fmu(args.fmu, Path(args.fmu_dir))
+    path = _fmu_path(args.fmu, args.fmu_dir)
     check_archive(path)
     info = read_fmu(path)
     md = info.description
@@ -205,7 +219,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default %(default)s)")
     _set_argument(p, "NAME=VALUE")
     p.add_argument("--outputs", help="comma-separated outputs to record (default: all)")
-    p.add_argument("--out", help="CSV file (default results/<Name>.csv)")
+    p.add_argument("--out", help="result folder (default results/<Name>)")
     p.set_defaults(func=cmd_simulate)
     return parser
 
@@ -214,6 +228,9 @@ def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     try:
         return args.func(args)
+    except Interrupted as err:  # the shell's convention: 128 + the signal's number
+        print(f"cosim: {err}", file=sys.stderr)
+        return 128 + signal.Signals[err.signal_name].value
     except InputError as err:
         print(f"cosim: error: {err}", file=sys.stderr)
         return 2

@@ -1,4 +1,9 @@
-"""Write result rows to CSV as they are produced (a crash keeps what was recorded)."""
+"""Write result rows to CSV as they are produced (a crash keeps what was recorded).
+
+Real values are written with ``repr`` (the shortest text that reads back to the same double),
+Integer and Boolean values as whole numbers (Boolean 0 or 1). Rows are written and flushed
+one by one and not kept, so memory stays flat however long the run.
+"""
 from __future__ import annotations
 
 import csv
@@ -7,21 +12,31 @@ from typing import Sequence
 
 import numpy as np
 
+_FORMAT = {"Real": lambda v: repr(float(v)), "Integer": lambda v: str(int(v)),
+           "Boolean": lambda v: str(int(v))}
+
 
 class CsvRecorder:
-    """A CSV file with a ``name [unit]`` header; every row is flushed when written."""
+    """A CSV file with a ``name [unit]`` header; every row is flushed when written.
 
-    def __init__(self, path: Path, names: Sequence[str], units: Sequence[str]):
+    ``kinds`` gives each column's FMI type (default: all Real); ``rows`` counts the rows.
+    """
+
+    def __init__(self, path: Path, names: Sequence[str], units: Sequence[str],
+                 kinds: Sequence[str] | None = None):
         path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
+        self.rows = 0
+        self._format = [_FORMAT[k] for k in (kinds or ["Real"] * len(names))]
         self._file = path.open("w", newline="")
         self._writer = csv.writer(self._file)
         self._writer.writerow([f"{n} [{u}]" if u else n for n, u in zip(names, units)])
         self._file.flush()
 
-    def write(self, row: np.ndarray) -> None:
-        self._writer.writerow([repr(float(v)) for v in row])
+    def write(self, row: Sequence[float]) -> None:
+        self._writer.writerow([f(v) for f, v in zip(self._format, row)])
         self._file.flush()
+        self.rows += 1
 
     def close(self) -> None:
         self._file.close()
@@ -38,5 +53,5 @@ def read_csv(path: Path) -> np.ndarray:
     with path.open() as f:
         header = next(csv.reader(f))
     names = [h.split(" [")[0] for h in header]
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2).reshape(-1, len(names))
     return np.rec.fromarrays(data.T, names=names)

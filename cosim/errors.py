@@ -10,6 +10,9 @@ The command line catches :class:`CosimError` only: anything else is a bug and ke
 """
 from __future__ import annotations
 
+import difflib
+from typing import Iterable
+
 
 class CosimError(Exception):
     """Root of the errors the co-simulation layer raises on purpose."""
@@ -24,4 +27,14 @@ class RunError(CosimError, RuntimeError):
 
 
 class Interrupted(RunError):
-    """The run was stopped by SIGINT or SIGTERM between two steps."""
+    """The run was stopped by a signal (SIGINT or SIGTERM) between two steps."""
+
+    def __init__(self, message: str, signal_name: str):
+        super().__init__(message)
+        self.signal_name = signal_name
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the choice closest to a mistyped ``word``, or ""."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

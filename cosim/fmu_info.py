@@ -1,6 +1,7 @@
 """Read what a run needs from an FMU's modelDescription.xml (through FMPy)."""
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
@@ -9,7 +10,7 @@ from pathlib import Path
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ScalarVariable
 
-from .errors import InputError
+from .errors import InputError, did_you_mean
 
 
 @dataclass(frozen=True)
@@ -63,22 +64,60 @@ def read_fmu(path: str | Path) -> FmuInfo:
     return FmuInfo(path, md, {v.name: v for v in md.modelVariables})
 
 
-_TYPED = {"Real": float, "Integer": int, "Boolean": bool}
+#: The range of fmi2Integer (a C int on every platform FMI 2.0 supports).
+INTEGER_RANGE = (-2**31, 2**31 - 1)
 
 
-def start_value(info: FmuInfo, name: str, value: float | bool,
-                where: str) -> tuple[ScalarVariable, float | int | bool]:
-    """The variable ``name`` and ``value`` converted to its type (float, int or bool).
+def start_value(info: FmuInfo, name: str, value: float | int | bool | str,
+                where: str) -> tuple[ScalarVariable, float | int | bool | str]:
+    """The variable ``name`` and ``value`` as its FMI type takes it (float, int, bool or str).
 
-    InputError, prefixed with ``where`` (e.g. "scenario.toml: instance plant"), unless the
-    variable is a non-constant parameter or input of type Real, Integer or Boolean and the value
-    is a bool exactly when the variable is Boolean. An Integer takes ``int(value)``.
+    Parameters
+    ----------
+    info : FmuInfo
+        The FMU.
+    name : str
+        A non-constant parameter or input of type Real, Integer, Boolean or String.
+    value : float, int, bool or str
+        A Real takes a finite number, an Integer a whole number within :data:`INTEGER_RANGE`
+        (2.0 is 2; 2.7 is refused, not truncated), a Boolean a boolean, a String a string.
+    where : str
+        Prefix of the message (e.g. "scenario.toml: instance plant").
+
+    Raises
+    ------
+    InputError
+        Naming ``where``, the FMU, the variable, its type and the value, if it does not fit.
     """
-    var = info.variable(name)
+    if name not in info.variables:
+        settable = [v.name for v in info.description.modelVariables
+                    if v.causality in ("parameter", "input") and v.variability != "constant"]
+        raise InputError(f"{where}: {info.path}: FMU {info.name} has no variable {name!r}"
+                         f"{did_you_mean(name, settable)}; its parameters and inputs are "
+                         f"{', '.join(settable)}")
+    var = info.variables[name]
     if var.causality not in ("parameter", "input") or var.variability == "constant":
-        raise InputError(f"{where}: {name} is {var.causality}/{var.variability}; "
-                            "only parameters and inputs take values")
-    convert = _TYPED.get(var.type)
-    if convert is None or (var.type == "Boolean") != isinstance(value, bool):
-        raise InputError(f"{where}: {name} is {var.type}; value {value!r} does not fit")
-    return var, convert(value)
+        raise InputError(f"{where}: {info.path}: FMU {info.name}: {name} is "
+                         f"{var.causality}/{var.variability}; only parameters and inputs take values")
+    refuse = f"{where}: {info.path}: FMU {info.name}: {name} is {var.type}; value {value!r}"
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if var.type == "Real":
+        if not number or not math.isfinite(value):
+            raise InputError(f"{refuse}: expected a finite number")
+        return var, float(value)
+    if var.type == "Integer":
+        if not number or not math.isfinite(value) or value != int(value):
+            raise InputError(f"{refuse}: expected a whole number")
+        if not INTEGER_RANGE[0] <= int(value) <= INTEGER_RANGE[1]:
+            raise InputError(f"{refuse}: expected a whole number in {INTEGER_RANGE[0]}.."
+                             f"{INTEGER_RANGE[1]} (fmi2Integer)")
+        return var, int(value)
+    if var.type == "Boolean":
+        if not isinstance(value, bool):
+            raise InputError(f"{refuse}: expected true or false")
+        return var, value
+    if var.type == "String":
+        if not isinstance(value, str):
+            raise InputError(f"{refuse}: expected a string")
+        return var, value
+    raise InputError(f"{refuse}: variables of type {var.type} take no start value here")

@@ -1,7 +1,9 @@
 """The co-simulation master: fixed communication steps over FMPy's FMU2Slave.
 
-``run(scenario)`` instantiates every FMU, sets its start values, initialises with values
-propagated through the connections, then steps with the chosen algorithm:
+``run(scenario)`` checks everything that can be known before instantiation (the experiment,
+the FMU files, the connections, the start values against each variable's type, the recorded
+variables, the result folder), instantiates every FMU, sets its start values, initialises with
+values propagated through the connections, then steps with the chosen algorithm:
 
 * ``jacobi``: every due FMU takes its inputs from the outputs of the previous communication
   point, then all step;
@@ -10,18 +12,33 @@ propagated through the connections, then steps with the chosen algorithm:
 
 Each instance steps every ``m`` base steps (``m`` = its step / the base step) with step ``m h``
 and holds its inputs over that step (zero-order hold); its outputs reach the others when the
-global time reaches the end of its step (see :func:`_execute`). The loop uses preallocated ctypes
-arrays and the FMUs' own fmi2 functions: no allocation, name lookup or dict building per step.
-A failing FMI call, an FMU error message or a non-finite output stops the run with a
-RunError naming the instance (and variable); what was recorded stays on disk.
+global time reaches the end of its step (see :func:`_execute`). Real, Integer and Boolean
+values move with their own fmi2Get/fmi2Set calls (:mod:`cosim.fmi_calls`) through arrays
+allocated once; no allocation, name lookup or dict building per step.
+
+How a run ends (``run.json`` ``status``):
+
+* ``completed``;
+* ``stopped by FMU``: an FMU's fmi2DoStep returned fmi2Discard and reports fmi2Terminated (as
+  FMPy, the run ends cleanly at the last communication point);
+* ``interrupted``: SIGINT or SIGTERM, acted on between two steps (:mod:`cosim.interrupts`);
+  :class:`cosim.errors.Interrupted` is raised;
+* ``failed``: a failing FMI call, an FMU error message, or a non-finite value in any
+  connected or recorded output: :class:`cosim.errors.RunError` names the instance, the call
+  or variable and the time.
+
+The result folder (:mod:`cosim.run_folder`) is owned by one run at a time and receives the
+run's ``results.csv`` and ``run.json`` whole when it ends, whatever the status. With a result
+folder the rows are streamed to disk and not kept in memory; ``Result.data`` reads them back.
 """
 from __future__ import annotations
 
-import ctypes
 import math
+import os
 import time
 from collections import Counter
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
 
@@ -29,170 +46,278 @@ import numpy as np
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
+from . import fmi_calls
 from .csv_recorder import CsvRecorder
+from .errors import InputError, Interrupted, RunError
+from .fmi_calls import C_TYPES, VR, array
 from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
-from .errors import InputError, RunError
 from .fmu_info import FmuInfo, start_value
 from .fmu_logging import STATUS, LogSink, callbacks_for
+from .interrupts import Guard
 from .results import Result, scenario_dict, sha256, versions, write_metadata
-from .scenario import Scenario, check_experiment, multiple
+from .run_folder import METADATA, RESULTS, RunFolder
+from .scenario import Scenario, Timing, check_experiment
 from .wiring import Link, check_links, gauss_seidel_order
 
-FMI_OK_OR_WARNING = 1
-Real = ctypes.c_double
-VR = ctypes.c_uint
+#: The variable types the master moves and records.
+MOVED_TYPES = tuple(C_TYPES)
+#: ``run.json`` statuses of a run that ended.
+COMPLETED, STOPPED, INTERRUPTED, FAILED = "completed", "stopped by FMU", "interrupted", "failed"
 
 
-def _array(kind, values):
-    return (kind * max(1, len(values)))(*values)
+class _StoppedByFmu(Exception):
+    """Control flow: an instance ended the simulation (fmi2Discard + fmi2Terminated)."""
 
 
 @dataclass
-class Slave:
-    """A running instance: its FMU, its due period and the arrays its loop reuses."""
+class RunningInstance:
+    """An instance in the run: its FMU, its period, and the arrays its loop reuses.
+
+    ``outputs[type]`` are the names of its connected outputs of that type (value-reference
+    order); ``out_values[type]`` the array they are read into; ``sources`` per input
+    (target type, source instance, source type, position, factor, offset).
+    """
 
     name: str
     info: FmuInfo
     fmu: FMU2Slave
     period: int
-    out_names: list[str] = field(default_factory=list)
-    # per input: (source slave, position in its outputs, factor, offset)
-    sources: list[tuple["Slave", int, float, float]] = field(default_factory=list)
-    in_refs: object = None
-    in_values: object = None
-    out_refs: object = None
-    out_values: object = None
+    outputs: dict[str, list[str]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
+    out_values: dict[str, object] = field(default_factory=dict)
+    inputs: dict[str, list[int]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
+    sources: list[tuple[str, "RunningInstance", str, int, float, float]] = field(default_factory=list)
 
-    def bind(self, inputs: list[int]) -> None:
-        """Fix the arrays used in the loop."""
-        self.n_in, self.n_out = len(inputs), len(self.out_names)
-        self.in_refs, self.in_values = _array(VR, inputs), _array(Real, [0.0] * self.n_in)
-        self.out_refs = _array(VR, [self.info.variable(n).valueReference for n in self.out_names])
-        self.out_values = _array(Real, [0.0] * self.n_out)
+    def allocate(self) -> None:
+        """The output arrays (before the consumers bind to them)."""
+        for t in MOVED_TYPES:
+            self.out_values[t] = array(C_TYPES[t], [0] * len(self.outputs[t]))
 
-    def bind_functions(self, sink: LogSink, h: float) -> None:
-        """After instantiation: closures over the raw fmi2 functions and the arrays, so the
-        loop does no attribute or name lookup: ``pull`` (inputs from the producers' outputs),
-        ``advance`` (fmi2DoStep over this instance's step) and ``push`` (read the outputs)."""
-        dll, c = self.fmu.dll, self.fmu.component
-        set_real, get_real, do_step = dll.fmi2SetReal, dll.fmi2GetReal, dll.fmi2DoStep
-        set_real.restype = get_real.restype = do_step.restype = ctypes.c_int
-        do_step.argtypes = [ctypes.c_void_p, Real, Real, ctypes.c_int]
-        self.c, self.get_real = c, get_real
-        name, n_in, n_out, step = self.name, self.n_in, self.n_out, self.period * h
-        in_refs, in_values, out_refs, out_values = self.in_refs, self.in_values, self.out_refs, self.out_values
-        copies = [(j, src.out_values, pos) for j, (src, pos, f, o) in enumerate(self.sources)
-                  if f == 1.0 and o == 0.0]
-        scaled = [(j, src.out_values, pos, f, o) for j, (src, pos, f, o) in enumerate(self.sources)
-                  if not (f == 1.0 and o == 0.0)]
+    def bind(self, sink: LogSink, h: float) -> None:
+        """After instantiation: closures over the FMU's C functions and the arrays, so the
+        loop does no attribute or name lookup: ``pull`` (inputs from the producers'
+        outputs), ``advance`` (fmi2DoStep over this instance's step) and ``push`` (read the
+        outputs, refusing non-finite Reals)."""
+        calls = fmi_calls.calls(self.fmu.dll, self.fmu.component)
+        c, name, step = calls.component, self.name, self.period * h
+        in_values = {t: array(C_TYPES[t], [0] * len(self.inputs[t])) for t in MOVED_TYPES}
+        counters = {t: 0 for t in MOVED_TYPES}
+        copies, scaled = [], []
+        for target_type, src, src_type, pos, factor, offset in self.sources:
+            j = counters[target_type]
+            counters[target_type] += 1
+            if factor == 1.0 and offset == 0.0 and src_type == target_type:
+                copies.append((in_values[target_type], j, src.out_values[src_type], pos))
+            else:
+                scaled.append((in_values[target_type], j, src.out_values[src_type], pos, factor, offset))
+        setters = [(t, calls.set[t], array(VR, self.inputs[t]), in_values[t], len(self.inputs[t]))
+                   for t in MOVED_TYPES if self.inputs[t]]
+        getters = [(t, calls.get[t], array(VR, [self.info.variable(n).valueReference for n in self.outputs[t]]),
+                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES if self.outputs[t]]
+        do_step, real_names = calls.do_step, self.outputs["Real"]
 
         def pull(t):
-            for j, values, pos in copies:
-                in_values[j] = values[pos]
-            for j, values, pos, factor, offset in scaled:
-                in_values[j] = factor * values[pos] + offset
-            if n_in and set_real(c, in_refs, n_in, in_values) > FMI_OK_OR_WARNING:
-                raise RunError(_failure(sink, name, "fmi2SetReal", "Error", t))
+            for dst, j, src, pos in copies:
+                dst[j] = src[pos]
+            for dst, j, src, pos, factor, offset in scaled:
+                dst[j] = factor * src[pos] + offset
+            for kind, fn, refs, values, n in setters:
+                if fn(c, refs, n, values) > fmi_calls.WARNING:
+                    raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
 
         def advance(t):
             status = do_step(c, t, step, 1)
-            if status > FMI_OK_OR_WARNING:
+            if status > fmi_calls.WARNING:
+                if status == fmi_calls.DISCARD:
+                    self._discarded(sink, t)
                 raise RunError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
 
         def push(t):
-            if not n_out:
-                return
-            if get_real(c, out_refs, n_out, out_values) > FMI_OK_OR_WARNING:
-                raise RunError(_failure(sink, name, "fmi2GetReal", "Error", t))
-            total = sum(out_values)
-            if total - total != 0.0:  # some output is NaN or infinite (or the sum overflowed)
-                bad = next((k for k in range(n_out) if not math.isfinite(out_values[k])), None)
-                if bad is None:
-                    return
-                raise RunError(f"instance {name}: output {self.out_names[bad]} became "
-                                  f"{out_values[bad]!r}" + ("" if t is None else f" at t = {t:.9g} s"))
+            for kind, fn, refs, values, n in getters:
+                if fn(c, refs, n, values) > fmi_calls.WARNING:
+                    raise RunError(_failure(sink, name, f"fmi2Get{kind}", "Error", t))
+                if kind == "Real":
+                    _check_finite(name, real_names, values, n, t, "output")
 
         self.pull, self.advance, self.push = pull, advance, push
+        self.calls = calls
+
+    def _discarded(self, sink: LogSink, t: float) -> None:
+        """fmi2DoStep returned Discard: the FMU ends the simulation if it says terminated
+        (raise _StoppedByFmu); otherwise a fixed-step master cannot go on (RunError)."""
+        try:
+            terminated = self.fmu.getBooleanStatus(fmi_calls.TERMINATED)
+        except Exception:
+            terminated = False
+        if not terminated:
+            raise RunError(_failure(sink, self.name, "fmi2DoStep", "Discard", t)
+                           + " (and fmi2Terminated is not set: a fixed-step master cannot retry "
+                           "the step)")
+        try:
+            reached = f"; its last successful time is {self.fmu.getRealStatus(fmi_calls.LAST_SUCCESSFUL_TIME):.9g} s"
+        except Exception:
+            reached = ""
+        raise _StoppedByFmu(f"instance {self.name} ended the simulation at t = {t:.9g} s "
+                            f"(fmi2DoStep returned Discard with fmi2Terminated){reached}")
+
+
+def _check_finite(name: str, names: list[str], values, n: int, t: float | None, what: str) -> None:
+    total = sum(values[:n])
+    if total - total != 0.0:  # some value is NaN or infinite (or the sum overflowed)
+        bad = next((k for k in range(n) if not math.isfinite(values[k])), None)
+        if bad is not None:
+            raise RunError(f"instance {name}: {what} {names[bad]} became {values[bad]!r}"
+                           + ("" if t is None else f" at t = {t:.9g} s"))
+
+
+@dataclass
+class Recorded:
+    """Recorded variables of one instance and one type: names, ref/value arrays read into."""
+
+    instance: RunningInstance
+    kind: str
+    names: list[str]
+    refs: object
+    values: object
+    n: int
 
 
 def run(scenario: Scenario, out_dir: str | Path | None = None,
         progress: Callable[[int, int], None] | None = None, echo_log: bool = False) -> Result:
-    """Run ``scenario``; record to ``out_dir`` (results.csv, run.json) when given.
+    """Run ``scenario``, recording to ``out_dir`` (results.csv, run.json) when given.
 
-    Returns the recorded values as data. ``progress(done, total)`` is called every 1000 base
-    steps. Raises InputError for a bad scenario or FMU, RunError when the run fails.
+    Parameters
+    ----------
+    scenario : Scenario
+        What to run (:mod:`cosim.scenario`).
+    out_dir : str or Path, optional
+        Result folder (:mod:`cosim.run_folder`); without it the rows are kept in memory only.
+    progress : callable, optional
+        ``progress(done, total)`` in base steps, called every 1000 base steps.
+    echo_log : bool
+        Print the FMUs' log messages as they come.
+
+    Returns
+    -------
+    Result
+        ``data`` (a numpy record array: ``time`` [s] and one field per ``instance.variable``;
+        Integer and Boolean values as numbers), ``metadata`` (what run.json holds; ``status``
+        "completed" or "stopped by FMU") and the CSV path.
+
+    Raises
+    ------
+    InputError
+        A bad scenario, FMU file, connection, start value, recorded variable or result folder;
+        raised before any FMU is instantiated.
+    RunError
+        The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
+        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM.
+        What was recorded until then is in the result folder.
     """
-    check_experiment(scenario)
-    out = Path(out_dir) if out_dir is not None else None
+    timing = check_experiment(scenario)
+    started = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    folder = RunFolder(Path(out_dir)) if out_dir is not None else None
     sink = LogSink(echo=echo_log)
-    callbacks = callbacks_for(sink)
-    slaves: dict[str, Slave] = {}
-    opened: dict[str, tuple[FmuInfo, Path]] = {}
-    meta = {"status": "starting", "scenario": scenario_dict(scenario), "versions": versions(),
+    meta = {"status": "starting", "pid": os.getpid(), "started": started,
+            "scenario": scenario_dict(scenario), "versions": versions(),
             "algorithm": scenario.algorithm, "fmus": {}}
-    recorder = None
-    started = time.perf_counter()
-    if out is not None:  # a new run never leaves an earlier run's results beside its own
-        for stale in ("results.csv", "run.json"):
-            (out / stale).unlink(missing_ok=True)
-    try:
-        for inst in scenario.instances:  # everything is checked before anything is instantiated
-            opened[inst.name] = open_fmu(inst.fmu)
-        infos = {name: info for name, (info, _) in opened.items()}
-        links = check_links(scenario, infos)
-        order = gauss_seidel_order(list(infos), links, scenario.source)
-        for inst in scenario.instances:
-            info, unzipdir = opened[inst.name]
-            period = 1 if inst.step is None else multiple(
-                scenario.source, f"instance {inst.name}: step", inst.step, scenario.step)
-            try:
-                fmu = load_binary(info, unzipdir, inst.name)
-            except BinaryLoadError as err:
-                raise RunError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot load "
-                                  f"its binary (fmi2Instantiate not reached): {err}") from None
-            slaves[inst.name] = Slave(inst.name, info, fmu, period)
-            meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
-                                       "sha256": sha256(inst.fmu), "model": info.name}
-        _wire(slaves, links)
-        record, columns, units = _record_plan(scenario, slaves)
-        for slave in slaves.values():
-            _call(sink, slave.name, "fmi2Instantiate",
-                  lambda: slave.fmu.instantiate(callbacks=callbacks))
-            slave.bind_functions(sink, scenario.step)
-        if out is not None:
-            write_metadata(out / "run.json", meta | {"status": "running"})
-            recorder = CsvRecorder(out / "results.csv", columns, units)
-        rows = _execute(scenario, slaves, order, record, recorder, sink, progress)
-        for slave in slaves.values():
-            _call(sink, slave.name, "fmi2Terminate", slave.fmu.terminate)
-        meta["status"] = "completed"
-        return Result(np.rec.fromarrays(np.array(rows).T, names=columns), meta,
-                      recorder.path if recorder else None)
-    except (InputError, RunError) as err:
-        meta["status"], meta["error"] = "failed", str(err)
-        raise
-    except BaseException as err:  # interrupted, or an unexpected fault: say so in run.json
-        meta["status"], meta["error"] = "failed", f"{type(err).__name__}: {err}"
-        raise
-    finally:
-        meta["wall_time_s"] = time.perf_counter() - started
+    instances: dict[str, RunningInstance] = {}
+    opened: dict[str, tuple[FmuInfo, Path]] = {}
+    recorder: CsvRecorder | None = None
+    clock = time.perf_counter()
+    if folder is not None:
+        folder.acquire(started)
+    with Guard() as guard:
         try:
-            if recorder is not None:
-                recorder.close()
-            if out is not None:
-                write_metadata(out / "run.json", meta)
+            for inst in scenario.instances:
+                opened[inst.name] = open_fmu(inst.fmu)
+                _interrupted(guard, None)
+            infos = {name: info for name, (info, _) in opened.items()}
+            links = check_links(scenario, infos)
+            order = (gauss_seidel_order(list(infos), links, scenario.source)
+                     if scenario.algorithm == "gauss-seidel" else list(infos))
+            starts = _typed_start_values(scenario, infos)
+            meta["start_values"] = {n: {k: v for _, k, v in s} for n, s in starts.items()}
+            for inst in scenario.instances:
+                info, unzipdir = opened[inst.name]
+                try:
+                    fmu = load_binary(info, unzipdir, inst.name)
+                except BinaryLoadError as err:
+                    raise RunError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot "
+                                   f"load its binary (fmi2Instantiate not reached): {err}") from None
+                instances[inst.name] = RunningInstance(inst.name, info, fmu, timing.periods[inst.name])
+                meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
+                                           "sha256": sha256(inst.fmu), "model": info.name}
+            _wire(instances, links)
+            record, columns, units, kinds = _record_plan(scenario, instances)
+            callbacks = callbacks_for(sink)
+            for running in instances.values():
+                _call(sink, running.name, "fmi2Instantiate",
+                      lambda: running.fmu.instantiate(callbacks=callbacks))
+                running.bind(sink, scenario.step)
+            if folder is not None:
+                write_metadata(folder.staging / METADATA, meta | {"status": "running"})
+                recorder = CsvRecorder(folder.staging / RESULTS, columns, units, kinds)
+            rows, stop = _execute(scenario, timing, instances, order, starts, record, recorder,
+                                  sink, progress, guard)
+            for running in instances.values():
+                _call(sink, running.name, "fmi2Terminate", running.fmu.terminate)
+            meta["status"] = COMPLETED if stop is None else STOPPED
+            if stop is not None:
+                meta["reason"] = stop
+            meta["rows"] = recorder.rows if recorder else len(rows)
+            data = None if recorder else _as_records(rows, columns)
+            return Result(data, meta, folder.path / RESULTS if folder else None)
+        except Interrupted as err:
+            meta["status"], meta["reason"] = INTERRUPTED, str(err)
+            raise
+        except (InputError, RunError) as err:
+            meta["status"], meta["reason"] = FAILED, str(err)
+            raise
+        except BaseException as err:  # an unexpected fault: say so in run.json
+            meta["status"], meta["reason"] = FAILED, f"{type(err).__name__}: {err}"
+            raise
         finally:
-            _release(slaves, opened)
+            meta["wall_time_s"] = time.perf_counter() - clock
+            meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            try:
+                if recorder is not None:
+                    recorder.close()
+                    meta["rows"] = recorder.rows
+                if folder is not None:
+                    write_metadata(folder.staging / METADATA, meta)
+                    folder.publish(completed=meta["status"] == COMPLETED)
+            finally:
+                _release(instances, opened)
+                if folder is not None:
+                    folder.release()
 
 
-def _release(slaves: dict[str, Slave], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
+def _interrupted(guard: Guard, t: float | None) -> None:
+    if guard.signal is not None:
+        when = "" if t is None else f" at t = {t:.9g} s"
+        raise Interrupted(f"interrupted by {guard.signal}{when}", guard.signal)
+
+
+def _typed_start_values(scenario: Scenario, infos: dict[str, FmuInfo]):
+    """Per instance: (variable, name, value in its type), checked before instantiation."""
+    return {inst.name: [(var, name, typed) for name, value in inst.parameters.items()
+                        for var, typed in [start_value(infos[inst.name], name, value,
+                                                       f"{scenario.source}: instance {inst.name}")]]
+            for inst in scenario.instances}
+
+
+def _as_records(rows: list[list[float]], columns: list[str]) -> np.recarray:
+    return np.rec.fromarrays(np.array(rows, dtype=float).reshape(-1, len(columns)).T, names=columns)
+
+
+def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
     """Free every instance (or unload a binary never instantiated) and remove the folders."""
-    for slave in slaves.values():
+    for running in instances.values():
         try:
-            if getattr(slave.fmu, "component", None) is not None:
-                slave.fmu.freeInstance()
+            if getattr(running.fmu, "component", None) is not None:
+                running.fmu.freeInstance()
             else:
-                slave.fmu.freeLibrary()
+                running.fmu.freeLibrary()
         except Exception:  # freeing a failed instance must not hide the first error
             pass
     for _, unzipdir in opened.values():
@@ -214,74 +339,68 @@ def _failure(sink: LogSink, name: str, what: str, status: str, t: float | None) 
     return f"instance {name}: {what} returned {status}{when}: {messages}"
 
 
-def _wire(slaves: dict[str, Slave], links: list[Link]) -> None:
-    for slave in slaves.values():
-        slave.out_names = sorted({l.connection.source[1] for l in links
-                                  if l.connection.source[0] == slave.name},
-                                 key=lambda n: slave.info.variable(n).valueReference)
-    for slave in slaves.values():
-        inputs = []
+def _wire(instances: dict[str, RunningInstance], links: list[Link]) -> None:
+    for running in instances.values():
+        for t in MOVED_TYPES:
+            running.outputs[t] = sorted(
+                {l.connection.source[1] for l in links
+                 if l.connection.source[0] == running.name and l.source.type == t},
+                key=lambda n: running.info.variable(n).valueReference)
+        running.allocate()
+    for running in instances.values():
         for link in links:
-            if link.connection.target[0] != slave.name:
+            if link.connection.target[0] != running.name:
                 continue
-            src = slaves[link.connection.source[0]]
-            inputs.append(link.target.valueReference)
-            slave.sources.append((src, src.out_names.index(link.source.name),
-                                  link.connection.factor, link.connection.offset))
-        slave.bind(inputs)
+            src = instances[link.connection.source[0]]
+            running.inputs[link.target.type].append(link.target.valueReference)
+            running.sources.append((link.target.type, src, link.source.type,
+                                    src.outputs[link.source.type].index(link.source.name),
+                                    link.connection.factor, link.connection.offset))
 
 
-@dataclass
-class Recorded:
-    """The recorded variables of one instance: names, and the ref/value arrays read into."""
-
-    slave: Slave
-    names: list[str]
-    refs: object
-    values: object
-    n: int
-
-
-def _record_plan(scenario: Scenario, slaves: dict[str, Slave]):
-    """The recorded variables grouped per instance (in order of first mention), with the
-    result's column names and units."""
-    wanted = scenario.record or tuple(f"{n}.{v}" for n, s in slaves.items() for v in
-                                      (x.name for x in s.info.description.modelVariables
-                                       if x.causality == "output" and x.type == "Real"))
+def _record_plan(scenario: Scenario, instances: dict[str, RunningInstance]):
+    """The recorded variables grouped per instance and type (in order of first mention),
+    with the result's column names, units and types."""
+    wanted = scenario.record or tuple(f"{n}.{v.name}" for n, s in instances.items()
+                                      for v in s.info.description.modelVariables
+                                      if v.causality == "output" and v.type in MOVED_TYPES)
     counts = Counter(wanted)
-    plan: dict[str, list[str]] = {}
+    plan: dict[tuple[str, str], list[str]] = {}
     for text in counts:  # each text once, in order of first mention
         if counts[text] > 1:
             raise InputError(f"{scenario.source}: record variable {text!r} is listed twice")
         inst, _, var = text.partition(".")
-        if inst not in slaves:
-            raise InputError(f"{scenario.source}: record variable {text!r}: unknown instance {inst!r}")
-        v = slaves[inst].info.variable(var)
-        if v.type != "Real":
-            raise InputError(f"{scenario.source}: record variable {text!r} is {v.type}; only Real is recorded")
-        plan.setdefault(inst, []).append(var)
-    record, columns, units = [], ["time"], ["s"]
-    for inst, names in plan.items():
-        info = slaves[inst].info
+        if inst not in instances:
+            raise InputError(f"{scenario.source}: record variable {text!r}: unknown instance "
+                             f"{inst!r}; instances are {', '.join(instances)}")
+        v = instances[inst].info.variable(var)
+        if v.type not in MOVED_TYPES:
+            raise InputError(f"{scenario.source}: record variable {text!r} is {v.type}; "
+                             f"recorded types are {', '.join(MOVED_TYPES)}")
+        plan.setdefault((inst, v.type), []).append(var)
+    record, columns, units, kinds = [], ["time"], ["s"], ["Real"]
+    for (inst, kind), names in plan.items():
+        info = instances[inst].info
         refs = [info.variable(v).valueReference for v in names]
-        record.append(Recorded(slaves[inst], names, _array(VR, refs), _array(Real, [0.0] * len(names)),
-                               len(names)))
+        record.append(Recorded(instances[inst], kind, names, array(VR, refs),
+                               array(C_TYPES[kind], [0] * len(names)), len(names)))
         columns += (f"{inst}.{v}" for v in names)
         units += (info.unit(v) for v in names)
-    return record, columns, units
+        kinds += [kind] * len(names)
+    return record, columns, units, kinds
 
 
-def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave], sink: LogSink) -> None:
+def _initialise(scenario: Scenario, instances: dict[str, RunningInstance], order: list[RunningInstance],
+                starts: dict, sink: LogSink) -> None:
     for inst in scenario.instances:
-        s = slaves[inst.name]
+        s = instances[inst.name]
         _call(sink, s.name, "fmi2SetupExperiment", lambda: s.fmu.setupExperiment(
             startTime=scenario.start_time, stopTime=scenario.stop_time))
         _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
-        for name, value in inst.parameters.items():
-            var, typed = start_value(s.info, name, value, f"{scenario.source}: instance {s.name}")
+        for var, name, typed in starts[inst.name]:
             setter = {"Real": s.fmu.setReal, "Boolean": s.fmu.setBoolean,
-                      "Integer": s.fmu.setInteger}[var.type]
-            _call(sink, s.name, f"setting {name} = {value!r}",
+                      "Integer": s.fmu.setInteger, "String": s.fmu.setString}[var.type]
+            _call(sink, s.name, f"setting {name} = {typed!r}",
                   lambda: setter([var.valueReference], [typed]))
     _propagate(order, None)  # initial unknowns, in initialisation mode
     for s in order:
@@ -289,7 +408,7 @@ def _initialise(scenario: Scenario, slaves: dict[str, Slave], order: list[Slave]
     _propagate(order, scenario.start_time)  # the values at the start time
 
 
-def _propagate(order: list[Slave], t: float | None) -> None:
+def _propagate(order: list[RunningInstance], t: float | None) -> None:
     for s in order:
         s.pull(t)
         s.push(t)
@@ -300,87 +419,91 @@ def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> lis
     outputs are published (see :func:`_execute`) and held in between, unless ``fresh``."""
     row = [t]
     for r in record:
-        if fresh or r.slave.period == 1:
+        if fresh or r.instance.period == 1:
             _read_record(r, sink, t)
         row.extend(r.values[:r.n])
     return row
 
 
 def _read_record(r: Recorded, sink: LogSink, t) -> None:
-    s = r.slave
-    if s.get_real(s.c, r.refs, r.n, r.values) > FMI_OK_OR_WARNING:
-        raise RunError(_failure(sink, s.name, "fmi2GetReal (recording)", "Error", t))
+    s = r.instance
+    if s.calls.get[r.kind](s.calls.component, r.refs, r.n, r.values) > fmi_calls.WARNING:
+        raise RunError(_failure(sink, s.name, f"fmi2Get{r.kind} (recording)", "Error", t))
+    if r.kind == "Real":
+        _check_finite(s.name, r.names, r.values, r.n, t, "recorded output")
 
 
-def _publish(publish: list[tuple[Slave, Recorded | None]], sink: LogSink, t: float) -> None:
+def _publish(publish: list[tuple[RunningInstance, list[Recorded]]], sink: LogSink, t: float) -> None:
     for s, recorded in publish:
         s.push(t)
-        if recorded is not None:
-            _read_record(recorded, sink, t)
+        for r in recorded:
+            _read_record(r, sink, t)
 
 
-def _schedule(order: list[Slave], record: list[Recorded]):
+def _schedule(order: list[RunningInstance], record: list[Recorded]):
     """Per phase k mod L of the base steps (L: lcm of the periods): the instances due (in
     ``order``), those of them with the base step (their outputs are read right after the
     step) and the slower instances whose step ends with this base step, each with its
-    recorded variables (read when its outputs are published): a slave with period m steps
-    at the base steps k with k % m == 0 and publishes at those with (k + 1) % m == 0."""
+    recorded variables (read when its outputs are published): an instance with period m
+    steps at the base steps k with k % m == 0 and publishes at those with (k + 1) % m == 0."""
     cycle = math.lcm(*(s.period for s in order))
-    recorded = {r.slave.name: r for r in record}
     phases = []
     for k in range(cycle):
         due = [s for s in order if k % s.period == 0]
         phases.append((due, [s for s in due if s.period == 1],
-                       [(s, recorded.get(s.name)) for s in order
+                       [(s, [r for r in record if r.instance is s]) for s in order
                         if s.period > 1 and (k + 1) % s.period == 0]))
     return phases
 
 
-def _execute(scenario, slaves, order_names, record, recorder, sink, progress) -> list[list[float]]:
-    """The stepping loop. Outputs of an instance become visible to the others when the
-    global time reaches the end of its step: at once (Gauss-Seidel, to the instances after it
-    in the order) or from the next communication point on (Jacobi). An instance with a longer
-    step (period m > 1) is therefore published at the start (Gauss-Seidel) or the end
-    (Jacobi) of the (m-1)-th base step after the one it stepped in; until then the others,
-    and the recorder, see its previous values."""
-    order = [slaves[n] for n in order_names]
-    _initialise(scenario, slaves, order, sink)
-    h, t0 = scenario.step, scenario.start_time
-    n_steps = multiple(scenario.source, "experiment stop_time", scenario.stop_time - t0, h)
-    every = 1 if scenario.record_interval is None else multiple(
-        scenario.source, "record interval", scenario.record_interval, h)
-    rows = [_sample(t0, record, sink, fresh=True)]
-    if recorder:
-        recorder.write(rows[0])
+def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningInstance],
+             order_names: list[str], starts: dict, record: list[Recorded],
+             recorder: CsvRecorder | None, sink: LogSink, progress, guard: Guard):
+    """The stepping loop; returns (rows kept in memory, why an FMU stopped it or None).
+
+    Outputs of an instance become visible to the others when the global time reaches the end
+    of its step: at once (Gauss-Seidel, to the instances after it in the order) or from the
+    next communication point on (Jacobi). An instance with a longer step (period m > 1) is
+    therefore published at the start (Gauss-Seidel) or the end (Jacobi) of the (m-1)-th base
+    step after the one it stepped in; until then the others, and the recorder, see its
+    previous values. With a recorder, rows go to disk only."""
+    order = [instances[n] for n in order_names]
+    _initialise(scenario, instances, order, starts, sink)
+    h, t0, n_steps, every = scenario.step, scenario.start_time, timing.n_steps, timing.record_every
+    rows: list[list[float]] = []
+    keep = rows.append if recorder is None else recorder.write
+    keep(_sample(t0, record, sink, fresh=True))
     jacobi = scenario.algorithm == "jacobi"
     schedule = _schedule(order, record)
     cycle = len(schedule)
-    for k in range(n_steps):
-        t = t0 + k * h
-        due, fast, publish = schedule[k % cycle]
-        if jacobi:
-            for s in due:
-                s.pull(t)
-            for s in due:
-                s.advance(t)
-            for s in fast:
-                s.push(t + h)
-            _publish(publish, sink, t + h)
-        else:
-            _publish(publish, sink, t + h)  # values of the steps that end at t + h
-            for s in due:
-                s.pull(t)
-                s.advance(t)
-                if s.period == 1:
+    try:
+        for k in range(n_steps):
+            t = t0 + k * h
+            if guard.signal is not None:
+                _interrupted(guard, t)
+            due, fast, publish = schedule[k % cycle]
+            if jacobi:
+                for s in due:
+                    s.pull(t)
+                for s in due:
+                    s.advance(t)
+                for s in fast:
                     s.push(t + h)
-        if (k + 1) % every == 0:
-            row = _sample(t0 + (k + 1) * h, record, sink, fresh=False)
-            rows.append(row)
-            if recorder:
-                recorder.write(row)
-        if progress and (k + 1) % 1000 == 0:
-            progress(k + 1, n_steps)
-    return rows
+                _publish(publish, sink, t + h)
+            else:
+                _publish(publish, sink, t + h)  # values of the steps that end at t + h
+                for s in due:
+                    s.pull(t)
+                    s.advance(t)
+                    if s.period == 1:
+                        s.push(t + h)
+            if (k + 1) % every == 0:
+                keep(_sample(t0 + (k + 1) * h, record, sink, fresh=False))
+            if progress and (k + 1) % 1000 == 0:
+                progress(k + 1, n_steps)
+    except _StoppedByFmu as stop:
+        return rows, str(stop)
+    return rows, None
 
 
 def _status_name(status: int) -> str:

@@ -10,24 +10,34 @@ import dataclasses
 import hashlib
 import json
 import platform
-from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
 from .csv_recorder import read_csv
+from .errors import InputError
 
 PACKAGES = ("uams-cosim", "fmpy", "pythonfmu", "numpy", "slycot", "libcosimpy")
 
 
-@dataclass
 class Result:
-    """Recorded values (field ``time`` and one field per ``instance.variable``) and metadata."""
+    """Recorded values (field ``time`` and one field per ``instance.variable``) and metadata.
 
-    data: np.ndarray
-    metadata: dict
-    csv_path: Path | None = None
+    A run with a result folder keeps no rows in memory: ``data`` reads them from ``csv_path``
+    when first asked for.
+    """
+
+    def __init__(self, data: np.ndarray | None, metadata: dict, csv_path: Path | None = None):
+        if data is None and csv_path is None:
+            raise ValueError("a Result needs its data or the CSV file holding them")
+        self._data, self.metadata, self.csv_path = data, metadata, csv_path
+
+    @property
+    def data(self) -> np.ndarray:
+        if self._data is None:
+            self._data = read_csv(self.csv_path)
+        return self._data
 
 
 def sha256(path: Path) -> str:
@@ -57,9 +67,21 @@ def write_metadata(path: Path, meta: dict) -> None:
 
 
 def load_results(folder: str | Path) -> Result:
-    """Read a run folder (results.csv, run.json) back; ``data`` works with fmpy.util.plot_result."""
+    """Read a run folder (results.csv, run.json) back; ``data`` works with fmpy.util.plot_result.
+
+    Raises
+    ------
+    InputError
+        No results.csv there, or its row count differs from run.json's (a mixed folder).
+    """
     folder = Path(folder)
     csv_path = folder / "results.csv"
     meta_path = folder / "run.json"
+    if not csv_path.is_file():
+        raise InputError(f"{folder}: no results.csv; expected a result folder of `cosim run`")
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    return Result(read_csv(csv_path), meta, csv_path)
+    data = read_csv(csv_path)
+    if "rows" in meta and meta["rows"] != len(data):
+        raise InputError(f"{folder}: results.csv has {len(data)} rows but run.json says "
+                         f"{meta['rows']}: the folder is being written by another run")
+    return Result(data, meta, csv_path)

@@ -1,18 +1,19 @@
 """Co-simulation scenarios: what to run, as plain data, read from TOML.
 
 A scenario names FMU instances (an .fmu path, relative to the scenario file, or the name of
-one of our built FMUs), their parameter values and communication steps, the connections
+one of our built FMUs), their start values and communication steps, the connections
 ``instance.variable -> instance.variable``, the experiment (start, stop, base step,
 algorithm) and what to record at which interval. Example::
 
     [experiment]
-    stop_time = 5.0
-    step = 0.001                 # base step [s]
-    algorithm = "gauss-seidel"   # or "jacobi"
+    start_time = 0.0             # [s], default 0
+    stop_time = 5.0              # [s], default 1
+    step = 0.001                 # base step [s], default 1e-3
+    algorithm = "gauss-seidel"   # or "jacobi" (the default is gauss-seidel)
 
     [instances.plant]
     fmu = "Pendubot"
-    parameters = { q1_0 = 1.5607 }
+    parameters = { q1_0 = 1.5607, use_theta = true }
 
     [instances.reference]
     fmu = "Sine"
@@ -24,8 +25,16 @@ algorithm) and what to record at which interval. Example::
     # factor = 57.29577951308232 # declare a unit conversion: to = factor * from + offset
 
     [record]
-    interval = 0.01
-    variables = ["plant.q1", "plant.q2"]
+    interval = 0.01              # [s], a multiple of the base step; default every base step
+    variables = ["plant.q1", "plant.q2"]   # default: every output of every instance
+
+The schema is strict: an unknown key anywhere is refused with the keys there are (and a
+"did you mean"), and every value must have its type. Times are finite numbers; the run may
+take at most :data:`MAX_STEPS` base steps. Start values ("parameters": parameters and inputs
+alike) are numbers, booleans or strings; whether one fits its variable (an Integer must be a
+whole number in the 32-bit range, a Boolean a boolean, a String a string) is checked against
+the FMU's model description before anything is instantiated (:func:`cosim.fmu_info.start_value`).
+Instance names are the part of a port before its first dot, so they contain no dot.
 
 A scenario is frozen data (picklable), so a worker process can run it with one call.
 """
@@ -39,9 +48,20 @@ from typing import Any
 
 from builders import FMU_DIR as DEFAULT_FMU_DIR
 
-from .errors import InputError
+from .errors import InputError, did_you_mean
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
+#: The most base steps one run may take (a bound on the work a scenario can ask for).
+MAX_STEPS = 10**9
+
+#: A start value as a scenario gives it; its FMI type is checked against the FMU.
+Value = float | int | bool | str
+
+_TOP_KEYS = ("experiment", "instances", "connections", "record")
+_EXPERIMENT_KEYS = ("start_time", "stop_time", "step", "algorithm")
+_INSTANCE_KEYS = ("fmu", "parameters", "step")
+_CONNECTION_KEYS = ("from", "to", "factor", "offset")
+_RECORD_KEYS = ("interval", "variables")
 
 
 @dataclass(frozen=True)
@@ -54,7 +74,7 @@ class Instance:
 
     name: str
     fmu: Path
-    parameters: dict[str, float | bool] = field(default_factory=dict)
+    parameters: dict[str, Value] = field(default_factory=dict)
     step: float | None = None
     member: str | None = None
 
@@ -74,6 +94,16 @@ class Connection:
 
 
 @dataclass(frozen=True)
+class Timing:
+    """What the experiment's times come to, in base steps: the run's number of base steps,
+    the recording period and each instance's period (its step / the base step)."""
+
+    n_steps: int
+    record_every: int
+    periods: dict[str, int]
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole co-simulation: instances, connections, experiment and recording."""
 
@@ -88,127 +118,266 @@ class Scenario:
     source: str = "<scenario>"
 
     def instance(self, name: str) -> Instance:
+        """The instance ``name``; InputError listing the instances there are."""
         for inst in self.instances:
             if inst.name == name:
                 return inst
         raise InputError(f"{self.source}: unknown instance {name!r}; instances are "
-                            f"{', '.join(i.name for i in self.instances)}")
+                         f"{', '.join(i.name for i in self.instances)}{did_you_mean(name, [i.name for i in self.instances])}")
 
     def with_overrides(self, stop_time: float | None = None, step: float | None = None,
                        algorithm: str | None = None,
-                       parameters: dict[str, float | bool] | None = None) -> "Scenario":
-        """A copy with the experiment or ``instance.parameter`` values replaced."""
+                       parameters: dict[str, Value] | None = None) -> "Scenario":
+        """A copy with the experiment or start values replaced, checked as a loaded one is.
+
+        Parameters
+        ----------
+        stop_time, step : float, optional
+            New stop time and base step [s].
+        algorithm : str, optional
+            "jacobi" or "gauss-seidel".
+        parameters : dict, optional
+            ``{"instance.variable": value}`` start values (number, boolean or string).
+
+        Raises
+        ------
+        InputError
+            For an unknown instance, a malformed key or value, or an experiment that
+            :func:`check_experiment` refuses.
+        """
         instances = list(self.instances)
         for key, value in (parameters or {}).items():
             inst_name, _, var = key.partition(".")
-            if not var:
-                raise InputError(f"--set {key}: expected INSTANCE.PARAMETER=VALUE")
+            if not var or not inst_name:
+                raise InputError(f"--set {key}: expected INSTANCE.VARIABLE=VALUE")
             self.instance(inst_name)  # InputError for an unknown instance
             k = next(i for i, x in enumerate(instances) if x.name == inst_name)
-            instances[k] = replace(instances[k], parameters={**instances[k].parameters, var: value})
+            typed = _start_literal(value, f"--set {key}")
+            instances[k] = replace(instances[k], parameters={**instances[k].parameters, var: typed})
+        where = f"{self.source} (override)"
         new = replace(self, instances=tuple(instances),
-                      stop_time=self.stop_time if stop_time is None else stop_time,
-                      step=self.step if step is None else step,
+                      stop_time=self.stop_time if stop_time is None else _time(stop_time, where, "stop_time"),
+                      step=self.step if step is None else _time(step, where, "step"),
                       algorithm=self.algorithm if algorithm is None else algorithm)
         check_experiment(new)
         return new
 
 
-def check_experiment(s: Scenario) -> None:
-    """InputError unless times and steps are positive and steps are base-step multiples."""
+def check_experiment(s: Scenario) -> Timing:
+    """Check the experiment's times and steps; return them in base steps.
+
+    Raises
+    ------
+    InputError
+        Unless start, stop and steps are finite, the steps > 0, the stop after the start, the
+        run length and every instance step and the record interval integer multiples of the
+        base step, the run at most :data:`MAX_STEPS` base steps, the algorithm known and the
+        instance names free of dots and unique.
+    """
     for label, value in (("stop_time", s.stop_time), ("step", s.step)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        if not (_is_number(value) and math.isfinite(value) and value > 0):
             raise InputError(f"{s.source}: experiment {label} = {value!r}: expected a "
-                                "finite number > 0 s")
+                             "finite number > 0 s")
+    if not (_is_number(s.start_time) and math.isfinite(s.start_time)):
+        raise InputError(f"{s.source}: experiment start_time = {s.start_time!r}: expected a finite number [s]")
     if not s.stop_time > s.start_time:
-        raise InputError(f"{s.source}: stop_time {s.stop_time} must exceed start_time {s.start_time}")
+        raise InputError(f"{s.source}: experiment stop_time {s.stop_time!r} must exceed "
+                         f"start_time {s.start_time!r}")
     if s.algorithm not in ALGORITHMS:
-        raise InputError(f"{s.source}: algorithm {s.algorithm!r}: expected one of {ALGORITHMS}")
-    multiple(s.source, "experiment stop_time", s.stop_time - s.start_time, s.step)
+        raise InputError(f"{s.source}: experiment algorithm {s.algorithm!r}: expected one of "
+                         f"{', '.join(ALGORITHMS)}{did_you_mean(str(s.algorithm), ALGORITHMS)}")
+    length = s.stop_time - s.start_time
+    steps = length / s.step
+    if steps > MAX_STEPS:
+        raise InputError(f"{s.source}: experiment from {s.start_time!r} to {s.stop_time!r} s at "
+                         f"step {s.step!r} s would take {steps:.3g} base steps; expected at most "
+                         f"{MAX_STEPS:.0e} (a longer step or a shorter run)")
+    n_steps = multiple(s.source, "experiment stop_time - start_time", length, s.step)
+    periods = {}
     for inst in s.instances:
+        if "." in inst.name or not inst.name:
+            raise InputError(f"{s.source}: instance name {inst.name!r}: expected a non-empty "
+                             "name without '.' (ports are written instance.variable)")
+        if inst.name in periods:
+            raise InputError(f"{s.source}: instance name {inst.name!r} is used twice")
+        periods[inst.name] = 1
         if inst.step is not None:
-            if not (math.isfinite(inst.step) and inst.step > 0):
+            if not (_is_number(inst.step) and math.isfinite(inst.step) and inst.step > 0):
                 raise InputError(f"{s.source}: instance {inst.name}: step {inst.step!r}: "
-                                    "expected a finite number > 0 s")
-            multiple(s.source, f"instance {inst.name}: step", inst.step, s.step)
-            multiple(s.source, "experiment stop_time - start_time", s.stop_time - s.start_time,
+                                 "expected a finite number > 0 s")
+            periods[inst.name] = multiple(s.source, f"instance {inst.name}: step", inst.step, s.step)
+            multiple(s.source, "experiment stop_time - start_time", length,
                      inst.step, f"instance {inst.name}'s step")
+    every = 1
     if s.record_interval is not None:
-        if not (math.isfinite(s.record_interval) and s.record_interval > 0):
-            raise InputError(f"{s.source}: record interval {s.record_interval!r}: expected > 0 s")
-        multiple(s.source, "record interval", s.record_interval, s.step)
+        if not (_is_number(s.record_interval) and math.isfinite(s.record_interval)
+                and s.record_interval > 0):
+            raise InputError(f"{s.source}: record interval {s.record_interval!r}: expected a "
+                             "finite number > 0 s")
+        every = multiple(s.source, "record interval", s.record_interval, s.step)
+    return Timing(n_steps, every, periods)
 
 
 def multiple(source: str, label: str, value: float, base: float,
              base_label: str = "the base step") -> int:
-    """``value / base`` as an int, or InputError when it is not a whole number."""
+    """``value / base`` as an int, or InputError when it is not a whole number >= 1."""
     n = round(value / base)
     if n < 1 or abs(n * base - value) > 1e-9 * max(abs(value), base):
         raise InputError(f"{source}: {label} = {value!r} s is not an integer multiple of "
-                            f"{base_label} {base!r} s")
+                         f"{base_label} {base!r} s")
     return n
 
 
+def resolve_fmu(text: Any, base_dir: Path, fmu_dir: Path, where: str) -> Path:
+    """The FMU file a scenario or the command line names.
+
+    ``text`` ending in ``.fmu`` or holding a ``/`` is a path (relative to ``base_dir``);
+    otherwise it is the name of a built FMU, ``fmu_dir/<text>.fmu``.
+
+    Raises
+    ------
+    InputError
+        ``text`` is not a non-empty string, or names a built FMU that is not there.
+    """
+    if not isinstance(text, str) or not text:
+        raise InputError(f"{where}: fmu = {text!r}: expected a path or an FMU name")
+    path = Path(text)
+    if path.suffix.lower() == ".fmu" or "/" in text:
+        return path if path.is_absolute() else base_dir / path
+    built = fmu_dir / f"{text}.fmu"
+    if not built.is_file():
+        raise InputError(f"{where}: fmu = {text!r}: no built FMU {built}; run `cosim build` "
+                         "(or give --fmu-dir, or the path of an .fmu file)")
+    return built
+
+
+# -- the schema -------------------------------------------------------------------------------
+
+def _table(value: Any, where: str, allowed: tuple[str, ...]) -> dict:
+    """``value`` as a table whose keys are all in ``allowed``; InputError otherwise."""
+    if not isinstance(value, dict):
+        raise InputError(f"{where}: expected a table, found {type(value).__name__} {value!r}")
+    for key in value:
+        if key not in allowed:
+            raise InputError(f"{where}: unknown key {key!r}{did_you_mean(key, allowed)}; "
+                             f"expected {', '.join(allowed)}")
+    return value
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _time(value: Any, where: str, key: str) -> float:
+    if not _is_number(value) or not math.isfinite(value):
+        raise InputError(f"{where}: {key} = {value!r}: expected a finite number [s]")
+    return float(value)
+
+
+def _finite(value: Any, where: str, key: str) -> float:
+    if not _is_number(value) or not math.isfinite(value):
+        raise InputError(f"{where}: {key} = {value!r}: expected a finite number")
+    return float(value)
+
+
+def _start_literal(value: Any, where: str) -> Value:
+    """A start value as given: a finite number (int stays int), a boolean or a string."""
+    if isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise InputError(f"{where} = {value!r}: expected a finite number")
+        return value
+    raise InputError(f"{where} = {value!r}: expected a number, a boolean or a string, "
+                     f"found {type(value).__name__}")
+
+
 def _port(source: str, text: Any, where: str) -> tuple[str, str]:
-    if not isinstance(text, str) or text.count(".") < 1:
+    if not isinstance(text, str) or "." not in text.strip(".") or text.startswith("."):
         raise InputError(f"{source}: {where} = {text!r}: expected 'instance.variable'")
     inst, _, var = text.partition(".")
     return inst, var
 
 
-def _resolve_fmu(source_dir: Path, text: Any, where: str, fmu_dir: Path) -> Path:
-    if not isinstance(text, str) or not text:
-        raise InputError(f"{where}: fmu = {text!r}: expected a path or an FMU name")
-    path = Path(text)
-    if path.suffix.lower() == ".fmu" or "/" in text:
-        return path if path.is_absolute() else source_dir / path
-    return fmu_dir / f"{text}.fmu"
+def _instance(source: str, name: str, spec: Any, base_dir: Path, fmu_dir: Path) -> Instance:
+    where = f"{source}: instance {name}"
+    spec = _table(spec, where, _INSTANCE_KEYS)
+    if "fmu" not in spec:
+        raise InputError(f"{where}: no 'fmu' entry: expected the FMU's path or name")
+    params = spec.get("parameters", {})
+    if not isinstance(params, dict):
+        raise InputError(f"{where}: parameters = {params!r}: expected a table "
+                         "{ name = value, ... }")
+    typed = {k: _start_literal(v, f"{where}: parameters.{k}") for k, v in params.items()}
+    step = spec.get("step")
+    return Instance(name, resolve_fmu(spec["fmu"], base_dir, fmu_dir, where), typed,
+                    None if step is None else _time(step, where, "step"))
+
+
+def _connection(source: str, k: int, spec: Any) -> Connection:
+    where = f"{source}: connection {k + 1}"
+    spec = _table(spec, where, _CONNECTION_KEYS)
+    for key in ("from", "to"):
+        if key not in spec:
+            raise InputError(f"{where}: no {key!r}: expected from = 'a.y' and to = 'b.u'")
+    converts = "factor" in spec or "offset" in spec
+    return Connection(_port(source, spec["from"], f"connection {k + 1} from"),
+                      _port(source, spec["to"], f"connection {k + 1} to"),
+                      _finite(spec.get("factor", 1.0), where, "factor"),
+                      _finite(spec.get("offset", 0.0), where, "offset"), converts)
 
 
 def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path("."),
               fmu_dir: Path = DEFAULT_FMU_DIR) -> Scenario:
-    """Build and check a Scenario from parsed TOML (see the module docstring)."""
-    exp = data.get("experiment", {})
-    unknown = set(data) - {"experiment", "instances", "connections", "record"}
-    if unknown:
-        raise InputError(f"{source}: unknown section(s) {sorted(unknown)}; expected "
-                            "experiment, instances, connections, record")
+    """Build and check a Scenario from parsed TOML (see the module docstring).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+    source : str
+        The file name, for messages.
+    base_dir : Path
+        Folder that relative FMU paths start from (the scenario file's folder).
+    fmu_dir : Path
+        Where FMUs named without a path are.
+
+    Raises
+    ------
+    InputError
+        Naming the file, key, instance or value and what was expected.
+    """
+    _table(data, source, _TOP_KEYS)
+    exp = _table(data.get("experiment", {}), f"{source}: [experiment]", _EXPERIMENT_KEYS)
     if not isinstance(data.get("instances"), dict) or not data["instances"]:
         raise InputError(f"{source}: no [instances.NAME] table: a scenario needs at least one FMU")
-    instances = []
-    for name, spec in data["instances"].items():
-        where = f"{source}: instance {name}"
-        if not isinstance(spec, dict) or "fmu" not in spec:
-            raise InputError(f"{where}: expected a table with an 'fmu' entry")
-        params = spec.get("parameters", {})
-        if not isinstance(params, dict) or not all(
-                isinstance(v, (int, float, bool)) for v in params.values()):
-            raise InputError(f"{where}: parameters must be a table of numbers or booleans")
-        step = spec.get("step")
-        instances.append(Instance(name, _resolve_fmu(base_dir, spec["fmu"], where, fmu_dir),
-                                  {k: (v if isinstance(v, bool) else float(v)) for k, v in params.items()},
-                                  None if step is None else float(step)))
-    connections = []
-    for k, spec in enumerate(data.get("connections", [])):
-        where = f"connection {k + 1}"
-        if not isinstance(spec, dict) or "from" not in spec or "to" not in spec:
-            raise InputError(f"{source}: {where}: expected 'from' and 'to'")
-        converts = "factor" in spec or "offset" in spec
-        connections.append(Connection(_port(source, spec["from"], f"{where} from"),
-                                      _port(source, spec["to"], f"{where} to"),
-                                      float(spec.get("factor", 1.0)), float(spec.get("offset", 0.0)),
-                                      converts))
-    rec = data.get("record", {})
-    try:
-        scenario = Scenario(
-            instances=tuple(instances), connections=tuple(connections),
-            stop_time=float(exp.get("stop_time", 1.0)), step=float(exp.get("step", 1e-3)),
-            start_time=float(exp.get("start_time", 0.0)),
-            algorithm=str(exp.get("algorithm", "gauss-seidel")),
-            record_interval=None if rec.get("interval") is None else float(rec["interval"]),
-            record=tuple(rec.get("variables", ())), source=source)
-    except (TypeError, ValueError) as err:
-        raise InputError(f"{source}: {err}") from None
+    instances = [_instance(source, name, spec, base_dir, fmu_dir)
+                 for name, spec in data["instances"].items()]
+    raw = data.get("connections", [])
+    if not isinstance(raw, list):
+        raise InputError(f"{source}: connections = {raw!r}: expected an array of tables [[connections]]")
+    connections = [_connection(source, k, spec) for k, spec in enumerate(raw)]
+    rec = _table(data.get("record", {}), f"{source}: [record]", _RECORD_KEYS)
+    variables = rec.get("variables", [])
+    if not isinstance(variables, list):
+        raise InputError(f"{source}: [record] variables = {variables!r}: expected an array of "
+                         "'instance.variable' strings")
+    algorithm = exp.get("algorithm", "gauss-seidel")
+    if not isinstance(algorithm, str):
+        raise InputError(f"{source}: [experiment] algorithm = {algorithm!r}: expected one of "
+                         f"{', '.join(ALGORITHMS)}")
+    where = f"{source}: [experiment]"
+    scenario = Scenario(
+        instances=tuple(instances), connections=tuple(connections),
+        stop_time=_time(exp.get("stop_time", 1.0), where, "stop_time"),
+        step=_time(exp.get("step", 1e-3), where, "step"),
+        start_time=_time(exp.get("start_time", 0.0), where, "start_time"),
+        algorithm=algorithm,
+        record_interval=None if rec.get("interval") is None else _time(
+            rec["interval"], f"{source}: [record]", "interval"),
+        record=tuple(variables), source=source)
     for text in scenario.record:
         _port(source, text, "record variable")
     check_experiment(scenario)
@@ -216,12 +385,28 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
 
 
 def load(path: str | Path, fmu_dir: Path = DEFAULT_FMU_DIR) -> Scenario:
-    """Read a TOML scenario; InputError names the file and what is wrong."""
+    """Read a TOML scenario file.
+
+    Raises
+    ------
+    InputError
+        The file is missing, not a file, not UTF-8, not TOML, or its content is refused by
+        :func:`from_dict`.
+    """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise InputError(f"{path}: scenario file not found")
+    if not path.is_file():
+        raise InputError(f"{path}: not a file; expected a TOML scenario file")
     try:
-        data = tomllib.loads(path.read_text())
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise InputError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at offset "
+                         f"{err.start}); a TOML scenario must be UTF-8") from None
+    except OSError as err:
+        raise InputError(f"{path}: cannot read the scenario file: {err.strerror}") from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(f"{path}: malformed TOML: {err}") from None
     return from_dict(data, str(path), path.parent, fmu_dir)

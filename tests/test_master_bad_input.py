@@ -190,24 +190,39 @@ def test_do_step_error_stops_the_run_and_keeps_the_results(fmu_paths, tmp_path):
     message = _expect(RunError, lambda: run(s, tmp_path / "out"),
                       "instance plant", "fmi2DoStep returned Error", "became")
     meta = json.loads((tmp_path / "out" / "run.json").read_text())
-    assert meta["status"] == "failed" and meta["error"] == message
+    assert meta["status"] == "failed" and meta["reason"] == message
     # every row up to the failing step is on disk
     failed_at = float(message.split("fmi2DoStep returned Error at t = ")[1].split(" s")[0])
     rows = _read_rows(tmp_path / "out")
     assert len(rows) > 5 and float(rows[-1].split(",")[0]) == pytest.approx(failed_at, abs=1e-12)
 
 
-@pytest.mark.parametrize("kind,words", [("discard", ["fmi2DoStep returned Discard", "t = 0.05"]),
-                                        ("nan", ["output y became nan", "t = 0.051"])])
-def test_foreign_fmu_discard_or_nan(misbehaving, fmu_paths, tmp_path, kind, words):
-    s = from_dict({
+def _source_into_lag(misbehaving, fmu_paths, kind):
+    return from_dict({
         "experiment": {"stop_time": 0.2, "step": 1e-3},
         "instances": {"source": {"fmu": str(misbehaving[kind])},
                       "lag": {"fmu": str(fmu_paths["FirstOrderLag"])}},
         "connections": [{"from": "source.y", "to": "lag.u"}],
         "record": {"variables": ["lag.y"]}}, source=f"{kind}.toml")
-    _expect(RunError, lambda: run(s, tmp_path / kind), "instance source", *words)
-    assert 45 <= len(_read_rows(tmp_path / kind)) <= 52
+
+
+def test_foreign_fmu_nan_output_fails_the_run(misbehaving, fmu_paths, tmp_path):
+    s = _source_into_lag(misbehaving, fmu_paths, "nan")
+    _expect(RunError, lambda: run(s, tmp_path / "nan"), "instance source", "output y became nan",
+            "t = 0.051")
+    assert 45 <= len(_read_rows(tmp_path / "nan")) <= 52
+
+
+def test_foreign_fmu_discard_with_terminated_stops_the_run_cleanly(misbehaving, fmu_paths, tmp_path):
+    """pythonfmu answers fmi2Discard from a do_step returning False, with fmi2Terminated set:
+    the run ends at the last communication point before the refused step, as in FMPy."""
+    r = run(_source_into_lag(misbehaving, fmu_paths, "discard"), tmp_path / "discard")
+    assert r.metadata["status"] == "stopped by FMU"
+    assert "instance source" in r.metadata["reason"] and "t = 0.05 s" in r.metadata["reason"]
+    rows = _read_rows(tmp_path / "discard")
+    assert len(rows) == 51 and float(rows[-1].split(",")[0]) == pytest.approx(0.05, abs=1e-12)
+    meta = json.loads((tmp_path / "discard" / "run.json").read_text())
+    assert meta["status"] == "stopped by FMU" and meta["rows"] == 51
 
 
 def test_cli_exit_codes_and_messages(tmp_path):
@@ -259,4 +274,4 @@ def test_failed_run_writes_run_json_and_removes_stale_results(tmp_path):
         run(s, out)
     assert not (out / "results.csv").exists()
     meta = json.loads((out / "run.json").read_text())
-    assert meta["status"] == "failed" and "missing.fmu" in meta["error"]
+    assert meta["status"] == "failed" and "missing.fmu" in meta["reason"]

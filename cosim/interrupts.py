@@ -1,0 +1,41 @@
+"""SIGINT and SIGTERM during a run: noted by a handler, acted on between two steps.
+
+Python's default SIGINT handler raises KeyboardInterrupt at whatever bytecode runs next --
+which may be inside a Python FMU's ``do_step`` (pythonfmu runs in our interpreter), so the
+FMU reports a fault the user did not cause; SIGTERM (what ``timeout``, schedulers and
+container stops send) kills the process before any ``finally`` runs. While a run is in
+:class:`Guard`, both signals only set :attr:`Guard.signal`; the master checks it between
+steps and ends the run as ``interrupted`` with everything cleaned up. Outside the main thread
+signals cannot be handled, and the guard does nothing.
+"""
+from __future__ import annotations
+
+import signal
+import threading
+from types import FrameType
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Guard:
+    """Context manager: while inside, SIGINT and SIGTERM set ``signal`` (the first one's
+    name) instead of their default action; the previous handlers come back on exit."""
+
+    def __init__(self) -> None:
+        self.signal: str | None = None
+        self._previous: dict[int, object] = {}
+
+    def _note(self, signum: int, frame: FrameType | None) -> None:
+        if self.signal is None:
+            self.signal = signal.Signals(signum).name
+
+    def __enter__(self) -> "Guard":
+        if threading.current_thread() is threading.main_thread():
+            for signum in SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._note)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+        self._previous.clear()

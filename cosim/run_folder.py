@@ -1,0 +1,151 @@
+"""A result folder owned by one run at a time, whose results are replaced whole.
+
+Layout of a result folder ``out/``::
+
+    out/results.csv, out/run.json     the last finished run (a matching pair)
+    out/previous/                     the completed run before it, when a later run did not
+                                      complete (nothing finished is lost)
+    out/.lock                         held (flock) by the run writing here: pid, start time
+    out/.run-<pid>/                   that run's results while it runs
+
+A run takes the lock (a second run at the same time is refused, naming the holder), writes
+into its own ``.run-<pid>/`` folder, and when it ends -- completed, failed, interrupted or
+stopped by an FMU -- moves its results into place: first the old ``run.json`` goes (moved to
+``previous/`` with its CSV when the old run completed and the new one did not, deleted
+otherwise), then the new ``results.csv``, then the new ``run.json``. A reader who finds a
+``run.json`` therefore finds the CSV of that run beside it; ``run.json`` records its row count,
+which :func:`cosim.results.load_results` checks. A run that fails before its first step
+(bad input) leaves the folder as it was. ``.run-<pid>`` folders of processes that are gone
+(killed with SIGKILL) are removed by the next run that takes the lock.
+"""
+from __future__ import annotations
+
+import errno
+import fcntl
+import json
+import os
+import shutil
+from pathlib import Path
+
+from .errors import InputError
+
+RESULTS = "results.csv"
+METADATA = "run.json"
+PREVIOUS = "previous"
+LOCK = ".lock"
+STAGING_PREFIX = ".run-"
+
+
+def process_alive(pid: int) -> bool:
+    """Whether a process with this pid exists (ours or another user's)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+class RunFolder:
+    """The result folder of one run: lock, staging folder and the final move (module doc)."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.staging = self.path / f"{STAGING_PREFIX}{os.getpid()}"
+        self._lock_fd: int | None = None
+
+    def acquire(self, started: str) -> None:
+        """Create the folder if needed, take its lock and make a fresh staging folder.
+
+        Raises
+        ------
+        InputError
+            The path is not a folder or not writable, or another run holds the lock.
+        """
+        where = f"result folder {self.path}"
+        if self.path.exists() and not self.path.is_dir():
+            raise InputError(f"{where}: exists and is not a folder; expected a folder (or a new name)")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:
+            raise InputError(f"{where}: cannot be created or written ({err.strerror}); expected "
+                             "a writable folder") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as err:
+            holder = _read_holder(fd)
+            os.close(fd)
+            if err.errno in (errno.EAGAIN, errno.EACCES):
+                raise InputError(f"{where}: in use by another run ({holder}); wait for it to "
+                                 "end or choose another --out") from None
+            raise InputError(f"{where}: cannot lock {LOCK} ({err.strerror})") from None
+        self._lock_fd = fd
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"pid": os.getpid(), "started": started}).encode())
+        try:
+            self._remove_dead_staging()
+            shutil.rmtree(self.staging, ignore_errors=True)
+            self.staging.mkdir()
+        except OSError as err:
+            self.release()
+            raise InputError(f"{where}: cannot write in it ({err.strerror}); expected a "
+                             "writable folder") from None
+
+    def _remove_dead_staging(self) -> None:
+        for folder in self.path.glob(f"{STAGING_PREFIX}*"):
+            pid = folder.name[len(STAGING_PREFIX):]
+            if pid.isdigit() and int(pid) != os.getpid() and not process_alive(int(pid)):
+                shutil.rmtree(folder, ignore_errors=True)
+
+    def publish(self, completed: bool) -> None:
+        """Move the staging folder's results into place (see the module docstring)."""
+        new_csv, new_meta = self.staging / RESULTS, self.staging / METADATA
+        old_csv, old_meta = self.path / RESULTS, self.path / METADATA
+        if old_meta.exists():
+            if not completed and _status(old_meta) == "completed":
+                keep = self.path / PREVIOUS
+                shutil.rmtree(keep, ignore_errors=True)
+                keep.mkdir()
+                old_meta.replace(keep / METADATA)
+                if old_csv.exists():
+                    old_csv.replace(keep / RESULTS)
+            else:
+                old_meta.unlink()
+        if new_csv.exists():
+            new_csv.replace(old_csv)
+        else:
+            old_csv.unlink(missing_ok=True)
+        if new_meta.exists():
+            new_meta.replace(old_meta)
+
+    def discard(self) -> None:
+        """Remove the staging folder (the folder's results stay as they were)."""
+        shutil.rmtree(self.staging, ignore_errors=True)
+
+    def release(self) -> None:
+        """Remove the staging folder and give up the lock."""
+        self.discard()
+        if self._lock_fd is not None:
+            try:
+                os.ftruncate(self._lock_fd, 0)
+            finally:
+                os.close(self._lock_fd)  # closing releases the flock
+                self._lock_fd = None
+
+
+def _read_holder(fd: int) -> str:
+    try:
+        os.lseek(fd, 0, os.SEEK_SET)
+        holder = json.loads(os.read(fd, 4096).decode() or "{}")
+        return f"pid {holder['pid']}, started {holder['started']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "a run that did not say which"
+
+
+def _status(meta: Path) -> str | None:
+    try:
+        return json.loads(meta.read_text()).get("status")
+    except (OSError, ValueError, AttributeError):
+        return None
