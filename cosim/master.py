@@ -224,6 +224,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     opened: dict[str, tuple[FmuInfo, Path]] = {}
     recorder: CsvRecorder | None = None
     clock = time.perf_counter()
+    folder_kept = False
     if folder is not None:
         folder.acquire(started)
     with Guard() as guard:
@@ -270,7 +271,13 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         except Interrupted as err:
             meta["status"], meta["reason"] = INTERRUPTED, str(err)
             raise
-        except (InputError, RunError) as err:
+        except InputError as err:  # refused before instantiation: the folder stays as it was
+            meta["status"], meta["reason"] = FAILED, str(err)
+            if folder is not None:
+                folder.discard()
+                folder_kept = True
+            raise
+        except RunError as err:
             meta["status"], meta["reason"] = FAILED, str(err)
             raise
         except BaseException as err:  # an unexpected fault: say so in run.json
@@ -283,7 +290,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 if recorder is not None:
                     recorder.close()
                     meta["rows"] = recorder.rows
-                if folder is not None:
+                if folder is not None and not folder_kept:
                     write_metadata(folder.staging / METADATA, meta)
                     folder.publish(completed=meta["status"] == COMPLETED)
             finally:

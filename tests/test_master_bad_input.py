@@ -265,13 +265,26 @@ def test_run_length_must_be_a_multiple_of_every_instance_step(fmu_paths):
             "stop_time - start_time = 0.1 s is not an integer multiple of instance p's step 0.03 s")
 
 
-def test_failed_run_writes_run_json_and_removes_stale_results(tmp_path):
+def test_failed_run_writes_run_json_and_replaces_stale_results(fmu_paths, tmp_path):
+    """An FMU refusing a start value fails the run after instantiation: run.json says so and
+    a results.csv of unknown origin (no run.json beside it) does not survive next to it."""
     out = tmp_path / "out"
     out.mkdir()
     (out / "results.csv").write_text("old")
-    s = _scenario({"p": {"fmu": str(tmp_path / "missing.fmu")}})
-    with pytest.raises(InputError):
+    s = _scenario({"p": {"fmu": str(fmu_paths["Pendubot"]), "parameters": {"m1": -1.0}}})
+    with pytest.raises(RunError):
         run(s, out)
-    assert not (out / "results.csv").exists()
     meta = json.loads((out / "run.json").read_text())
-    assert meta["status"] == "failed" and "missing.fmu" in meta["reason"]
+    assert meta["status"] == "failed" and "m1" in meta["reason"] and "instance p" in meta["reason"]
+    assert (out / "results.csv").read_text() != "old"
+
+
+def test_non_finite_recorded_output_fails_even_when_unconnected(misbehaving, tmp_path):
+    """A recorded output that no connection reads is checked as a connected one is."""
+    s = from_dict({"experiment": {"stop_time": 0.2, "step": 1e-3},
+                   "instances": {"source": {"fmu": str(misbehaving["nan"])}},
+                   "record": {"variables": ["source.y"]}}, source="alone.toml")
+    _expect(RunError, lambda: run(s, tmp_path / "alone"), "instance source",
+            "recorded output y became nan", "t = 0.051")
+    meta = json.loads((tmp_path / "alone" / "run.json").read_text())
+    assert meta["status"] == "failed" and meta["rows"] == len(_read_rows(tmp_path / "alone"))

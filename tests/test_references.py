@@ -15,7 +15,7 @@ from cosim.fmu_info import read_fmu
 from cosim.errors import RunError
 from cosim.single_fmu import SingleRun, run_with_fmpy
 from fmus.models.references import SCHEDULE_4_29, exosystem, schedule_4_29, steps_and_ramps
-from tests.fmi_harness import instance
+from tests.fmi_harness import expect_error, instance
 
 BREAKS = (21.0, 43.0, 52.0, 62.6, 63.0, 111.67)
 
@@ -216,8 +216,6 @@ def test_outputs_are_right_in_initialisation_mode(reference_fmus):
     ("Exosystem", {"alpha": 0.0}, ["alpha", "0.0", "> 0"]),
     ("StepsAndRamps", {"ramp": -0.1}, ["ramp", "-0.1", ">= 0"]),
     ("StepsAndRamps", {"t2": 0.5}, ["t2", "0.5", "t1 = 1.0"]),
-    ("StepsAndRamps", {"v3": math.nan}, ["v3", "nan"]),
-    ("Schedule429", {"time_shift": math.inf}, ["time_shift", "inf"]),
 ])
 def test_invalid_parameter_fails_the_run_naming_it(reference_fmus, capfd, name, start, words):
     run = SingleRun(read_fmu(reference_fmus[name]), ("r", "dr"), 0.01, 10, start)
@@ -226,4 +224,16 @@ def test_invalid_parameter_fails_the_run_naming_it(reference_fmus, capfd, name, 
     message = str(err.value)
     for word in [name, *words]:
         assert word in message, (word, message)
+    assert "Traceback" not in capfd.readouterr().err
+
+
+@pytest.mark.parametrize("name,start,words", [
+    ("StepsAndRamps", {"v3": math.nan}, ["v3", "nan"]),
+    ("Schedule429", {"time_shift": math.inf}, ["time_shift", "inf"]),
+])
+def test_non_finite_parameter_refused_by_the_fmu(reference_fmus, capfd, name, start, words):
+    """The master refuses these before they reach an FMU; another importer may not, so the
+    FMU refuses them itself at fmi2SetReal."""
+    with instance(reference_fmus[name]) as inst:
+        expect_error(inst, lambda: inst.set(**start), name, *words)
     assert "Traceback" not in capfd.readouterr().err

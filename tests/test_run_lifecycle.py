@@ -1,0 +1,155 @@
+"""How a run owns its result folder and how it ends (issue #9): one run per folder, results
+replaced whole, earlier completed results kept, SIGTERM/SIGINT recorded as ``interrupted``
+with everything cleaned up, rows streamed to disk with flat memory."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cosim import master
+from cosim.errors import InputError, RunError
+from cosim.results import load_results
+from cosim.scenario import from_dict
+
+SHIPPED = Path(__file__).parent.parent / "cosim" / "scenarios"
+
+
+def _sine(fmu_paths, stop_time=0.1, **parameters):
+    return from_dict({"experiment": {"stop_time": stop_time, "step": 1e-3},
+                      "instances": {"ref": {"fmu": str(fmu_paths["Sine"]), "parameters": parameters}}},
+                     source="sine.toml")
+
+
+def _overflowing_loop(fmu_paths):
+    """StateFeedback with a huge gain: the plant's step fails within the first second."""
+    return from_dict({
+        "experiment": {"stop_time": 1.0, "step": 1e-3},
+        "instances": {"reference": {"fmu": str(fmu_paths["Sine"])},
+                      "controller": {"fmu": str(fmu_paths["StateFeedback"]), "parameters": {"k1": -1e7}},
+                      "plant": {"fmu": str(fmu_paths["Pendubot"])}},
+        "connections": [{"from": "reference.r", "to": "controller.r1"},
+                        {"from": "controller.u", "to": "plant.tau"}],
+        "record": {"variables": ["plant.q1"]}}, source="overflow.toml")
+
+
+def _meta(folder: Path) -> dict:
+    return json.loads((folder / "run.json").read_text())
+
+
+def _csv_rows(folder: Path) -> list[str]:
+    return (folder / "results.csv").read_text().splitlines()[1:]
+
+
+def test_completed_run_metadata_and_streamed_result(fmu_paths, tmp_path):
+    r = master.run(_sine(fmu_paths), tmp_path / "out")
+    meta = _meta(tmp_path / "out")
+    assert meta["status"] == "completed" and meta["pid"] == os.getpid() and meta["rows"] == 101
+    assert meta["started"] <= meta["finished"] and "reason" not in meta
+    assert r.data["time"][-1] == pytest.approx(0.1) and len(r.data) == 101
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".lock", "results.csv", "run.json"]
+
+
+def test_failing_rerun_keeps_the_completed_results_in_previous(fmu_paths, tmp_path):
+    out = tmp_path / "out"
+    master.run(_sine(fmu_paths, A=0.5), out)
+    good_csv = (out / "results.csv").read_text()
+    with pytest.raises(RunError):
+        master.run(_overflowing_loop(fmu_paths), out)
+    assert _meta(out)["status"] == "failed" and "instance plant" in _meta(out)["reason"]
+    assert len(_csv_rows(out)) == _meta(out)["rows"] > 5  # the failed run's rows, whole
+    assert (out / "previous" / "results.csv").read_text() == good_csv
+    assert _meta(out / "previous")["status"] == "completed"
+    master.run(_sine(fmu_paths), out)  # a completed run replaces the failed one
+    assert _meta(out)["status"] == "completed" and _meta(out / "previous")["status"] == "completed"
+
+
+def test_input_error_before_the_folder_leaves_it_as_it_was(fmu_paths, tmp_path):
+    out = tmp_path / "out"
+    master.run(_sine(fmu_paths), out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    with pytest.raises(InputError):
+        master.run(_sine(fmu_paths).with_overrides(parameters={"ref.A": "loud"}), out)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+
+
+def test_mixed_folder_is_detected_on_load(fmu_paths, tmp_path):
+    out = tmp_path / "out"
+    master.run(_sine(fmu_paths), out)
+    with (out / "results.csv").open("a") as f:
+        f.write("0.2,0.0,0.0\n")
+    with pytest.raises(InputError, match="101"):
+        load_results(out)
+
+
+def _start(args: list[str], env_tmp: Path) -> subprocess.Popen:
+    env = dict(os.environ, TMPDIR=str(env_tmp))
+    return subprocess.Popen([sys.executable, "-m", "cosim.cli", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+
+
+def _wait_for_rows(folder: Path, proc: subprocess.Popen, rows: int, timeout: float = 120.0) -> None:
+    staging = folder / f".run-{proc.pid}" / "results.csv"
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        if staging.exists() and len(staging.read_text().splitlines()) > rows:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"no {rows} rows in {staging} after {timeout} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_long_run_interrupted_by_a_signal(fmu_dir, tmp_path, signum):
+    """A 600 s closed loop (four FMUs) stopped by SIGTERM or SIGINT: exit 128 + signal,
+    run.json says interrupted (not an FMU fault), the CSV holds every row run.json counts,
+    nothing is left in the temporary folder; a second run meanwhile is refused."""
+    out, private_tmp = tmp_path / "out", tmp_path / "tmp"
+    private_tmp.mkdir()
+    proc = _start(["run", "rip_state_feedback", "--fmu-dir", str(fmu_dir), "--stop-time", "600",
+                   "--out", str(out)], private_tmp)
+    _wait_for_rows(out, proc, 20)
+    second = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "rip_state_feedback",
+                             "--fmu-dir", str(fmu_dir), "--out", str(out)],
+                            capture_output=True, text=True, timeout=120)
+    assert second.returncode == 2 and f"in use by another run (pid {proc.pid}" in second.stderr
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signum, stderr
+    assert stderr.strip().splitlines()[-1].startswith(f"cosim: interrupted by {signum.name} at t = ")
+    meta = _meta(out)
+    assert meta["status"] == "interrupted" and meta["reason"].startswith(f"interrupted by {signum.name}")
+    assert "FMU" not in meta["reason"] and "Traceback" not in stderr
+    rows = _csv_rows(out)
+    assert len(rows) == meta["rows"] > 20
+    assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)  # no torn last row
+    assert list(private_tmp.iterdir()) == [], "extracted FMU folders left behind"
+    assert not list(out.glob(".run-*"))
+
+
+@pytest.mark.slow
+def test_memory_stays_flat_over_600000_rows(fmu_paths, tmp_path):
+    """Rows go to disk, not to memory: the peak RSS of a 600 000-row run exceeds that of a
+    60 000-row run by less than what keeping the rows (>= 24 bytes a value) would take."""
+    code = ("import resource, sys\nfrom cosim import master\nfrom tests.test_run_lifecycle import _sine\n"
+            "from pathlib import Path\n"
+            f"paths = {{'Sine': Path({str(fmu_paths['Sine'])!r})}}\n"
+            "master.run(_sine(paths, stop_time=float(sys.argv[1])), sys.argv[2])\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+    peaks = {}
+    for stop in (60.0, 600.0):
+        done = subprocess.run([sys.executable, "-c", code, str(stop), str(tmp_path / str(stop))],
+                              capture_output=True, text=True, timeout=600,
+                              cwd=Path(__file__).parent.parent)
+        assert done.returncode == 0, done.stderr
+        peaks[stop] = int(done.stdout.split()[-1]) * 1024  # ru_maxrss is in KiB on Linux
+        assert _meta(tmp_path / str(stop))["rows"] == int(stop * 1000) + 1
+    kept = (600_000 - 60_000) * 3 * 24  # the extra rows' values as Python floats alone
+    assert peaks[600.0] - peaks[60.0] < kept / 4, peaks
