@@ -110,7 +110,8 @@ def test_no_deps_c_declares_no_dependencies(fmus):
 
 
 def test_build_refuses_an_unknown_name(tmp_path):
-    with pytest.raises(ValueError, match="unknown foreign test FMU 'Stair'.*TypesC, StairC, NoDepsC"):
+    with pytest.raises(ValueError,
+                       match="unknown foreign test FMU .Stair.*TypesC, StairC, NoDepsC"):
         build("Stair", tmp_path)
 
 

@@ -11,6 +11,7 @@
  * Steps are whole-second multiples only up to rounding: TIME_TOLERANCE absorbs the rounding of
  * summed communication steps (ten steps of 0.1 s reach t_start + 1 s).
  */
+#include <limits.h>
 #include <math.h>
 
 #include "frame.h"
@@ -37,12 +38,14 @@ static fmi2Status set_start_values(Instance *inst)
 static fmi2Status get(Instance *inst, fmi2ValueReference vr, Value *value)
 {
     const double elapsed = floor(inst->time - inst->start_time + TIME_TOLERANCE);
+    char t_text[32];
 
     switch (vr) {
     case VR_COUNTER:
-        if (!(elapsed < 2147483646.0)) {
-            return fail(inst, "output counter at t = %.17g s is outside the fmi2Integer range",
-                        inst->time);
+        if (!(elapsed <= (double)INT_MAX - 1.0)) {
+            format_real(t_text, sizeof t_text, inst->time);
+            return fail(inst, "output counter at t = %s s is outside the fmi2Integer range",
+                        t_text);
         }
         value->integer = 1 + (fmi2Integer)elapsed;
         break;

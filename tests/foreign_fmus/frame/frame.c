@@ -280,13 +280,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     name_length = strlen(instanceName);
     inst->name = (char *)functions->allocateMemory(name_length + 1, 1);
     inst->data = functions->allocateMemory(1, MODEL.data_size);
+    if (inst->data != NULL) {
+        memset(inst->data, 0, MODEL.data_size); /* the model's strings start as NULL */
+    }
     if (inst->name == NULL || inst->data == NULL) {
         fail(&probe, "fmi2Instantiate failed: out of memory");
         release(inst);
         return NULL;
     }
     memcpy(inst->name, instanceName, name_length + 1);
-    memset(inst->data, 0, MODEL.data_size);
     inst->logging_on = loggingOn;
     if (restart(inst) != fmi2OK) {
         release(inst);
