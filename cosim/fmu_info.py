@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -46,20 +46,51 @@ def _fmi_version(path: Path) -> str:
     return root.get("fmiVersion", "unknown")
 
 
-def read_fmu(path: str | Path) -> FmuInfo:
-    """Read ``path``; InputError if it is missing or not an FMI 2.0 co-simulation FMU."""
+def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
+    """Read an FMU's model description: the file ``path``, or its entry ``member`` if given.
+
+    Parameters
+    ----------
+    path
+        The .fmu file, or the SSP archive holding the FMU (the returned ``FmuInfo.path``).
+    member
+        The FMU's entry in the archive (``resources/plant.fmu``), or None. It is copied to
+        a private temporary file within the extraction limits of :mod:`cosim.safe_zip`
+        (environment variables ``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``),
+        read, and removed.
+
+    Raises
+    ------
+    InputError
+        The file or entry is missing, breaks a zip check or limit, or is not an FMI 2.0
+        co-simulation FMU; the message names the file (and entry).
+    RunError
+        The private copy of ``member`` could not be written (disk full).
+    """
+    from .safe_zip import check_directory, extract_limits, member_as_file, member_label
+
     path = Path(path)
+    label = member_label(path, member)
+    if member is not None:
+        with member_as_file(path, member, extract_limits()) as copy:
+            try:
+                return replace(read_fmu(copy), path=path)
+            except InputError as err:  # name the archive and entry, not the private copy
+                raise InputError(str(err).replace(str(copy), label)) from None
     if not path.is_file():
-        raise InputError(f"{path}: FMU file not found")
+        raise InputError(f"{label}: FMU file not found")
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as z:
+            check_directory(label, z, extract_limits())
     version = _fmi_version(path)
     if version != "2.0":
-        raise InputError(f"{path}: the FMU is FMI {version}; expected FMI 2.0")
+        raise InputError(f"{label}: the FMU is FMI {version}; expected FMI 2.0")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as err:
-        raise InputError(f"{path}: not a readable FMU: {err}") from None
+        raise InputError(f"{label}: not a readable FMU: {err}") from None
     if md.coSimulation is None:
-        raise InputError(f"{path}: FMU {md.modelName} has no co-simulation interface")
+        raise InputError(f"{label}: FMU {md.modelName} has no co-simulation interface")
     return FmuInfo(path, md, {v.name: v for v in md.modelVariables})
 
 

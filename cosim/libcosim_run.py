@@ -7,11 +7,13 @@ scenarios at one step for all instances and without unit conversions,
 """
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError, RunError
+from .fmu_archive import fmu_file
 from .fmu_info import read_fmu, start_value
 from .scenario import Scenario, multiple
 
@@ -49,7 +51,28 @@ def step_and_observe(execution, observer, record: list[tuple[int, list[int]]], s
 
 
 def run_in_libcosim(scenario: Scenario) -> np.ndarray:
-    """Rows (t, recorded variables...) at t = step, 2 step, ... for ``scenario`` in libcosim."""
+    """Rows (t, recorded variables...) at t = step, 2 step, ... for ``scenario`` in libcosim.
+
+    libcosim loads FMUs from files: an instance whose FMU is an entry of an SSP archive
+    (``Instance.member``) runs from a private temporary copy, removed after the run.
+
+    Raises
+    ------
+    InputError
+        Per-instance steps, declared conversions, an unknown variable or a bad FMU.
+    RunError
+        A libcosim step failed.
+    """
+    with ExitStack() as copies:
+        files: dict[tuple[Path, str | None], Path] = {}
+        for inst in scenario.instances:
+            key = (Path(inst.fmu), inst.member)
+            if key not in files:
+                files[key] = copies.enter_context(fmu_file(*key))
+        return _run_files(scenario, {i.name: files[(Path(i.fmu), i.member)] for i in scenario.instances})
+
+
+def _run_files(scenario: Scenario, files: dict[str, Path]) -> np.ndarray:
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
@@ -64,8 +87,8 @@ def run_in_libcosim(scenario: Scenario) -> np.ndarray:
         if inst.step not in (None, scenario.step):
             raise InputError(f"{scenario.source}: instance {inst.name}: per-instance steps "
                                 "are not supported by this libcosim runner")
-        infos[inst.name] = read_fmu(inst.fmu)
-        index[inst.name] = execution.add_local_slave(CosimLocalSlave(str(inst.fmu), inst.name))
+        infos[inst.name] = read_fmu(inst.fmu, inst.member)
+        index[inst.name] = execution.add_local_slave(CosimLocalSlave(str(files[inst.name]), inst.name))
         for name, value in inst.parameters.items():
             var, typed = start_value(infos[inst.name], name, value,
                                      f"{scenario.source}: instance {inst.name}")

@@ -137,7 +137,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             (out / stale).unlink(missing_ok=True)
     try:
         for inst in scenario.instances:  # everything is checked before anything is instantiated
-            opened[inst.name] = open_fmu(inst.fmu)
+            opened[inst.name] = open_fmu(inst.fmu, inst.member)
         infos = {name: info for name, (info, _) in opened.items()}
         links = check_links(scenario, infos)
         order = gauss_seidel_order(list(infos), links, scenario.source)

@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from cosim.errors import InputError
+from cosim.libcosim_run import run_in_libcosim, run_ssp_in_libcosim
+from cosim.master import run
 from cosim.scenario import Scenario, from_dict
-from cosim.libcosim_run import run_ssp_in_libcosim
 from cosim.ssp import SSD_NAME, _osp_seconds, export_ssp, import_ssp
 from tests.closed_loop import compare_with_libcosim
 
@@ -62,11 +63,14 @@ def rich_scenario(fmu_paths) -> Scenario:
 
 def without_paths(s: Scenario) -> Scenario:
     return dataclasses.replace(s, source="", instances=tuple(
-        dataclasses.replace(i, fmu=Path()) for i in s.instances))
+        dataclasses.replace(i, fmu=Path(), member=None) for i in s.instances))
 
 
-def sha(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def sha(path: Path, member: str | None = None) -> str:
+    if member is None:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    with zipfile.ZipFile(path) as z:
+        return hashlib.sha256(z.read(member)).hexdigest()
 
 
 def read_ssd(ssp: Path) -> str:
@@ -101,9 +105,10 @@ def test_export_then_import_gives_the_same_scenario(fmu_paths, tmp_path):
     back = import_ssp(ssp)
     assert without_paths(back) == without_paths(original)
     assert back.source == str(ssp)
-    for inst in back.instances:  # the FMUs are the extracted copies, byte for byte
-        assert inst.fmu.parent == tmp_path / "system.extracted" / "resources"
-        assert sha(inst.fmu) == sha(original.instance(inst.name).fmu)
+    for inst in back.instances:  # the FMUs are the archive's entries, byte for byte
+        assert (inst.fmu, inst.member) == (ssp, f"resources/{inst.name}.fmu")
+        assert sha(inst.fmu, inst.member) == sha(original.instance(inst.name).fmu)
+    assert sorted(tmp_path.iterdir()) == [ssp]  # import extracted nothing beside the file
 
 
 def test_round_trip_keeps_steps_algorithm_recording_and_conversions(fmu_paths, tmp_path):
@@ -114,19 +119,47 @@ def test_round_trip_keeps_steps_algorithm_recording_and_conversions(fmu_paths, t
             "resources/arm.fmu", "resources/motor.fmu"]
     back = import_ssp(ssp)
     assert without_paths(back) == without_paths(original)
-    assert back.instance("arm").fmu == back.instance("twin").fmu
+    assert back.instance("arm").member == back.instance("twin").member == "resources/arm.fmu"
     for inst in back.instances:
-        assert sha(inst.fmu) == sha(original.instance(inst.name).fmu)
+        assert sha(inst.fmu, inst.member) == sha(original.instance(inst.name).fmu)
     assert back.connections[0].converts and not back.connections[1].converts
     assert isinstance(back.instance("motor").parameters["limit_voltage"], bool)
 
 
-def test_reimport_replaces_its_own_extraction_folder(exported):
-    first = import_ssp(exported)
-    stale = first.instances[0].fmu.parent / "stale.txt"
-    stale.write_text("left from before")
-    second = import_ssp(exported)
-    assert second == first and not stale.exists()
+def test_reexport_of_an_imported_scenario_copies_the_members(fmu_paths, tmp_path):
+    original = rich_scenario(fmu_paths)
+    back = import_ssp(export_ssp(original, tmp_path / "first.ssp"))
+    again = export_ssp(back, tmp_path / "second.ssp")
+    with zipfile.ZipFile(again) as z:
+        assert sorted(n for n in z.namelist() if n.endswith(".fmu")) == [
+            "resources/arm.fmu", "resources/motor.fmu"]
+    assert sha(again, "resources/motor.fmu") == sha(fmu_paths["MotorGearbox"])
+    assert sha(again, "resources/arm.fmu") == sha(fmu_paths["RotaryPendulum"])
+    assert without_paths(import_ssp(again)) == without_paths(original)
+
+
+def test_planted_link_at_the_old_extraction_folder_is_ignored(exported, tmp_path):
+    # the former import extracted to <name>.extracted beside the file and followed a link there
+    ssp = tmp_path / "planted.ssp"
+    ssp.write_bytes(exported.read_bytes())
+    elsewhere = tmp_path / "attacker"
+    elsewhere.mkdir()
+    (tmp_path / "planted.extracted").symlink_to(elsewhere)
+    s = import_ssp(ssp)
+    assert run(dataclasses.replace(s, stop_time=0.01, record=("RotaryPendulum.alpha",))).data.size
+    run_in_libcosim(dataclasses.replace(s, stop_time=0.01, record=("RotaryPendulum.alpha",)))
+    assert list(elsewhere.iterdir()) == []
+
+
+def test_imported_scenario_runs_like_the_original_in_our_master_and_libcosim(fmu_paths, tmp_path):
+    original = motor_pendulum(fmu_paths, stop_time=0.2)
+    back = import_ssp(export_ssp(original, tmp_path / "system.ssp"))
+    ours, ours_back = run(original).data, run(back).data
+    assert ours.dtype.names == ours_back.dtype.names
+    assert all(np.array_equal(ours[n], ours_back[n]) for n in ours.dtype.names)
+    assert np.ptp(ours["RotaryPendulum.alpha"]) > 1e-3  # it moved
+    assert np.array_equal(run_in_libcosim(original), run_in_libcosim(back))
+    assert sorted(tmp_path.iterdir()) == [tmp_path / "system.ssp"]
 
 
 def test_bare_ssd_reads_fmus_relative_to_it(exported, tmp_path):
@@ -354,16 +387,11 @@ def test_bad_numbers_and_unsupported_content(exported, tmp_path):
             r"parameter alpha_0: value='three': expected a number")
     _raises(with_ssd(tmp_path, exported, ssd.replace('stopTime="1.0"', 'stopTime="-1"'), "stop.ssp"),
             "stop_time")
-    nested = ssd.replace("<ssd:Elements>", '<ssd:Elements><ssd:System name="inner"/>', 1)
-    _raises(with_ssd(tmp_path, exported, nested, "nested.ssp"), "only ssd:Component")
-
-
-def test_extraction_folder_not_made_by_import_is_left_alone(exported, tmp_path):
-    folder = tmp_path / "mine"
-    folder.mkdir()
-    (folder / "precious.txt").write_text("keep")
-    _raises(exported, "was not made by import_ssp", extract_dir=folder)
-    assert (folder / "precious.txt").read_text() == "keep"
+    dictionary = ssd.replace("<ssd:Elements>", '<ssd:Elements><ssd:SignalDictionaryReference '
+                             'name="signals" dictionary="d"/>', 1)
+    _raises(with_ssd(tmp_path, exported, dictionary, "dictionary.ssp"),
+            r"element 'signals' is .*SignalDictionaryReference; only ssd:Component \(FMUs\) and "
+            "ssd:System are supported")
 
 
 def test_missing_file(tmp_path):

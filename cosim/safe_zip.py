@@ -1,0 +1,267 @@
+"""Zip archives (FMUs, SSPs) read within limits, never trusting their headers.
+
+Every archive is checked from its central directory before anything is written: at most
+``max_entries`` entries declaring at most ``max_bytes`` uncompressed bytes in total, no
+symbolic links (zip external attributes), no entry that would land outside the folder it is
+extracted into, no entry that is both a file and the parent folder of another. The bytes
+are then counted again while they are written, so that an entry whose data expands beyond
+its header cannot get past the limit either.
+
+Limits: keyword arguments of :func:`extract_limits`, else the environment variables
+``COSIM_MAX_EXTRACT_BYTES`` (total uncompressed bytes of one archive, default 1 GiB) and
+``COSIM_MAX_EXTRACT_ENTRIES`` (entries of one archive, default 10000). An FMU inside an SSP
+archive is held to the same limits at both levels.
+"""
+from __future__ import annotations
+
+import os
+import stat
+import zipfile
+import zlib
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+from typing import BinaryIO, Iterator
+
+from .errors import InputError, RunError
+from .private_temp import private_file
+
+ENV_MAX_BYTES = "COSIM_MAX_EXTRACT_BYTES"
+ENV_MAX_ENTRIES = "COSIM_MAX_EXTRACT_ENTRIES"
+DEFAULT_MAX_BYTES = 1 << 30
+DEFAULT_MAX_ENTRIES = 10_000
+_CHUNK = 1 << 20
+
+
+@dataclass(frozen=True)
+class ExtractLimits:
+    """The most one archive may hold: uncompressed bytes in total, and entries."""
+
+    max_bytes: int
+    max_entries: int
+
+
+def _limit(value: int | None, env: str, default: int) -> int:
+    source = "argument"
+    if value is None:
+        text = os.environ.get(env)
+        if text is None:
+            return default
+        source = f"environment variable {env}"
+        try:
+            value = int(text.strip())
+        except ValueError:
+            raise InputError(f"{source} = {text!r}: expected a whole number > 0") from None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise InputError(f"extraction limit ({source}, {env}) = {value!r}: expected a whole "
+                         "number > 0")
+    return value
+
+
+def extract_limits(max_bytes: int | None = None, max_entries: int | None = None) -> ExtractLimits:
+    """The limits to apply: the arguments, else the environment, else the defaults.
+
+    Parameters
+    ----------
+    max_bytes
+        Total uncompressed size of one archive [bytes]; None: ``COSIM_MAX_EXTRACT_BYTES``,
+        else 1 GiB.
+    max_entries
+        Number of entries of one archive; None: ``COSIM_MAX_EXTRACT_ENTRIES``, else 10000.
+
+    Raises
+    ------
+    InputError
+        A limit (argument or environment variable) that is not a whole number > 0.
+    """
+    return ExtractLimits(_limit(max_bytes, ENV_MAX_BYTES, DEFAULT_MAX_BYTES),
+                         _limit(max_entries, ENV_MAX_ENTRIES, DEFAULT_MAX_ENTRIES))
+
+
+def _check_name(label: str, name: str) -> PurePosixPath:
+    parts = PurePosixPath(name).parts
+    if "\\" in name or name.startswith("/") or ":" in name or ".." in parts or not parts:
+        raise InputError(f"{label}: zip entry {name!r} would escape the extraction folder; "
+                         "expected relative paths inside the archive")
+    return PurePosixPath(*parts)
+
+
+def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits) -> list[zipfile.ZipInfo]:
+    """The entries of ``archive`` once its central directory passes every check.
+
+    Parameters
+    ----------
+    label
+        How messages name the archive (its path, or "ssp: member" for a nested FMU).
+    archive
+        The open archive.
+    limits
+        Entry count and declared uncompressed total allowed.
+
+    Raises
+    ------
+    InputError
+        Too many entries, too many declared bytes, a symbolic link, an entry escaping the
+        extraction folder, or an entry that is a file and a folder at once; the message names
+        the archive, the entry or the figure, and the limit with its environment variable.
+    """
+    infos = archive.infolist()
+    if len(infos) > limits.max_entries:
+        raise InputError(f"{label}: the archive has {len(infos)} entries, more than the limit "
+                         f"of {limits.max_entries} ({ENV_MAX_ENTRIES})")
+    declared = sum(info.file_size for info in infos)
+    if declared > limits.max_bytes:
+        raise InputError(f"{label}: the archive's entries declare {declared} bytes "
+                         f"uncompressed, more than the limit of {limits.max_bytes} bytes "
+                         f"({ENV_MAX_BYTES})")
+    files: set[PurePosixPath] = set()
+    folders: set[PurePosixPath] = set()
+    for info in infos:
+        path = _check_name(label, info.filename)
+        if stat.S_ISLNK(info.external_attr >> 16):
+            raise InputError(f"{label}: zip entry {info.filename!r} is a symbolic link; "
+                             "expected regular files and folders only")
+        if info.is_dir():
+            folders.add(path)
+        elif path in files:
+            raise InputError(f"{label}: zip entry {info.filename!r} appears twice; expected "
+                             "unique entries")
+        else:
+            files.add(path)
+        folders.update(path.parents)
+    clash = sorted(files & folders)
+    if clash:
+        raise InputError(f"{label}: zip entry {str(clash[0])!r} is both a file and a folder; "
+                         "expected one or the other")
+    return infos
+
+
+class ByteBudget:
+    """What is left of ``max_bytes`` while an archive is written out."""
+
+    def __init__(self, label: str, limits: ExtractLimits):
+        self.label, self.max_bytes, self.left = label, limits.max_bytes, limits.max_bytes
+
+    def take(self, n: int, entry: str) -> None:
+        """InputError once more than ``max_bytes`` were written in total."""
+        self.left -= n
+        if self.left < 0:
+            raise InputError(f"{self.label}: zip entry {entry!r} expands past the limit of "
+                             f"{self.max_bytes} bytes uncompressed ({ENV_MAX_BYTES})")
+
+
+def copy_entry(label: str, archive: zipfile.ZipFile, info: zipfile.ZipInfo, out: BinaryIO,
+               budget: ByteBudget) -> None:
+    """Write the entry ``info`` of ``archive`` to ``out``, counting every byte.
+
+    Raises
+    ------
+    InputError
+        The entry produces more bytes than ``budget`` allows, or it is corrupt (a CRC that
+        does not match, as when the data expands beyond its header; truncated data; an
+        unknown compression; encryption).
+    OSError
+        Writing to ``out`` failed (for instance, the disk is full); the caller names it.
+    """
+    try:
+        with archive.open(info) as source:
+            while chunk := source.read(_CHUNK):
+                budget.take(len(chunk), info.filename)
+                out.write(chunk)
+    except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, RuntimeError) as err:
+        # RuntimeError: zipfile's "File is encrypted, password required"
+        raise InputError(f"{label}: zip entry {info.filename!r} cannot be read: {err}") from None
+
+
+def _file_mode(info: zipfile.ZipInfo) -> int:
+    return 0o700 if (info.external_attr >> 16) & 0o111 else 0o600
+
+
+def extract_all(label: str, archive: zipfile.ZipFile, dest: Path, limits: ExtractLimits) -> None:
+    """Extract ``archive`` into the existing, empty, private folder ``dest``.
+
+    Files are created exclusively (``O_EXCL``, ``O_NOFOLLOW``): nothing is written through a
+    link or over an existing file. The caller removes ``dest`` if this raises.
+
+    Raises
+    ------
+    InputError
+        The archive fails :func:`check_directory` or :func:`copy_entry`.
+    RunError
+        The file system refused a write (disk full, quota, permissions); names the archive,
+        the file and the reason.
+    """
+    budget = ByteBudget(label, limits)
+    for info in check_directory(label, archive, limits):
+        target = dest.joinpath(*_check_name(label, info.filename).parts)
+        try:
+            if info.is_dir():
+                target.mkdir(mode=0o700, parents=True, exist_ok=True)
+                continue
+            target.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+            fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW,
+                         _file_mode(info))
+            with os.fdopen(fd, "wb") as out:
+                copy_entry(label, archive, info, out, budget)
+        except OSError as err:
+            raise RunError(f"{label}: extracting {info.filename!r} into {dest} failed: "
+                           f"{err.strerror or err}") from None
+
+
+def copy_member(archive_path: Path, member: str, out: BinaryIO, limits: ExtractLimits) -> None:
+    """Write the entry ``member`` of the zip ``archive_path`` (an FMU inside an SSP) to ``out``.
+
+    The outer archive passes :func:`check_directory` first; the entry is then copied within
+    ``limits.max_bytes``.
+
+    Raises
+    ------
+    InputError
+        The file is missing or not a zip, fails the checks, or has no entry ``member``.
+    OSError
+        Writing to ``out`` failed; the caller names it.
+    """
+    if not archive_path.is_file():
+        raise InputError(f"{archive_path}: SSP file not found")
+    if not zipfile.is_zipfile(archive_path):
+        raise InputError(f"{archive_path}: not an SSP archive: expected a zip file")
+    with zipfile.ZipFile(archive_path) as archive:
+        infos = {info.filename: info for info in check_directory(str(archive_path), archive, limits)}
+        info = infos.get(member)
+        if info is None or info.is_dir():
+            raise InputError(f"{archive_path}: no file entry {member!r} in the archive; "
+                             "expected the FMU the scenario names")
+        copy_entry(str(archive_path), archive, info, out, ByteBudget(str(archive_path), limits))
+
+
+def member_label(path: Path, member: str | None) -> str:
+    """How messages name an FMU: its file, or ``archive.ssp: resources/x.fmu``."""
+    return str(path) if member is None else f"{path}: {member}"
+
+
+@contextmanager
+def member_as_file(archive_path: Path, member: str,
+                   limits: ExtractLimits) -> Iterator[Path]:
+    """The entry ``member`` of ``archive_path`` copied to a private temporary ``.fmu`` file.
+
+    The file (see :func:`cosim.private_temp.private_file`) is removed when the block ends,
+    also when the copy fails.
+
+    Raises
+    ------
+    InputError
+        As :func:`copy_member`.
+    RunError
+        Writing the copy failed (disk full, quota); names the archive, the entry and the reason.
+    """
+    fd, copy = private_file(PurePosixPath(member).stem)
+    try:
+        with os.fdopen(fd, "wb") as out:
+            try:
+                copy_member(Path(archive_path), member, out, limits)
+            except OSError as err:
+                raise RunError(f"{member_label(archive_path, member)}: copying the FMU to {copy} "
+                               f"failed: {err.strerror or err}") from None
+        yield copy
+    finally:
+        copy.unlink(missing_ok=True)
