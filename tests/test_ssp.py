@@ -15,7 +15,7 @@ from cosim.libcosim_run import run_in_libcosim, run_ssp_in_libcosim
 from cosim.master import run
 from cosim.scenario import Scenario, from_dict
 from cosim.ssp import SSD_NAME, _osp_seconds, export_ssp, import_ssp
-from tests.closed_loop import compare_with_libcosim
+from tests.closed_loop import X0, compare_with_libcosim, pendubot_loop
 
 RECORD = ["RotaryPendulum.theta", "RotaryPendulum.alpha", "RotaryPendulum.dtheta",
           "RotaryPendulum.dalpha", "MotorGearbox.tau"]
@@ -181,9 +181,39 @@ def test_exported_ssd_is_valid_ssp_1_0(fmu_paths, tmp_path):
     schema = etree.XMLSchema(etree.parse(str(schema_file)))
     document = etree.fromstring(read_ssd(ssp).encode())
     assert schema.validate(document), schema.error_log
-    # and a second, independent SSP reader (FMPy's) accepts the archive
+    ssv_schema = etree.XMLSchema(etree.parse(str(schema_file.with_name("SystemStructureParameterValues.xsd"))))
+    with zipfile.ZipFile(ssp) as z:
+        ssv = etree.fromstring(z.read("resources/start-values.ssv"))
+    assert ssv_schema.validate(ssv), ssv_schema.error_log
+    # and a second, independent SSP reader (FMPy's) accepts the archive and its .ssv
     system = fmpy_ssd.read_ssd(str(ssp), validate=True).system
     assert sorted(e.name for e in system.elements) == ["arm", "motor", "twin"]
+
+
+def test_start_values_are_one_set_named_start_values_on_the_system_and_in_each_component(fmu_paths, tmp_path):
+    from lxml import etree
+
+    ssp = export_ssp(rich_scenario(fmu_paths), tmp_path / "rich.ssp")
+    root = etree.fromstring(read_ssd(ssp).encode())
+    ns = root.nsmap
+    system_binding = root.find("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding", ns)
+    assert system_binding.get("source") == "resources/start-values.ssv"
+
+    def values(pset):
+        return {p.get("name"): p[0].get("value") for p in pset.iterfind("ssv:Parameters/ssv:Parameter", ns)}
+
+    with zipfile.ZipFile(ssp) as z:
+        system_set = etree.fromstring(z.read("resources/start-values.ssv"))
+    assert system_set.get("name") == "start-values"
+    assert values(system_set) == {"motor.V": "-1.5", "motor.Kg": "70.0", "motor.limit_voltage": "false",
+                                  "arm.alpha_0": "3.0", "arm.theta_0": "0.1"}
+    sets = {c.get("name"): c.find("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/"
+                                  "ssv:ParameterSet", ns)
+            for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", ns)}
+    assert sets["twin"] is None  # no start values, no binding
+    assert {sets["motor"].get("name"), sets["arm"].get("name")} == {"start-values"}
+    assert values(sets["motor"]) == {"V": "-1.5", "Kg": "70.0", "limit_voltage": "false"}
+    assert values(sets["arm"]) == {"alpha_0": "3.0", "theta_0": "0.1"}
 
 
 def test_exported_ssd_has_what_libcosim_reads(fmu_paths, tmp_path):
@@ -408,3 +438,215 @@ def test_export_rejects_bad_targets_and_unknown_variables(fmu_paths, tmp_path):
     with pytest.raises(InputError, match="is Boolean; expected true or false"):
         export_ssp(motor_pendulum(fmu_paths).with_overrides(
             parameters={"MotorGearbox.limit_voltage": 1.0}), tmp_path / "bool.ssp")
+
+
+# ------------------------------------------------------------------------ start and stop time
+
+def _experiment(ssd: str, attributes: str) -> str:
+    return re.sub(r'<ssd:DefaultExperiment [^>]*>', f"<ssd:DefaultExperiment {attributes}>", ssd, count=1)
+
+
+def test_start_time_without_stop_time_takes_the_given_stop_time_or_one_second_more(exported, tmp_path):
+    late = with_ssd(tmp_path, exported, _experiment(read_ssd(exported), 'startTime="5"'), "late.ssp")
+    s = import_ssp(late, stop_time=5.02)
+    assert (s.start_time, s.stop_time) == (5.0, 5.02)
+    assert (import_ssp(late).start_time, import_ssp(late).stop_time) == (5.0, 6.0)
+    data = run(dataclasses.replace(s, record=("RotaryPendulum.alpha",))).data
+    assert data["time"][0] == 5.0 and len(data) == 21
+    both = with_ssd(tmp_path, exported, _experiment(read_ssd(exported), 'startTime="5" stopTime="8"'),
+                    "both.ssp")
+    assert import_ssp(both, stop_time=5.02).stop_time == 8.0  # the file's own stop time is kept
+    _raises(late, r"stop_time 4\.0 must exceed start_time 5\.0", stop_time=4.0)
+
+
+# ---------------------------------------------------------------------------- nested systems
+
+NESTED = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" name="nested" version="1.0">
+  <ssd:System name="top">
+    <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+      <ssv:ParameterSet version="1.0" name="outer"><ssv:Parameters>
+        <ssv:Parameter name="arm.RotaryPendulum.alpha_0"><ssv:Real value="3.0"/></ssv:Parameter>
+      </ssv:Parameters></ssv:ParameterSet>
+    </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="MotorGearbox" source="resources/MotorGearbox.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="tau" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="omega" kind="input"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+          <ssv:ParameterSet version="1.0" name="motor"><ssv:Parameters>
+            <ssv:Parameter name="V"><ssv:Real value="2.0"/></ssv:Parameter>
+            <ssv:Parameter name="limit_voltage"><ssv:Boolean value="true"/></ssv:Parameter>
+          </ssv:Parameters></ssv:ParameterSet>
+        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:System name="arm">
+        <ssd:Connectors>
+          <ssd:Connector name="torque" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="rate" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:Elements>
+          <ssd:Component name="RotaryPendulum" source="resources/RotaryPendulum.fmu">
+            <ssd:Connectors>
+              <ssd:Connector name="tau" kind="input"><ssc:Real/></ssd:Connector>
+              <ssd:Connector name="dtheta" kind="output"><ssc:Real/></ssd:Connector>
+            </ssd:Connectors>
+            <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="inner"><ssv:Parameters>
+                <ssv:Parameter name="alpha_0"><ssv:Real value="1.0"/></ssv:Parameter>
+              </ssv:Parameters></ssv:ParameterSet>
+            </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+          </ssd:Component>
+        </ssd:Elements>
+        <ssd:Connections>
+          INNER_IN
+          <ssd:Connection startElement="RotaryPendulum" startConnector="dtheta" endConnector="rate"/>
+        </ssd:Connections>
+      </ssd:System>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="MotorGearbox" startConnector="tau" endElement="arm" endConnector="torque">
+        <ssc:LinearTransformation factor="2.0" offset="0.0"/>
+      </ssd:Connection>
+      <ssd:Connection startElement="arm" startConnector="rate" endElement="MotorGearbox" endConnector="omega"/>
+      EXTRA
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="0.2"/>
+</ssd:SystemStructureDescription>
+"""
+INNER_IN = ('<ssd:Connection startConnector="torque" endElement="RotaryPendulum" endConnector="tau">'
+            '<ssc:LinearTransformation factor="0.25" offset="0.001"/></ssd:Connection>')
+
+
+def nested_ssp(tmp_path, exported, inner_in=INNER_IN, extra="", name="nested.ssp"):
+    return with_ssd(tmp_path, exported, NESTED.replace("INNER_IN", inner_in).replace("EXTRA", extra), name)
+
+
+def test_nested_system_is_flattened_with_composed_connections(fmu_paths, exported, tmp_path):
+    s = import_ssp(nested_ssp(tmp_path, exported))
+    assert [i.name for i in s.instances] == ["MotorGearbox", "arm__RotaryPendulum"]
+    assert s.instance("arm__RotaryPendulum").member == "resources/RotaryPendulum.fmu"
+    # the system's binding overrides the component's own alpha_0 = 1.0
+    assert s.instance("arm__RotaryPendulum").parameters == {"alpha_0": 3.0}
+    assert s.instance("MotorGearbox").parameters == {"V": 2.0, "limit_voltage": True}
+    # tau -> arm.torque (x 2) -> RotaryPendulum.tau (x 0.25 + 0.001): 0.5 tau + 0.001
+    assert {(c.source, c.target, c.factor, c.offset, c.converts) for c in s.connections} == {
+        (("MotorGearbox", "tau"), ("arm__RotaryPendulum", "tau"), 0.5, 0.001, True),
+        (("arm__RotaryPendulum", "dtheta"), ("MotorGearbox", "omega"), 1.0, 0.0, False)}
+    # and it runs as the same system written flat
+    flat = from_dict({
+        "experiment": {"stop_time": 0.2, "step": 1e-3, "algorithm": "jacobi"},
+        "instances": {"MotorGearbox": {"fmu": str(fmu_paths["MotorGearbox"]),
+                                       "parameters": {"V": 2.0, "limit_voltage": True}},
+                      "RotaryPendulum": {"fmu": str(fmu_paths["RotaryPendulum"]),
+                                         "parameters": {"alpha_0": 3.0}}},
+        "connections": [{"from": "MotorGearbox.tau", "to": "RotaryPendulum.tau", "factor": 0.5,
+                         "offset": 0.001},
+                        {"from": "RotaryPendulum.dtheta", "to": "MotorGearbox.omega"}],
+        "record": {"variables": ["RotaryPendulum.alpha", "MotorGearbox.tau"]}})
+    nested = run(dataclasses.replace(s, record=("arm__RotaryPendulum.alpha", "MotorGearbox.tau"))).data
+    expected = run(flat).data
+    assert np.array_equal(nested["arm__RotaryPendulum.alpha"], expected["RotaryPendulum.alpha"])
+    assert np.array_equal(nested["MotorGearbox.tau"], expected["MotorGearbox.tau"])
+    assert np.ptp(expected["MotorGearbox.tau"]) > 1e-3
+
+
+def test_nested_system_errors_name_the_connection(exported, tmp_path):
+    against = ('<ssd:Connection startElement="RotaryPendulum" startConnector="tau" endConnector="torque">'
+               '<ssc:LinearTransformation factor="0.25"/></ssd:Connection>')
+    _raises(nested_ssp(tmp_path, exported, inner_in=against, name="against.ssp"),
+            r"sub-system arm: connection 1 \(RotaryPendulum\.tau -> None\.torque\): its linear "
+            r"transformation runs from start to end, but the signal from MotorGearbox\.tau flows "
+            "from end to start")
+    unknown = INNER_IN.replace('startConnector="torque"', 'startConnector="force"')
+    _raises(nested_ssp(tmp_path, exported, inner_in=unknown, name="unknown.ssp"),
+            r"sub-system arm has no connector 'force'; its connectors are torque, rate")
+    two = '<ssd:Connection startElement="MotorGearbox" startConnector="tau" endElement="arm" endConnector="rate"/>'
+    _raises(nested_ssp(tmp_path, exported, extra=two, name="two.ssp"),
+            r"connections through sub-system connectors join .*MotorGearbox\.tau.*; expected exactly "
+            "one output among them, found 2")
+    ghost = '<ssd:Connection startElement="arm" startConnector="rate" endElement="nobody" endConnector="u"/>'
+    _raises(nested_ssp(tmp_path, exported, extra=ghost, name="ghost.ssp"),
+            "unknown endElement 'nobody'; expected one of the components MotorGearbox or the "
+            "sub-systems arm")
+
+
+def test_flattened_name_used_twice(exported, tmp_path):
+    ssd = NESTED.replace("INNER_IN", INNER_IN).replace("EXTRA", "").replace(
+        '<ssd:Component name="MotorGearbox"', '<ssd:Component name="arm__RotaryPendulum" '
+        'source="resources/RotaryPendulum.fmu"/><ssd:Component name="MotorGearbox"', 1)
+    _raises(with_ssd(tmp_path, exported, ssd, "twice.ssp"),
+            "component arm__RotaryPendulum: the name is used twice; expected unique names "
+            r"\(sub-system names are joined by '__'\)")
+
+
+# --------------------------------------------------------------- start values in other importers
+
+def _strip_bindings(tmp_path, ssp: Path, name: str) -> Path:
+    ssd = re.sub(r"<ssd:ParameterBindings>.*?</ssd:ParameterBindings>", "", read_ssd(ssp), flags=re.S)
+    assert "ParameterBinding" not in ssd
+    return with_ssd(tmp_path, ssp, ssd, name)
+
+
+def _off_upright(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    return np.abs(q1 - np.pi / 2) + np.abs(q2)
+
+
+@pytest.fixture(scope="module")
+def closed_loop_ssp(fmu_paths, tmp_path_factory) -> Path:
+    """Pendubot + LQR state feedback, released 0.05 rad off upright; the gains and x(0) are
+    start values only: with the FMUs' defaults the loop does not hold the Pendubot up."""
+    s = dataclasses.replace(pendubot_loop(fmu_paths, algorithm="jacobi", stop_time=2.0),
+                            record_interval=None)
+    return export_ssp(s, tmp_path_factory.mktemp("loop") / "loop.ssp")
+
+
+def test_libcosim_applies_the_exported_start_values(closed_loop_ssp, tmp_path):
+    record = [("plant", "q1"), ("plant", "q2")]
+    rows = run_ssp_in_libcosim(closed_loop_ssp, 1e-3, 2.0, record)
+    assert abs(rows[0, 1] - X0[0]) < 1e-3 and abs(rows[0, 2] - X0[1]) < 1e-3  # x(0) was set
+    assert _off_upright(rows[0, 1], rows[0, 2]) > 0.09
+    assert np.max(_off_upright(rows[1500:, 1], rows[1500:, 2])) < 0.01  # held upright
+    ours = run(import_ssp(closed_loop_ssp)).data  # our master on the same archive
+    assert np.max(np.abs(ours["plant.q1"][1:] - rows[:, 1])) < 1e-9
+    bare = run_ssp_in_libcosim(_strip_bindings(tmp_path, closed_loop_ssp, "bare.ssp"), 1e-3, 2.0, record)
+    assert np.max(np.abs(bare[:, 2])) > 1.0  # without the start values the Pendubot falls
+
+
+def test_ecos_applies_the_start_values_when_the_set_is_named(closed_loop_ssp):
+    ecospy = pytest.importorskip("ecospy")
+    ecospy.EcosLib.set_log_level("warn")
+
+    def ecos_rows(parameter_set):
+        rows = []
+        with ecospy.EcosSimulation(ssp_path=str(closed_loop_ssp), step_size=1e-3) as sim:
+            sim.init(parameter_set=parameter_set)
+            for _ in range(2000):
+                sim.step()
+                rows.append((sim.get_time(), sim.get_real("plant::q1"), sim.get_real("plant::q2")))
+            sim.terminate()
+        return np.array(rows)
+
+    named = ecos_rows("start-values")
+    theirs = run_ssp_in_libcosim(closed_loop_ssp, 1e-3, 2.0, [("plant", "q1"), ("plant", "q2")])
+    assert np.max(np.abs(named - theirs)) < 1e-9  # ecos with the set = libcosim
+    assert np.max(_off_upright(named[1500:, 1], named[1500:, 2])) < 0.01
+    default = ecos_rows(None)  # ecos applies no parameter set unless one is named
+    assert np.max(np.abs(default[:, 2])) > 1.0
+
+
+def test_fmpy_simulate_ssp_ignores_the_parameter_bindings(exported, tmp_path):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    bare = _strip_bindings(tmp_path, exported, "bare.ssp")
+    with_bindings = simulate_ssp(str(exported), stop_time=0.05, step_size=1e-3)
+    without = simulate_ssp(str(bare), stop_time=0.05, step_size=1e-3)
+    assert all(np.array_equal(with_bindings[n], without[n]) for n in with_bindings.dtype.names)
+    # whereas the bindings change the run for an importer that reads them (ours)
+    ours, ours_bare = (run(dataclasses.replace(import_ssp(f), stop_time=0.05)).data for f in (exported, bare))
+    assert not np.allclose(ours["RotaryPendulum.dtheta"], ours_bare["RotaryPendulum.dtheta"])
