@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 import zipfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -67,6 +67,8 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     RunError
         The private copy of ``member`` could not be written (disk full).
     """
+    from dataclasses import replace
+
     from .safe_zip import check_directory, extract_limits, member_as_file, member_label
 
     path = Path(path)

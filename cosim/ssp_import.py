@@ -51,7 +51,8 @@ def _parse(data: bytes, label: str) -> ET.Element:
 
 class _Reader:
     """Reads the files of one SSD: ``label`` names it in messages; files are entries of
-    ``archive`` (an .ssp) or paths relative to ``ssd_dir`` (a bare .ssd)."""
+    ``archive`` (the open .ssp at ``path``, checked by :func:`cosim.safe_zip.check_directory`)
+    or paths relative to the folder of ``path`` (a bare .ssd)."""
 
     def __init__(self, label: str, path: Path, archive: zipfile.ZipFile | None = None):
         self.label, self.path, self.archive = label, path, archive
