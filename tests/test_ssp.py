@@ -619,7 +619,10 @@ def test_libcosim_applies_the_exported_start_values(closed_loop_ssp, tmp_path):
 
 
 def test_ecos_applies_the_start_values_when_the_set_is_named(closed_loop_ssp):
-    ecospy = pytest.importorskip("ecospy")
+    try:  # not a test dependency; its native library also needs libtbb (Debian: libtbb12)
+        import ecospy
+    except (ImportError, OSError) as err:
+        pytest.skip(f"ecos (ecospy) not usable here: {err}")
     ecospy.EcosLib.set_log_level("warn")
 
     def ecos_rows(parameter_set):
