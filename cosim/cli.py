@@ -125,7 +125,7 @@ def cmd_run(args) -> int:
     path = _scenario_path(args.scenario)
     if path.suffix.lower() in (".ssp", ".ssd"):
         from .ssp import import_ssp
-        loaded = import_ssp(path)
+        loaded = import_ssp(path, stop_time=args.stop_time)
     else:
         loaded = scenarios.load(path, Path(args.fmu_dir))
     s = loaded.with_overrides(args.stop_time, args.step, args.algorithm, _parse_sets(args.set))

@@ -230,7 +230,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     with Guard() as guard:
         try:
             for inst in scenario.instances:
-                opened[inst.name] = open_fmu(inst.fmu)
+                opened[inst.name] = open_fmu(inst.fmu, inst.member)
                 _interrupted(guard, None)
             infos = {name: info for name, (info, _) in opened.items()}
             links = check_links(scenario, infos)
@@ -246,8 +246,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                     raise RunError(f"instance {inst.name}: {info.path}: FMU {info.name}: cannot "
                                    f"load its binary (fmi2Instantiate not reached): {err}") from None
                 instances[inst.name] = RunningInstance(inst.name, info, fmu, timing.periods[inst.name])
-                meta["fmus"][inst.name] = {"path": str(inst.fmu), "guid": info.description.guid,
-                                           "sha256": sha256(inst.fmu), "model": info.name}
+                meta["fmus"][inst.name] = {"path": str(inst.fmu), "member": inst.member,
+                                           "guid": info.description.guid,
+                                           "sha256": sha256(inst.fmu, inst.member), "model": info.name}
             _wire(instances, links)
             record, columns, units, kinds = _record_plan(scenario, instances)
             callbacks = callbacks_for(sink)

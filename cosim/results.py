@@ -10,6 +10,7 @@ import dataclasses
 import hashlib
 import json
 import platform
+import zipfile
 from importlib import metadata
 from pathlib import Path
 
@@ -40,8 +41,12 @@ class Result:
         return self._data
 
 
-def sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def sha256(path: Path, member: str | None = None) -> str:
+    """SHA-256 of a file, or of the entry ``member`` of the zip archive ``path``."""
+    if member is None:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    with zipfile.ZipFile(path) as z:
+        return hashlib.sha256(z.read(member)).hexdigest()
 
 
 def versions() -> dict[str, str]:
