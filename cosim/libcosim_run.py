@@ -86,7 +86,7 @@ def _run_files(scenario: Scenario, files: dict[str, Path]) -> np.ndarray:
     for inst in scenario.instances:
         if inst.step not in (None, scenario.step):
             raise InputError(f"{scenario.source}: instance {inst.name}: per-instance steps "
-                                "are not supported by this libcosim runner")
+                             "are not supported by this libcosim runner")
         infos[inst.name] = read_fmu(inst.fmu, inst.member)
         index[inst.name] = execution.add_local_slave(CosimLocalSlave(str(files[inst.name]), inst.name))
         for name, value in inst.parameters.items():
@@ -96,7 +96,7 @@ def _run_files(scenario: Scenario, files: dict[str, Path]) -> np.ndarray:
     for conn in scenario.connections:
         if conn.converts:
             raise InputError(f"{scenario.source}: connection {conn}: libcosim connections "
-                                "take no factor/offset")
+                             "take no factor/offset")
         (a, x), (b, y) = conn.source, conn.target
         execution.connect_real_variables(index[a], infos[a].variable(x).valueReference,
                                          index[b], infos[b].variable(y).valueReference)
@@ -166,13 +166,13 @@ def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
     step_ns = round(step * 1e9)
     if step_ns < 1 or abs(step_ns * 1e-9 - step) > 1e-15 * max(1.0, step):
         raise InputError(f"{ssp_path}: step {step!r} s is not a whole number of nanoseconds "
-                            "(libcosim counts time in ns)")
+                         "(libcosim counts time in ns)")
     quiet_libcosim()
     try:
         execution = CosimExecution.from_ssp_file(str(ssp_path), step_ns)
     except AssertionError:
         raise InputError(f"{ssp_path}: libcosim could not load it: "
-                            f"{get_last_error_message()}") from None
+                         f"{get_last_error_message()}") from None
     start = execution.status().current_time * 1e-9
     n_steps = multiple(str(ssp_path), "stop_time - start time", stop_time - start, step)
     plan: list[tuple[int, list[int]]] = []
@@ -183,7 +183,7 @@ def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
         refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
         if var not in refs:
             raise InputError(f"{ssp_path}: record {inst}.{var}: component {inst} has no "
-                                f"variable {var!r}")
+                             f"variable {var!r}")
         if plan and plan[-1][0] == index:
             plan[-1][1].append(refs[var])
         else:

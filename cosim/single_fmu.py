@@ -60,14 +60,14 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
             slave = load_binary(run.fmu, unzipdir, instance_name)
         except BinaryLoadError as err:
             raise RunError(f"{run.fmu.path}: FMU {run.fmu.name}: cannot load its binary: "
-                              f"{err}") from None
+                           f"{err}") from None
         try:
             slave.instantiate(callbacks=callbacks)
         except Exception:
             with suppress(Exception):  # unloading must not hide the instantiation error
                 slave.freeLibrary()
             raise RunError(f"{run.fmu.path}: FMU {run.fmu.name} could not be instantiated: "
-                              f"{'; '.join(sink.errors()) or 'no message'}") from None
+                           f"{'; '.join(sink.errors()) or 'no message'}") from None
         try:
             slave.setupExperiment(startTime=0.0)
             slave.enterInitializationMode()
@@ -87,7 +87,7 @@ def run_with_fmpy(run: SingleRun, instance_name: str = "single", sink: LogSink |
             slave.terminate()
         except FMICallException as err:
             raise RunError(f"{run.fmu.path}: FMU {run.fmu.name}: {err}: "
-                              f"{'; '.join(sink.errors()) or 'no message'}") from None
+                           f"{'; '.join(sink.errors()) or 'no message'}") from None
         finally:
             slave.freeInstance()
     finally:

@@ -92,15 +92,15 @@ def _file_stem(name: str) -> str:
 def _connector_kind(scenario: Scenario, inst: Instance, info: FmuInfo, var) -> str:
     if var.causality not in _KINDS:
         raise InputError(f"{scenario.source}: instance {inst.name}: {info.path}: variable "
-                            f"{var.name} has causality {var.causality}; an SSP connector needs "
-                            "input, output, parameter or calculatedParameter")
+                         f"{var.name} has causality {var.causality}; an SSP connector needs "
+                         "input, output, parameter or calculatedParameter")
     return var.causality
 
 
 def _type_element(parent: ET.Element, var, info: FmuInfo, units: dict) -> None:
     if var.type not in _TYPES:
         raise InputError(f"{info.path}: variable {var.name} is of type {var.type}; export "
-                            f"supports {', '.join(_TYPES)}")
+                         f"supports {', '.join(_TYPES)}")
     elem = ET.SubElement(parent, q("ssc", var.type))
     if var.type == "Real" and var.unit:
         definition = next((u for u in info.description.unitDefinitions if u.name == var.unit), None)
@@ -267,7 +267,7 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
         for end in (conn.source, conn.target):
             if end[0] not in infos:
                 raise InputError(f"{scenario.source}: connection {conn}: unknown instance "
-                                    f"{end[0]!r}; instances are {', '.join(infos)}")
+                                 f"{end[0]!r}; instances are {', '.join(infos)}")
     tree = _ssd_tree(scenario, path.stem or "system", infos, sources)
     with_values = [inst for inst in scenario.instances if inst.parameters]
     path.parent.mkdir(parents=True, exist_ok=True)
