@@ -101,15 +101,12 @@ def _run_and_report(s, out: Path) -> int:
 
 def cmd_simulate(args) -> int:
     from .fmu_info import read_fmu
-    from .scenario import Instance, Scenario
+    from .scenario import single
 
     path = _fmu_path(args.fmu, args.fmu_dir)
     info = read_fmu(path)
-    record = tuple(f"fmu.{n}" for n in args.outputs.split(",")) if args.outputs else ()
-    s = Scenario(instances=(Instance("fmu", path),), stop_time=1.0, step=1.0, record=record,
-                 source=f"cosim simulate {args.fmu}")
-    s = s.with_overrides(stop_time=args.stop_time, step=args.step, parameters={
-        f"fmu.{k}": v for k, v in _parse_sets(args.set).items()})
+    s = single(path, _parse_sets(args.set), args.stop_time, args.step,
+               tuple(args.outputs.split(",")) if args.outputs else (), f"cosim simulate {args.fmu}")
     out = Path(args.out) if args.out else Path("results") / info.name
     code = _run_and_report(s, out)
     from .results import load_results

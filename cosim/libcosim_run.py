@@ -15,7 +15,7 @@ import numpy as np
 from .errors import InputError, RunError
 from .fmu_archive import fmu_file
 from .fmu_info import read_fmu, start_value
-from .scenario import Scenario, multiple
+from .scenario import Scenario, check_experiment, multiple
 
 
 def quiet_libcosim() -> None:
@@ -106,12 +106,9 @@ def _run_files(scenario: Scenario, files: dict[str, Path]) -> np.ndarray:
         record.setdefault(inst, []).append(infos[inst].variable(var).valueReference)
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
-    steps = multiple(scenario.source, "stop_time", scenario.stop_time - scenario.start_time,
-                     scenario.step)
-    every = 1 if scenario.record_interval is None else multiple(
-        scenario.source, "record interval", scenario.record_interval, scenario.step)
+    timing = check_experiment(scenario)
     return step_and_observe(execution, observer, [(index[n], refs) for n, refs in record.items()],
-                            steps, scenario.step, every)
+                            timing.n_steps, scenario.step, timing.record_every)
 
 
 def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,

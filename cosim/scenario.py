@@ -163,6 +163,34 @@ class Scenario:
         return new
 
 
+def single(fmu: Path, parameters: dict[str, Value] | None = None, stop_time: float = 1.0,
+           step: float = 1e-3, record: tuple[str, ...] = (), source: str | None = None) -> Scenario:
+    """One FMU on its own, as instance ``fmu``: its inputs held at their start values.
+
+    Parameters
+    ----------
+    fmu : Path
+        The .fmu file.
+    parameters : dict, optional
+        Start values of parameters and inputs, by variable name.
+    stop_time, step : float
+        Stop time and communication step [s] (start at 0).
+    record : tuple of str
+        Outputs to record, by variable name (default: every output).
+    source : str, optional
+        How messages name the scenario (default: the FMU's path).
+
+    Raises
+    ------
+    InputError
+        As :meth:`Scenario.with_overrides`.
+    """
+    base = Scenario(instances=(Instance("fmu", Path(fmu)),), record=tuple(f"fmu.{n}" for n in record),
+                    source=source or str(fmu))
+    return base.with_overrides(stop_time=stop_time, step=step, parameters={
+        f"fmu.{k}": v for k, v in (parameters or {}).items()})
+
+
 def check_experiment(s: Scenario) -> Timing:
     """Check the experiment's times and steps; return them in base steps.
 

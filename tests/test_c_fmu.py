@@ -9,8 +9,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.fmu_info import read_fmu
-from cosim.single_fmu import SingleRun, run_with_fmpy
+from tests.single_runs import rows
 from tests.c_fmu.build_c_fmu import build_first_order_lag
 from tests.fmi_harness import expect_error, instance
 
@@ -29,7 +28,7 @@ def lag_fmu(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def fmpy_run(lag_fmu):
     """y after k = 0..STEPS steps of H with u = 1 from y0 = 0, run in FMPy."""
-    return run_with_fmpy(SingleRun(read_fmu(lag_fmu), ("y",), H, STEPS, {"u": 1.0}))[:, 1]
+    return rows(lag_fmu, ("y",), H, STEPS, {"u": 1.0})[:, 1]
 
 
 def test_c_fmu_passes_fmpy_validation(lag_fmu):

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from cosim.fmu_info import read_fmu
-from cosim.single_fmu import SingleRun, run_with_fmpy
+from tests.single_runs import rows
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
 
@@ -24,9 +23,8 @@ CASES = {
 @pytest.mark.parametrize("name", list(CASES))
 def test_same_trajectory_at_1ms_and_10ms_and_equal_to_a_monolithic_solution(fmu_paths, name):
     positions, start, rhs = CASES[name]
-    info = read_fmu(fmu_paths[name])
-    fine = run_with_fmpy(SingleRun(info, positions, 1e-3, 5000, start))
-    coarse = run_with_fmpy(SingleRun(info, positions, 1e-2, 500, start))
+    fine = rows(fmu_paths[name], positions, 1e-3, 5000, start)
+    coarse = rows(fmu_paths[name], positions, 1e-2, 500, start)
     assert np.max(np.abs(fine[::10, 1:] - coarse[:, 1:])) < 1e-6
     x0 = [start[f"{n}_0"] for n in (*positions, *("d" + p for p in positions))]
     ref = solve_ivp(lambda t, x: rhs(x), (0.0, 5.0), x0, method="DOP853", rtol=1e-12,

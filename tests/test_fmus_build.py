@@ -15,7 +15,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from cosim.fmu_info import read_fmu
-from cosim.single_fmu import SingleRun, run_with_fmpy, run_with_libcosim
+from tests.single_runs import rows, rows_in_libcosim
 from tests.fmi_harness import instance
 
 # A run of each FMU with inputs that make every output move.
@@ -64,10 +64,10 @@ def test_feedthrough_declared_only_where_outputs_follow_inputs(fmu_paths):
 @pytest.mark.parametrize("name", list(RUNS))
 def test_fmpy_and_libcosim_agree_over_1000_steps(fmu_paths, name):
     outputs, start = RUNS[name]
-    run = SingleRun(read_fmu(fmu_paths[name]), outputs, 1e-3, 1000, start)
-    a, b = run_with_fmpy(run), run_with_libcosim(run)
+    a, b = rows(fmu_paths[name], outputs, 1e-3, 1000, start), \
+        rows_in_libcosim(fmu_paths[name], outputs, 1e-3, 1000, start)
     assert np.ptp(a[:, 1:], axis=0).min() > 0 or name == "MotorGearbox"  # the run is not trivial
-    assert np.max(np.abs(a[1:] - b[1:])) <= 1e-12
+    assert np.max(np.abs(a[1:] - b)) <= 1e-12
 
 
 def test_fmu_runs_from_an_empty_folder_without_this_repository(fmu_paths, tmp_path):
@@ -112,7 +112,7 @@ def test_all_fmus_and_a_second_instance_in_one_process(fmu_paths):
     with ExitStack() as stack:
         for k, (name, start) in enumerate(cases):
             outputs = RUNS[name][0]
-            alone = run_with_fmpy(SingleRun(read_fmu(fmu_paths[name]), outputs, 1e-3, 200, start))
+            alone = rows(fmu_paths[name], outputs, 1e-3, 200, start)
             inst = stack.enter_context(instance(fmu_paths[name], instance_name=f"{name}{k}"))
             inst.slave.enterInitializationMode()
             inst.set(**start)

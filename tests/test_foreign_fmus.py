@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 
 from cosim.fmu_info import read_fmu
 from cosim.fmu_logging import LogSink
-from cosim.single_fmu import SingleRun, run_with_fmpy, run_with_libcosim
+from tests.single_runs import rows, rows_in_libcosim
 from tests.fmi_harness import expect_error, instance
 from tests.foreign_fmus import RING_SSD, build, build_all
 
@@ -314,10 +314,9 @@ def test_no_deps_c_is_direct_feedthrough(fmus):
 
 @pytest.mark.parametrize("start", [case[0] for case in TYPES_CASES])
 def test_libcosim_gives_the_fmpy_numbers_for_types_c(fmus, start):
-    run = SingleRun(read_fmu(fmus["TypesC"]), ("y_real",), 0.1, 20, start)
-    in_fmpy = run_with_fmpy(run)
-    in_libcosim = run_with_libcosim(run)
-    assert (in_libcosim[1:] == in_fmpy[1:]).all(), (in_libcosim, in_fmpy)
+    in_master = rows(fmus["TypesC"], ("y_real",), 0.1, 20, start)
+    in_libcosim = rows_in_libcosim(fmus["TypesC"], ("y_real",), 0.1, 20, start)
+    assert (in_libcosim[:, 1] == in_master[1:, 1]).all(), (in_libcosim, in_master)
 
 
 def test_libcosim_steps_the_integer_and_boolean_outputs(fmus):

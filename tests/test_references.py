@@ -13,7 +13,7 @@ import builders.build
 import builders.catalog
 from cosim.fmu_info import read_fmu
 from cosim.errors import RunError
-from cosim.single_fmu import SingleRun, run_with_fmpy
+from tests.single_runs import rows as single_rows
 from fmus.models.references import SCHEDULE_4_29, exosystem, schedule_4_29, steps_and_ramps
 from tests.fmi_harness import expect_error, instance
 
@@ -189,8 +189,7 @@ def test_reference_fmu_passes_fmpy_validation(reference_fmus, name):
 def test_reference_fmu_run_equals_the_model(reference_fmus, case):
     name = case.split("-")[0]
     step, steps, start, model = FMU_RUNS[case]
-    rows = run_with_fmpy(SingleRun(read_fmu(reference_fmus[name]), ("r", "dr"), step, steps,
-                                   start))
+    rows = single_rows(reference_fmus[name], ("r", "dr"), step, steps, start)
     # the FMU's time after step k is k h + h (what FMPy passes plus the step), not (k+1) h
     times = [0.0] + [k * step + step for k in range(steps)]
     assert np.allclose(rows[:, 0], times, rtol=0, atol=1e-9)
@@ -218,9 +217,8 @@ def test_outputs_are_right_in_initialisation_mode(reference_fmus):
     ("StepsAndRamps", {"t2": 0.5}, ["t2", "0.5", "t1 = 1.0"]),
 ])
 def test_invalid_parameter_fails_the_run_naming_it(reference_fmus, capfd, name, start, words):
-    run = SingleRun(read_fmu(reference_fmus[name]), ("r", "dr"), 0.01, 10, start)
     with pytest.raises(RunError) as err:
-        run_with_fmpy(run)
+        single_rows(reference_fmus[name], ("r", "dr"), 0.01, 10, start)
     message = str(err.value)
     for word in [name, *words]:
         assert word in message, (word, message)
