@@ -18,7 +18,6 @@ prefer_single_threaded_blas()  # before numpy loads
 import argparse  # noqa: E402
 import time
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
@@ -27,7 +26,7 @@ from cosim.libcosim_run import run_in_libcosim
 from cosim.master import run
 from cosim.monolithic import RipLoop, run_rip_loop
 
-SCENARIO = Path(__file__).parents[1] / "cosim" / "scenarios" / "rip_state_feedback.toml"
+SCENARIO = scenarios.SHIPPED / "rip_state_feedback.toml"
 
 
 def best_of(repeat: int, fn):

@@ -66,19 +66,6 @@ def cmd_validate(args) -> int:
     return 1 if problems else 0
 
 
-def _scenario_path(text: str) -> Path:
-    """A scenario file, or the name of one shipped in cosim/scenarios/."""
-    path = Path(text)
-    if path.suffix or path.exists():
-        return path
-    shipped = Path(__file__).parent / "scenarios" / f"{text}.toml"
-    if not shipped.is_file():
-        names = sorted(p.stem for p in shipped.parent.glob("*.toml"))
-        raise InputError(f"{text}: no such scenario file, and no shipped scenario of that name; "
-                         f"shipped: {', '.join(names)}")
-    return shipped
-
-
 def _run_and_report(s, out: Path) -> int:
     """Run ``s`` into ``out`` with a progress bar; print how it ended."""
     from tqdm import tqdm
@@ -119,7 +106,7 @@ def cmd_simulate(args) -> int:
 def cmd_run(args) -> int:
     from . import scenario as scenarios
 
-    path = _scenario_path(args.scenario)
+    path = scenarios.find(args.scenario)
     if path.suffix.lower() in (".ssp", ".ssd"):
         from .ssp import import_ssp
         loaded = import_ssp(path, stop_time=args.stop_time)
@@ -151,7 +138,7 @@ def cmd_export_ssp(args) -> int:
     from . import scenario as scenarios
     from .ssp import export_ssp
 
-    path = _scenario_path(args.scenario)
+    path = scenarios.find(args.scenario)
     s = scenarios.load(path, Path(args.fmu_dir))
     out = Path(args.out) if args.out else Path("results") / f"{path.stem}.ssp"
     print(export_ssp(s, out))

@@ -17,7 +17,7 @@ from typing import Iterator
 
 from fmpy.fmi2 import FMU2Slave
 
-from builders import PLATFORM
+from fmpy import platform as PLATFORM
 
 from .errors import InputError, RunError
 from .fmu_info import FmuInfo, read_fmu

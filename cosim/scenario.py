@@ -51,6 +51,8 @@ from builders import FMU_DIR as DEFAULT_FMU_DIR
 from .errors import InputError, did_you_mean
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
+#: The scenarios shipped with the package: ``cosim run NAME`` runs ``SHIPPED / "NAME.toml"``.
+SHIPPED = Path(__file__).parent / "scenarios"
 #: The most base steps one run may take (a bound on the work a scenario can ask for).
 MAX_STEPS = 10**9
 
@@ -254,6 +256,25 @@ def multiple(source: str, label: str, value: float, base: float,
         raise InputError(f"{source}: {label} = {value!r} s is not an integer multiple of "
                          f"{base_label} {base!r} s")
     return n
+
+
+def find(text: str) -> Path:
+    """The scenario file ``text`` names: a path, or the name of one shipped (:data:`SHIPPED`).
+
+    Raises
+    ------
+    InputError
+        ``text`` is neither an existing path nor the name of a shipped scenario.
+    """
+    path = Path(text)
+    if path.suffix or path.exists():
+        return path
+    shipped = SHIPPED / f"{text}.toml"
+    if not shipped.is_file():
+        names = sorted(p.stem for p in SHIPPED.glob("*.toml"))
+        raise InputError(f"{text}: no such scenario file, and no shipped scenario of that name; "
+                         f"shipped: {', '.join(names)}")
+    return shipped
 
 
 def resolve_fmu(text: Any, base_dir: Path, fmu_dir: Path, where: str) -> Path:

@@ -4,7 +4,6 @@ our Jacobi master (the algorithm libcosim uses), for every mode each controller 
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +11,7 @@ import pytest
 from cosim import scenario as scenarios
 from tests.closed_loop import compare_with_libcosim, pendubot_loop, with_fmu
 
-SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
+SCENARIOS = scenarios.SHIPPED
 STOP = 1.0
 
 CASES = ([("pendubot_sdre", "SdrePendubot", "Sine", m) for m in range(4)]

@@ -18,8 +18,6 @@ from cosim.errors import InputError, RunError
 from cosim.results import load_results
 from cosim.scenario import from_dict
 
-SHIPPED = Path(__file__).parent.parent / "cosim" / "scenarios"
-
 
 def _sine(fmu_paths, stop_time=0.1, **parameters):
     return from_dict({"experiment": {"stop_time": stop_time, "step": 1e-3},

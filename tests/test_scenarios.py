@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import scipy.linalg as sl
@@ -15,7 +14,7 @@ from fmus.models import rotary_pendulum as rp
 from fmus.models.linear import linearise
 from tests.closed_loop import rms_after
 
-SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
+SCENARIOS = scenarios.SHIPPED
 
 
 def test_rip_gains_are_the_lqr_gains_of_eq_4_28():

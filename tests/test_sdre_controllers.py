@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +19,7 @@ from fmus.models.sdre import Tracker, algebraic_riccati, augmented_design
 from tests.closed_loop import rms_after, upright_after, with_fmu
 from tests.fmi_harness import ERROR, instance
 
-SCENARIOS = Path(__file__).parents[1] / "cosim" / "scenarios"
+SCENARIOS = scenarios.SHIPPED
 ONLINE, ALGEBRAIC, LQR, PREVIEW = 0, 1, 2, 3
 
 
