@@ -2,7 +2,7 @@
 
 Runs, in one process and one after another, the same system
   1. through our master (Gauss-Seidel and Jacobi),
-  2. as one plain Python loop over the same model functions (cosim/monolithic.py),
+  2. as one plain Python loop over the same model functions (fmus/models/closed_loops.py),
   3. through libcosim (libcosimpy) on the same FMUs,
 and prints steps per second, the real-time factor and the ratios between them, plus how far
 the results differ. All record every 10 ms; the wall time includes loading the FMUs. Usage (after `cosim build`):
@@ -22,9 +22,9 @@ from dataclasses import replace
 import numpy as np
 
 from cosim import scenario as scenarios
-from cosim.libcosim_run import run_in_libcosim
+from cosim.interop.libcosim import run_in_libcosim
 from cosim.master import run
-from cosim.monolithic import RipLoop, run_rip_loop
+from fmus.models.closed_loops import RipLoop, run_rip_loop
 
 SCENARIO = scenarios.SHIPPED / "rip_state_feedback.toml"
 

@@ -108,7 +108,7 @@ def cmd_run(args) -> int:
 
     path = scenarios.find(args.scenario)
     if path.suffix.lower() in (".ssp", ".ssd"):
-        from .ssp import import_ssp
+        from .interop.ssp_import import import_ssp
         loaded = import_ssp(path, stop_time=args.stop_time)
     else:
         loaded = scenarios.load(path, Path(args.fmu_dir))
@@ -136,7 +136,7 @@ def cmd_info(args) -> int:
 
 def cmd_export_ssp(args) -> int:
     from . import scenario as scenarios
-    from .ssp import export_ssp
+    from .interop.ssp import export_ssp
 
     path = scenarios.find(args.scenario)
     s = scenarios.load(path, Path(args.fmu_dir))

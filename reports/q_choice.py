@@ -6,7 +6,7 @@ Run: python reports/q_choice.py
 """
 from __future__ import annotations
 
-from cosim.monolithic import run_pendubot_sdre, tracking_metrics
+from fmus.models.closed_loops import run_pendubot_sdre, tracking_metrics
 from fmus.models import designs
 from fmus.models import pendubot as pb
 from fmus.models import sdc

@@ -21,7 +21,7 @@ import argparse  # noqa: E402
 import math  # noqa: E402
 
 
-from cosim.monolithic import run_pendubot_sdre, tracking_metrics  # noqa: E402
+from fmus.models.closed_loops import run_pendubot_sdre, tracking_metrics  # noqa: E402
 from fmus.models import designs  # noqa: E402
 from fmus.models import pendubot as pb  # noqa: E402
 from fmus.models import sdc  # noqa: E402

@@ -10,10 +10,10 @@ from dataclasses import replace
 import numpy as np
 import scipy.linalg as sl
 
-from cosim.libcosim_run import run_ssp_in_libcosim
+from cosim.interop.libcosim import run_ssp_in_libcosim
 from cosim.master import run
 from cosim.scenario import Scenario, from_dict
-from cosim.ssp import export_ssp
+from cosim.interop.ssp import export_ssp
 from fmus.models import pendubot as pb
 from fmus.models.linear import linearise
 

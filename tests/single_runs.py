@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.libcosim_run import run_in_libcosim
+from cosim.interop.libcosim import run_in_libcosim
 from cosim.master import run
 from cosim.scenario import Value, single
 

@@ -37,7 +37,7 @@ def test_libcosim_gives_our_masters_numbers(fmu_dir, tmp_path, name, controller,
     control = 1 + s.record.index(f"controller.{'V' if controller == 'SdreRotaryPendulum' else 'tau'}")
     assert np.ptp(ours[:, control]) > 1e-3  # the loop is doing something
     # libcosim passes fmi2DoStep the step double(t + h) - double(t) of its nanosecond clock
-    # (h +- 1 ulp from 8 ms on, see cosim/libcosim_run.py), so the runs agree to rounding as
+    # (h +- 1 ulp from 8 ms on, see cosim/interop/libcosim.py), so the runs agree to rounding as
     # the loop carries it: relative 1e-16 per step over 1000 steps, amplified by the feedback
     # gains (|P| ~ 1e4 on the Pendubot) and, where the Riccati equation is solved at every step
     # (modes 1 and 3), by its conditioning: a 1e-15 relative change of x moves P by up to

@@ -324,7 +324,7 @@ def test_libcosim_steps_the_integer_and_boolean_outputs(fmus):
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
-    from cosim.libcosim_run import quiet_libcosim
+    from cosim.interop.libcosim import quiet_libcosim
 
     quiet_libcosim()
     info = read_fmu(fmus["TypesC"])
@@ -346,7 +346,7 @@ def test_libcosim_steps_the_integer_and_boolean_outputs(fmus):
 
 
 def test_libcosim_runs_the_ring_to_its_fixed_point(fmus, tmp_path):
-    from cosim.libcosim_run import run_ssp_in_libcosim
+    from cosim.interop.libcosim import run_ssp_in_libcosim
 
     shutil.copy(fmus["NoDepsC"], tmp_path)
     shutil.copy(RING_SSD, tmp_path)

@@ -12,7 +12,7 @@ import pytest
 from cosim.errors import InputError
 from cosim.master import run
 from cosim.scenario import from_dict
-from cosim.ssp import import_ssp
+from cosim.interop.ssp_import import import_ssp
 from tests.closed_loop import cosim
 from tests.foreign_fmus import RING_SSD, build_all
 

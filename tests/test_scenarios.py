@@ -8,7 +8,7 @@ import scipy.linalg as sl
 
 from cosim import scenario as scenarios
 from cosim.master import run
-from cosim.monolithic import RipLoop, run_rip_loop
+from fmus.models.closed_loops import RipLoop, run_rip_loop
 from fmus.models import motor_gearbox as mg
 from fmus.models import rotary_pendulum as rp
 from fmus.models.linear import linearise
@@ -52,7 +52,7 @@ def test_master_equals_a_plain_loop_over_the_same_model_functions(fmu_dir):
 def test_master_jacobi_equals_libcosim_on_the_four_fmu_loop(fmu_dir):
     """The same FMUs, connections and algorithm in libcosim give the same numbers (libcosim
     passes fmi2DoStep a step size that differs from h by an ulp now and then: 1e-12)."""
-    from cosim.libcosim_run import run_in_libcosim
+    from cosim.interop.libcosim import run_in_libcosim
 
     s = scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
     s = replace(s, instances=tuple(replace(i, step=None) for i in s.instances), stop_time=3.0,

@@ -11,10 +11,12 @@ import numpy as np
 import pytest
 
 from cosim.errors import InputError
-from cosim.libcosim_run import run_in_libcosim, run_ssp_in_libcosim
+from cosim.interop.libcosim import run_in_libcosim, run_ssp_in_libcosim
 from cosim.master import run
 from cosim.scenario import Scenario, from_dict
-from cosim.ssp import SSD_NAME, _osp_seconds, export_ssp, import_ssp
+from cosim.interop.ssp import _osp_seconds, export_ssp
+from cosim.interop.ssp_format import SSD_NAME
+from cosim.interop.ssp_import import import_ssp
 from tests.closed_loop import X0, compare_with_libcosim, pendubot_loop
 
 RECORD = ["RotaryPendulum.theta", "RotaryPendulum.alpha", "RotaryPendulum.dtheta",

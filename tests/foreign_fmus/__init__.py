@@ -35,7 +35,7 @@ How tests use them::
 ``ring.ssd`` (SSP 1.0, next to this file) connects two NoDepsC instances ``a`` and ``b``
 (``a.y -> b.u``, ``b.y -> a.u``) with sources ``NoDepsC.fmu`` relative to the .ssd: copy it
 next to the built FMU, e.g. ``shutil.copy(RING_SSD, tmp_path)`` after ``build("NoDepsC",
-tmp_path)``, then ``cosim.ssp.import_ssp(tmp_path / "ring.ssd")``.
+tmp_path)``, then ``cosim.interop.ssp_import.import_ssp(tmp_path / "ring.ssd")``.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """SSP 1.0 import: an ``.ssp`` archive or a bare ``.ssd`` file into a Scenario.
 
-:func:`import_ssp` reads our exports (:mod:`cosim.ssp`) or any SSP 1.0 system of FMU
+:func:`import_ssp` reads our exports (:mod:`cosim.interop.ssp`) or any SSP 1.0 system of FMU
 components. Nothing is extracted: for an ``.ssp`` archive each instance names the archive
 and its FMU's entry (``Instance(name, fmu=<the .ssp>, member="resources/x.fmu")``), which
 the master, libcosim runner and export read from the archive when they need it (within the
@@ -30,9 +30,9 @@ from urllib.parse import unquote, urlparse
 from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
 
-from .errors import InputError
-from .safe_zip import ByteBudget, check_directory, copy_entry, extract_limits
-from .scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
+from ..errors import InputError
+from ..safe_zip import ByteBudget, check_directory, copy_entry, extract_limits
+from ..scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
 from .ssp_format import (FMU_TYPE, NESTED_SEPARATOR, OSP_TYPE, PARAMETER_SET_TYPE, SSC_NS,
                          SSD_NAME, SSD_NS, UAMS_NS, UAMS_TYPE, annotations, q)
 

@@ -1,5 +1,5 @@
-"""SSP 1.0 export of scenarios (import: :mod:`cosim.ssp_import`; running an .ssp in libcosim:
-:mod:`cosim.libcosim_run`).
+"""SSP 1.0 export of scenarios (import: :mod:`cosim.interop.ssp_import`; running an .ssp in libcosim:
+:mod:`cosim.interop.libcosim`).
 
 An exported ``.ssp`` is a zip holding ``SystemStructure.ssd``, the FMUs under ``resources/``
 and the start values in ``resources/start-values.ssv``. What SSP 1.0 standardises is written
@@ -49,15 +49,13 @@ from pathlib import Path
 from urllib.parse import quote
 from xml.etree import ElementTree as ET
 
-from .errors import InputError
-from .fmu_info import FmuInfo, read_fmu
-from .safe_zip import copy_member, extract_limits
-from .scenario import Instance, Scenario, check_experiment
+from ..errors import InputError
+from ..fmu_info import FmuInfo, read_fmu
+from ..safe_zip import copy_member, extract_limits
+from ..scenario import Instance, Scenario, check_experiment
 from .ssp_format import (FMU_TYPE, OSP_TYPE, SSD_NAME, START_VALUES, START_VALUES_FILE,
                          UAMS_TYPE, q)
-from .ssp_import import import_ssp
 
-__all__ = ["SSD_NAME", "export_ssp", "import_ssp"]
 
 _KINDS = ("input", "output", "parameter", "calculatedParameter")  # connector kind = causality
 _TYPES = ("Real", "Integer", "Boolean", "String")

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, RunError
-from .fmu_archive import fmu_file
-from .fmu_info import read_fmu, start_value
-from .scenario import Scenario, check_experiment, multiple
+from ..errors import InputError, RunError
+from ..fmu_archive import fmu_file
+from ..fmu_info import read_fmu, start_value
+from ..scenario import Scenario, check_experiment, multiple
 
 
 def quiet_libcosim() -> None:

@@ -1,5 +1,5 @@
 """Closed loops written as plain Python loops over the same model functions, without FMI:
-the rotary-pendulum loop of cosim/scenarios/rip_state_feedback.toml, and the Pendubot under
+the rotary-pendulum loop of the shipped scenario rip_state_feedback, and the Pendubot under
 a tracking law (the unit of the reports' sweeps).
 
 The first follows the same sampled-data schedule as the master's Gauss-Seidel algorithm at one
@@ -13,14 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fmus.models import motor_gearbox as mg
-from fmus.models import pendubot as pb
-from fmus.models import rotary_pendulum as rp
-from fmus.models import sdc
-from fmus.models.integration import advance
-from fmus.models.linear import state_feedback
-from fmus.models.references import sine
-from fmus.models.sdre import ControllerFailure
+from . import motor_gearbox as mg
+from . import pendubot as pb
+from . import rotary_pendulum as rp
+from . import sdc
+from .integration import advance
+from .linear import state_feedback
+from .references import sine
+from .sdre import ControllerFailure
 
 
 @dataclass(frozen=True)
