@@ -14,19 +14,23 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
+from builders.catalog import CATALOG
+
 from cosim.fmu_info import read_fmu
 from tests.single_runs import rows, rows_in_libcosim
 from tests.fmi_harness import instance
 
-# A run of each FMU with inputs that make every output move.
+# A run of each FMU with inputs that make every output move (the motor has no state: its
+# outputs are constant under constant inputs, and must then all be non-zero).
 RUNS = {
     "Pendubot": (("q1", "q2", "dq1", "dq2", "energy"), {"q1_0": -1.2, "tau": 0.05, "tau_d2": -0.01}),
     "RotaryPendulum": (("theta", "alpha", "dtheta", "dalpha", "energy"), {"alpha_0": 3.0, "tau": 0.01}),
     "MotorGearbox": (("tau", "I_m", "V_applied"), {"V": 12.0, "omega": 1.0}),
 }
+STATELESS = {"MotorGearbox"}
 
 
-@pytest.mark.parametrize("name", list(RUNS))
+@pytest.mark.parametrize("name", list(CATALOG))
 def test_fmu_passes_fmpy_validation(fmu_paths, name):
     assert validate_fmu(str(fmu_paths[name])) == []
 
@@ -66,7 +70,10 @@ def test_fmpy_and_libcosim_agree_over_1000_steps(fmu_paths, name):
     outputs, start = RUNS[name]
     a, b = rows(fmu_paths[name], outputs, 1e-3, 1000, start), \
         rows_in_libcosim(fmu_paths[name], outputs, 1e-3, 1000, start)
-    assert np.ptp(a[:, 1:], axis=0).min() > 0 or name == "MotorGearbox"  # the run is not trivial
+    if name in STATELESS:  # the run is not trivial
+        assert np.abs(a[:, 1:]).min() > 0
+    else:
+        assert np.ptp(a[:, 1:], axis=0).min() > 0
     assert np.max(np.abs(a[1:] - b)) <= 1e-12
 
 

@@ -11,7 +11,9 @@ from pythonfmu.builder import FmuBuilder
 
 from cosim.errors import InputError
 from cosim.errors import RunError
+from cosim.fmu_info import read_fmu
 from cosim.master import run
+from cosim.wiring import check_links
 from cosim.scenario import from_dict, load
 from tests.closed_loop import cosim
 from tests.fake_fmus import make_fmu, model_description
@@ -129,8 +131,10 @@ def test_unit_mismatch_and_declared_conversion(tmp_path, fmu_paths):
     s = _scenario(instances, [{"from": "plant.q1", "to": "display.angle"}])
     _expect(InputError, lambda: run(s), "plant.q1 -> display.angle", "unit mismatch", "rad", "deg", "factor")
     declared = _scenario(instances, [{"from": "plant.q1", "to": "display.angle", "factor": 57.29577951308232}])
-    # the wiring is accepted; the fake FMU then fails to load, which proves the check passed
-    _expect(RunError, lambda: run(declared), "instance display", "cannot load its binary")
+    infos = {i.name: read_fmu(i.fmu) for i in declared.instances}
+    (link,) = check_links(declared, infos)
+    assert (link.connection.factor, link.connection.converts) == (57.29577951308232, True)
+    assert (link.source.unit, link.target.unit) == ("rad", "deg")
 
 
 def test_algebraic_loop_is_named(fmu_paths):
