@@ -94,9 +94,9 @@ class RunningInstance:
 
     def bind(self, sink: LogSink, h: float) -> None:
         """After instantiation: closures over the FMU's C functions and the arrays, so the
-        loop does no attribute or name lookup: ``pull`` (inputs from the producers'
-        outputs), ``advance`` (fmi2DoStep over this instance's step) and ``push`` (read the
-        outputs, refusing non-finite Reals)."""
+        loop does no attribute or name lookup: ``set_inputs`` (inputs from the producers'
+        outputs), ``step_fmu`` (fmi2DoStep over this instance's step) and ``get_outputs``
+        (read the outputs, refusing non-finite Reals)."""
         calls = fmi_calls.calls(self.fmu.dll, self.fmu.component)
         c, name, step = calls.component, self.name, self.period * h
         in_values = {t: array(C_TYPES[t], [0] * len(self.inputs[t])) for t in MOVED_TYPES}
@@ -115,7 +115,7 @@ class RunningInstance:
                     self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES if self.outputs[t]]
         do_step, real_names = calls.do_step, self.outputs["Real"]
 
-        def pull(t):
+        def set_inputs(t):
             for dst, j, src, pos in copies:
                 dst[j] = src[pos]
             for dst, j, src, pos, factor, offset in scaled:
@@ -124,21 +124,21 @@ class RunningInstance:
                 if fn(c, refs, n, values) > fmi_calls.WARNING:
                     raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
 
-        def advance(t):
+        def step_fmu(t):
             status = do_step(c, t, step, 1)
             if status > fmi_calls.WARNING:
                 if status == fmi_calls.DISCARD:
                     self._discarded(sink, t)
                 raise RunError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
 
-        def push(t):
+        def get_outputs(t):
             for kind, fn, refs, values, n in getters:
                 if fn(c, refs, n, values) > fmi_calls.WARNING:
                     raise RunError(_failure(sink, name, f"fmi2Get{kind}", "Error", t))
                 if kind == "Real":
                     _check_finite(name, real_names, values, n, t, "output")
 
-        self.pull, self.advance, self.push = pull, advance, push
+        self.set_inputs, self.step_fmu, self.get_outputs = set_inputs, step_fmu, get_outputs
         self.calls = calls
 
     def _discarded(self, sink: LogSink, t: float) -> None:
@@ -418,8 +418,8 @@ def _initialise(scenario: Scenario, instances: dict[str, RunningInstance], order
 
 def _propagate(order: list[RunningInstance], t: float | None) -> None:
     for s in order:
-        s.pull(t)
-        s.push(t)
+        s.set_inputs(t)
+        s.get_outputs(t)
 
 
 def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> list[float]:
@@ -443,7 +443,7 @@ def _read_record(r: Recorded, sink: LogSink, t) -> None:
 
 def _publish(publish: list[tuple[RunningInstance, list[Recorded]]], sink: LogSink, t: float) -> None:
     for s, recorded in publish:
-        s.push(t)
+        s.get_outputs(t)
         for r in recorded:
             _read_record(r, sink, t)
 
@@ -492,19 +492,19 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             due, fast, publish = schedule[k % cycle]
             if jacobi:
                 for s in due:
-                    s.pull(t)
+                    s.set_inputs(t)
                 for s in due:
-                    s.advance(t)
+                    s.step_fmu(t)
                 for s in fast:
-                    s.push(t + h)
+                    s.get_outputs(t + h)
                 _publish(publish, sink, t + h)
             else:
                 _publish(publish, sink, t + h)  # values of the steps that end at t + h
                 for s in due:
-                    s.pull(t)
-                    s.advance(t)
+                    s.set_inputs(t)
+                    s.step_fmu(t)
                     if s.period == 1:
-                        s.push(t + h)
+                        s.get_outputs(t + h)
             if (k + 1) % every == 0:
                 keep(_sample(t0 + (k + 1) * h, record, sink, fresh=False))
             if progress and (k + 1) % 1000 == 0:

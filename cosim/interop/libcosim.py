@@ -120,38 +120,8 @@ def run_ssp_in_libcosim(ssp_path: Path, step: float, stop_time: float,
     number of nanoseconds; it replaces the file's OSP base step, while each component's
     ``osp:StepSizeHint`` still sets its own step (decimation factor).
 
-    What libcosim does, read from its sources (ssp_loader.cpp, ssp_parser.cpp,
-    fixed_step_algorithm.cpp, slave_simulator.cpp) and checked against our master:
-
-    * Start values from the first parameter set of each component are set in the
-      instantiated state, before fmi2SetupExperiment/fmi2EnterInitializationMode (ours set
-      them in initialisation mode; our FMUs give the same result either way).
-    * Initialisation: in initialisation mode it runs N rounds (N = number of FMUs plus
-      functions) of "set inputs, get outputs, transfer along every connection", then sets
-      the inputs once more, calls fmi2ExitInitializationMode, gets the outputs and transfers
-      them. Our master makes one Gauss-Seidel pass in initialisation mode and another after
-      leaving it; for FMUs whose initial outputs settle within those passes (no algebraic
-      loop, as the master requires) both hand the same inputs to the first step.
-    * Stepping is Jacobi: every due FMU receives the values transferred after the previous
-      step (inputs are cached and set just before fmi2DoStep), all step in parallel, then the
-      outputs are read and transferred. A linear transformation is a libcosim function
-      computed right after the transfer, in the same step, so it adds no delay. With equal
-      steps this is our master's "jacobi", call for call.
-    * Times are integer nanoseconds, and fmi2DoStep gets ``currentCommunicationPoint =
-      double(t_k)`` and ``communicationStepSize = double(t_k + h) - double(t_k)``: a
-      difference of two rounded times, not h. From t = 8 ms on (at h = 1 ms) this step size
-      is h +- 1 ulp of t (e.g. 0.0009999999999999992), whereas our master passes h itself.
-      That is the only difference from our master: the results are bit-identical up to the
-      first step where the two step sizes differ and then agree to ~1e-15 (the RK4 plants
-      integrate over a step size 1e-16 off).
-    * Multi-rate (StepSizeHint = m base steps): an FMU steps once every m base steps with
-      step m h; a connection is transferred only at multiples of lcm(m_source, m_target)
-      base steps, and only from an FMU that has finished its step. When the periods divide
-      one another (1 and 2, 2 and 4) this equals our master, which publishes a slow FMU's
-      outputs at the end of its step. When they do not (2 and 3), libcosim holds the value
-      until the lcm (6 base steps) although the target steps at 3, while our master hands it
-      over at the target's next step; the results then differ from the first lcm on.
-    * Seconds in the SSD are converted to ns with truncation (see the module docstring).
+    How libcosim's schedule, initialisation and time arithmetic differ from our master's is
+    in ``reports/libcosim_semantics.md``.
     """
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
