@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -163,6 +163,10 @@ class Scenario:
                       algorithm=self.algorithm if algorithm is None else algorithm)
         check_experiment(new)
         return new
+
+
+#: The experiment's defaults, as the Scenario class declares them.
+DEFAULTS = {f.name: f.default for f in fields(Scenario) if f.name in _EXPERIMENT_KEYS}
 
 
 def single(fmu: Path, parameters: dict[str, Value] | None = None, stop_time: float = 1.0,
@@ -413,16 +417,16 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
     if not isinstance(variables, list):
         raise InputError(f"{source}: [record] variables = {variables!r}: expected an array of "
                          "'instance.variable' strings")
-    algorithm = exp.get("algorithm", "gauss-seidel")
+    algorithm = exp.get("algorithm", DEFAULTS["algorithm"])
     if not isinstance(algorithm, str):
         raise InputError(f"{source}: [experiment] algorithm = {algorithm!r}: expected one of "
                          f"{', '.join(ALGORITHMS)}")
     where = f"{source}: [experiment]"
     scenario = Scenario(
         instances=tuple(instances), connections=tuple(connections),
-        stop_time=_time(exp.get("stop_time", 1.0), where, "stop_time"),
-        step=_time(exp.get("step", 1e-3), where, "step"),
-        start_time=_time(exp.get("start_time", 0.0), where, "start_time"),
+        stop_time=_time(exp.get("stop_time", DEFAULTS["stop_time"]), where, "stop_time"),
+        step=_time(exp.get("step", DEFAULTS["step"]), where, "step"),
+        start_time=_time(exp.get("start_time", DEFAULTS["start_time"]), where, "start_time"),
         algorithm=algorithm,
         record_interval=None if rec.get("interval") is None else _time(
             rec["interval"], f"{source}: [record]", "interval"),

@@ -32,11 +32,10 @@ from xml.etree import ElementTree as ET
 
 from ..errors import InputError
 from ..safe_zip import ByteBudget, check_directory, copy_entry, extract_limits
-from ..scenario import ALGORITHMS, Connection, Instance, Scenario, check_experiment
+from ..scenario import ALGORITHMS, DEFAULTS, Connection, Instance, Scenario, check_experiment
 from .ssp_format import (FMU_TYPE, NESTED_SEPARATOR, OSP_TYPE, PARAMETER_SET_TYPE, SSC_NS,
                          SSD_NAME, SSD_NS, UAMS_NS, UAMS_TYPE, annotations, q)
 
-DEFAULT_STEP = 1e-3
 DEFAULT_ALGORITHM = "jacobi"  # libcosim's fixed-step algorithm is a Jacobi scheme
 DEFAULT_DURATION = 1.0  # [s] stop time - start time when neither the file nor the caller says
 _SOURCES = ("output", "calculatedParameter")
@@ -405,7 +404,7 @@ def import_ssp(path: Path, step: float | None = None, stop_time: float | None = 
         The ``.ssp`` archive (nothing is extracted: instances name the archive and their
         FMU's entry, ``Instance.member``) or the ``.ssd`` file (FMUs relative to it).
     step
-        Base step [s] for files that do not give one (default 1e-3 s).
+        Base step [s] for files that do not give one (default: the scenario default, :data:`cosim.scenario.DEFAULTS`).
     stop_time
         Stop time [s] for files whose ``DefaultExperiment`` has no ``stopTime``; without it,
         start time + 1 s. A file's own stop time is kept (override it with
@@ -468,7 +467,7 @@ def _scenario(reader: _Reader, root: ET.Element, path: Path, step: float | None,
     start_time = 0.0 if start_time is None else start_time
     if file_stop is None:
         file_stop = stop_time if stop_time is not None else start_time + DEFAULT_DURATION
-    settings = dict(step=step if step is not None else DEFAULT_STEP, algorithm=DEFAULT_ALGORITHM,
+    settings = dict(step=step if step is not None else DEFAULTS["step"], algorithm=DEFAULT_ALGORITHM,
                     record_interval=None, record=())
     ours = annotations(experiment, UAMS_TYPE) or annotations(root, UAMS_TYPE)
     if ours:
