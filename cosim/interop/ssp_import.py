@@ -404,7 +404,8 @@ def import_ssp(path: Path, step: float | None = None, stop_time: float | None = 
         The ``.ssp`` archive (nothing is extracted: instances name the archive and their
         FMU's entry, ``Instance.member``) or the ``.ssd`` file (FMUs relative to it).
     step
-        Base step [s] for files that do not give one (default: the scenario default, :data:`cosim.scenario.DEFAULTS`).
+        Base step [s] for files that do not give one (default: the scenario's default,
+        :data:`cosim.scenario.DEFAULTS`).
     stop_time
         Stop time [s] for files whose ``DefaultExperiment`` has no ``stopTime``; without it,
         start time + 1 s. A file's own stop time is kept (override it with
