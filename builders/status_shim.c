@@ -9,6 +9,19 @@
  * fmi2Error/fmi2Fatal during a call and then returns at least fmi2Error from that call.
  * Errors and warnings always reach the importer's logger; other messages only when the
  * importer switched logging on.
+ *
+ * Teardown. pythonfmu 0.7 keeps its interpreter state in a global std::shared_ptr and resets
+ * it twice when a process exits: the C++ static destructor (an exit handler) releases it
+ * without emptying the pointer, then the library's ELF destructor (run later, by the dynamic
+ * loader's _dl_fini) assigns nullptr to the destroyed pointer and releases the freed block a
+ * second time, decrementing a counter inside freed heap memory. That write corrupts the
+ * allocator's free lists at random (glibc aborts with "corrupted double-linked list" and
+ * friends). The library is never really unloaded before exit (its C++ unique symbols make
+ * it undeletable), so this exit path is the one every run takes. The adapter therefore
+ * empties pythonfmu's pointer itself, through pythonfmu's own exported
+ * finalizePythonInterpreter, before either of those two runs: from an exit handler
+ * registered after pythonfmu's (exit handlers run last-registered first), and when the
+ * adapter is unloaded.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -28,7 +41,10 @@ typedef struct {
 #undef FMI2_FN
 } Inner;
 
+typedef void FinalizeFunction(void);
+
 static Inner inner;
+static FinalizeFunction *inner_finalize = NULL;  /* pythonfmu's finalizePythonInterpreter */
 static int inner_loaded = 0;
 static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
 static char load_error[512] = "";
@@ -41,6 +57,15 @@ typedef struct {
     fmi2Boolean user_logging;
     int failed_in_call;                  /* an Error/Fatal message was logged in this call */
 } Wrapper;
+
+/* Empty pythonfmu's interpreter-state pointer, once, through pythonfmu's own reset (the
+ * shared pointer is released exactly once and left empty, so pythonfmu's static destructor
+ * and ELF destructor find nothing to release). */
+static void release_python_state(void) {
+    FinalizeFunction *finalize = inner_finalize;
+    inner_finalize = NULL;
+    if (finalize) finalize();
+}
 
 static void load_inner_once(void) {
     Dl_info info;
@@ -66,6 +91,18 @@ static void load_inner_once(void) {
                        dlclose(inner.handle); inner.handle = NULL; return; }
 #include "status_shim_functions.h"
 #undef FMI2_FN
+    /* Exported by pythonfmu 0.7 (see the teardown note at the top); without it (another
+     * pythonfmu) there is nothing of pythonfmu's to release early. */
+    inner_finalize = (FinalizeFunction *)dlsym(inner.handle, "finalizePythonInterpreter");
+    /* Registered after pythonfmu's static destructors (registered while dlopen ran), so it
+     * runs before them at exit; in a shared library, atexit handlers also run at dlclose. */
+    if (atexit(release_python_state) != 0) {
+        snprintf(load_error, sizeof(load_error), "cannot register the adapter's exit handler");
+        inner_finalize = NULL;
+        dlclose(inner.handle);
+        inner.handle = NULL;
+        return;
+    }
     inner_loaded = 1;
 }
 
@@ -75,8 +112,11 @@ static int load_inner(void) {
     return inner_loaded;
 }
 
-/* Release pythonfmu's binary when this library is unloaded. */
+/* Release pythonfmu's state, then its binary, when this library is unloaded (this destructor
+ * runs before the atexit handlers of this library that dlclose runs, so the state is
+ * released while pythonfmu's binary is still loaded). */
 __attribute__((destructor)) static void unload_inner(void) {
+    release_python_state();
     if (inner.handle) dlclose(inner.handle);
     inner.handle = NULL;
     inner_loaded = 0;
