@@ -3,8 +3,10 @@
 pythonfmu 0.7 released its interpreter-state block twice when the process exited (see the
 teardown note in builders/status_shim.c): the second release wrote into freed heap memory,
 which glibc noticed only now and then (``corrupted double-linked list``, after the results
-were written). The loop repeats the command line of the report; valgrind sees the write into
-freed memory in every run, so the valgrind checks fail on every run of a broken build.
+were written). The loop repeats the command line of the report; it fails only when glibc
+happens to unlink the damaged free chunk before the process ends, which depends on the heap's
+history and is rare on some machines. Valgrind sees the write into freed memory in every run:
+the valgrind checks fail on every run of a broken build.
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ STOP_TIME, STEP = 10.0, 0.016  # the command line of the report: 625 communicati
 HEAP_ERRORS = ("corrupted", "double free", "free()", "Aborted")
 
 VALGRIND = shutil.which("valgrind")
-VALGRIND_STOP_TIME = 1.6  # 100 steps: valgrind runs Python some 30 times slower
+VALGRIND_STOP_TIME = 1.6  # 100 steps: valgrind slows Python down many times over
 # how valgrind describes an access to a heap block after it was freed
 FREED_ACCESS = re.compile(r"Address 0x[0-9A-Fa-f]+ is .* free'd")
 
@@ -35,7 +37,7 @@ KEPT_LOADED = """
 import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
-fmu, unzipdir = sys.argv[1], sys.argv[2]
+fmu, unzipdir, steps, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
 md = read_model_description(fmu)
 slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu, unzipdir),
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
@@ -43,8 +45,8 @@ slave.instantiate()
 slave.setupExperiment(startTime=0.0)
 slave.enterInitializationMode()
 slave.exitInitializationMode()
-for k in range(100):
-    slave.doStep(currentCommunicationPoint=k * 0.016, communicationStepSize=0.016)
+for k in range(steps):
+    slave.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
 slave.terminate()
 slave.fmi2FreeInstance(slave.component)
 print("freed, binary still loaded")
@@ -54,7 +56,7 @@ print("freed, binary still loaded")
 MASTER = """
 import sys
 from cosim import master, scenario
-s = scenario.from_dict({"experiment": {"stop_time": 1.6, "step": 0.016},
+s = scenario.from_dict({"experiment": {"stop_time": float(sys.argv[3]), "step": float(sys.argv[4])},
                         "instances": {"plant": {"fmu": sys.argv[1]}},
                         "record": {"variables": ["plant.q1", "plant.q2"]}})
 print(len(master.run(s, out_dir=sys.argv[2]).data), "rows")
@@ -92,13 +94,16 @@ def test_command_line_runs_end_cleanly(pendubot_dir, tmp_path):
 def _importer_command(importer: str, fmu_dir: Path, tmp_path: Path) -> tuple[list[str], str]:
     """Python's arguments for one importer's run, and what it prints when the run completed."""
     fmu = str(fmu_dir / "Pendubot.fmu")
+    steps = round(VALGRIND_STOP_TIME / STEP)
     if importer == "cosim simulate":
         return (["-m", "cosim.cli", "simulate", "Pendubot", "--fmu-dir", str(fmu_dir),
                  "--stop-time", str(VALGRIND_STOP_TIME), "--step", str(STEP),
-                 "--out", str(tmp_path / "pendubot.csv")], "101 rows")
+                 "--out", str(tmp_path / "pendubot.csv")], f"{steps + 1} rows")
     if importer == "binary kept loaded until exit":
-        return ["-c", KEPT_LOADED, fmu, str(tmp_path / "unzipped")], "freed, binary still loaded"
-    return ["-c", MASTER, fmu, str(tmp_path / "run")], "101 rows"
+        return (["-c", KEPT_LOADED, fmu, str(tmp_path / "unzipped"), str(steps), str(STEP)],
+                "freed, binary still loaded")
+    return (["-c", MASTER, fmu, str(tmp_path / "run"), str(VALGRIND_STOP_TIME), str(STEP)],
+            f"{steps + 1} rows")
 
 
 @pytest.mark.slow
