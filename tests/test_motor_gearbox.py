@@ -1,6 +1,8 @@
 """SRV02 motor-gearbox model: limits, no-load speed, stall torque and power balance."""
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from fmus.models import motor_gearbox as mg
@@ -44,3 +46,27 @@ def test_equivalent_damping_matches_thesis_B_eq():
 def test_invalid_parameters(name, value):
     with pytest.raises(ParameterError, match=name):
         mg.MotorGearboxParameters(**{**mg.TABLE_4_3_MOTOR, name: value})
+
+
+@pytest.mark.parametrize("name,value,bound", [
+    ("km", 1e308, "<= 100"), ("kt", 1e308, "<= 100"), ("Kg", 1e308, "<= 1e4"),
+    ("Rm", 1e-300, ">= 1e-4"), ("Rm", 1e308, "<= 1e4"), ("V_max", 1e308, "<= 1e4"),
+])
+def test_finite_parameters_outside_the_physical_range(name, value, bound):
+    """Finite values that made the torque overflow (issue #9: km = 1e308 gave tau = nan) are
+    refused by their range, named with the value and the bound."""
+    with pytest.raises(ParameterError) as err:
+        mg.MotorGearboxParameters(**{**mg.TABLE_4_3_MOTOR, name: value})
+    assert err.value.name == name and err.value.value == value and bound in err.value.expected
+
+
+def test_the_physical_range_keeps_the_torque_finite():
+    """At the corners of the parameter ranges that maximise the torque, with the voltage at
+    its limit and a load-shaft speed of 1000 rad/s, the torque and current are finite: the
+    ranges bound what reaches the arithmetic (a huge speed input is left to the FMU's output
+    check)."""
+    extreme = mg.MotorGearboxParameters(eta_g=1.0, eta_m=1.0, Kg=1e4, kt=100.0, km=100.0,
+                                        Rm=1e-4, V_max=1e4)
+    for V, omega in ((1e4, -1e3), (-1e4, 1e3)):
+        assert math.isfinite(mg.load_torque(extreme, V, omega))
+        assert math.isfinite(mg.armature_current(extreme, V, omega))

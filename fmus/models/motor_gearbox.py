@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .validation import EFFICIENCY, NON_NEGATIVE, POSITIVE, Rule, check_all
+from .validation import (BACK_EMF_CONSTANT, EFFICIENCY, GEAR_RATIO, MOTOR_CONSTANT, RESISTANCE,
+                         VOLTAGE_LIMIT, Rule, check_all)
 
 #: Table 4.3 of the thesis, motor-gearbox part (SI units), and the amplifier's range.
 TABLE_4_3_MOTOR: dict[str, float] = dict(
@@ -22,8 +23,8 @@ TABLE_4_3_MOTOR: dict[str, float] = dict(
 )
 
 RULES: dict[str, Rule] = dict(
-    eta_g=EFFICIENCY, eta_m=EFFICIENCY, Kg=POSITIVE, kt=POSITIVE, km=NON_NEGATIVE,
-    Rm=POSITIVE, V_max=POSITIVE,
+    eta_g=EFFICIENCY, eta_m=EFFICIENCY, Kg=GEAR_RATIO, kt=MOTOR_CONSTANT, km=BACK_EMF_CONSTANT,
+    Rm=RESISTANCE, V_max=VOLTAGE_LIMIT,
 )
 
 

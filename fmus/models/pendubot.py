@@ -28,7 +28,8 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from . import lagrangian_2dof as two_dof
-from .validation import FINITE, NON_NEGATIVE, POSITIVE, ParameterError, Rule, check_all
+from .validation import (GRAVITY, GROUPED_INERTIA, GROUPED_MOMENT, GROUPED_PRODUCT, INERTIA, LENGTH,
+                         MASS, VISCOUS_FRICTION, ParameterError, Rule, check_all)
 
 #: Table 4.1 of the thesis (SI units).
 TABLE_4_1: dict[str, float] = dict(
@@ -43,12 +44,13 @@ APPENDIX_F_THETA: dict[str, float] = dict(
 )
 
 PHYSICAL_RULES: dict[str, Rule] = dict(
-    m1=POSITIVE, m2=POSITIVE, l1=POSITIVE, l2=POSITIVE, lc1=POSITIVE, lc2=POSITIVE,
-    I1=NON_NEGATIVE, I2=NON_NEGATIVE, mu1=NON_NEGATIVE, mu2=NON_NEGATIVE, g=NON_NEGATIVE,
+    m1=MASS, m2=MASS, l1=LENGTH, l2=LENGTH, lc1=LENGTH, lc2=LENGTH,
+    I1=INERTIA, I2=INERTIA, mu1=VISCOUS_FRICTION, mu2=VISCOUS_FRICTION, g=GRAVITY,
 )
 THETA_RULES: dict[str, Rule] = dict(
-    theta1=POSITIVE, theta2=POSITIVE, theta3=FINITE, theta4=FINITE, theta5=FINITE,
-    mu1=NON_NEGATIVE, mu2=NON_NEGATIVE, g=NON_NEGATIVE,
+    theta1=GROUPED_INERTIA, theta2=GROUPED_INERTIA, theta3=GROUPED_PRODUCT,
+    theta4=GROUPED_MOMENT, theta5=GROUPED_MOMENT,
+    mu1=VISCOUS_FRICTION, mu2=VISCOUS_FRICTION, g=GRAVITY,
 )
 
 UPRIGHT: tuple[float, float, float, float] = (math.pi / 2, 0.0, 0.0, 0.0)

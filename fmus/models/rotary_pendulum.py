@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from . import lagrangian_2dof as two_dof
-from .validation import NON_NEGATIVE, POSITIVE, ParameterError, Rule, check_all
+from .validation import (GRAVITY, INERTIA, LENGTH, MASS, VISCOUS_FRICTION, ParameterError, Rule,
+                         check_all)
 
 #: Table 4.3 of the thesis, mechanical part (SI units); g as in the appendix code.
 TABLE_4_3: dict[str, float] = dict(
@@ -39,8 +40,8 @@ TABLE_4_3: dict[str, float] = dict(
 )
 
 RULES: dict[str, Rule] = dict(
-    mp=POSITIVE, Lr=POSITIVE, Lp=POSITIVE, Jr=NON_NEGATIVE, Jp=NON_NEGATIVE,
-    Br=NON_NEGATIVE, Bp=NON_NEGATIVE, g=NON_NEGATIVE,
+    mp=MASS, Lr=LENGTH, Lp=LENGTH, Jr=INERTIA, Jp=INERTIA,
+    Br=VISCOUS_FRICTION, Bp=VISCOUS_FRICTION, g=GRAVITY,
 )
 
 UPRIGHT: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)

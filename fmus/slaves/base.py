@@ -120,13 +120,13 @@ class UamsSlave(Fmi2Slave):
             if parameter:
                 self._refuse_after_init(name, value)
             if not math.isfinite(value):
-                raise SlaveError(f"{kind} {name} = {value!r} refused: expected a finite value{where}")
+                raise SlaveError(f"{kind} {name} = {value!r}{where} refused: expected a finite value")
             if rule is not None:
                 try:
                     rule.check(name, value)
                 except ParameterError as err:
-                    raise SlaveError(f"{kind} {name} = {value!r} refused: expected "
-                                     f"{err.expected}{where}") from None
+                    raise SlaveError(f"{kind} {name} = {value!r}{where} refused: expected "
+                                     f"{err.expected}") from None
             setattr(self, name, value)
         return setter
 

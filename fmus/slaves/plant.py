@@ -4,7 +4,7 @@ from __future__ import annotations
 from typing import Callable, Sequence
 
 from ..models.integration import advance
-from ..models.validation import POSITIVE
+from ..models.validation import INITIAL_ANGLE, INITIAL_RATE, SUBSTEP
 
 from .base import SlaveError, UamsSlave
 
@@ -20,19 +20,21 @@ class PlantSlave(UamsSlave):
 
     state_names: tuple[str, str, str, str]
     state_units = ("rad", "rad", "rad/s", "rad/s")
+    initial_rules = (INITIAL_ANGLE, INITIAL_ANGLE, INITIAL_RATE, INITIAL_RATE)
 
     def declare_state(self, descriptions: Sequence[str], initial: Sequence[float]) -> None:
         """Outputs for the state and ``<name>_0`` parameters for the initial state."""
         for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
             self.real_output(name, unit, text, x0)
-        for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
+        for name, unit, text, x0, rule in zip(self.state_names, self.state_units, descriptions,
+                                              initial, self.initial_rules):
             # during initialisation the state outputs are the initial values (InitialUnknowns)
-            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}",
+            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}", rule,
                                 on_set=lambda value, name=name: setattr(self, name, value))
         self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
         self.real_parameter("max_substep", 1e-3, "s",
                             "longest internal RK4 step taken inside one communication step",
-                            POSITIVE)
+                            SUBSTEP)
 
     def build(self):
         """Return the model parameter object (raises ParameterError when invalid)."""

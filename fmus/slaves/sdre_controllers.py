@@ -16,7 +16,7 @@ from ..models import sdc
 from ..models import designs
 from ..models import sliding_mode as sm
 from ..models.sdre import MODES, ControllerFailure, Design, IntegralAction, Tracker
-from ..models.validation import NON_NEGATIVE, POSITIVE
+from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
 from . import motor_gearbox as motor_slave
 from . import pendubot as pendubot_slave
@@ -76,7 +76,7 @@ class SdreController(UamsSlave):
         self.real_parameter("min_controllability", 1e-9, None,
                             "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
-        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", POSITIVE)
+        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", SUBSTEP)
         self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
                             "faster than real time (1: the thesis's form)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
