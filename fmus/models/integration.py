@@ -5,6 +5,12 @@ co-simulation master delivers it) and advance with the classical fourth-order Ru
 method on a sub-step no longer than ``max_substep``. The sub-step count is
 ``ceil(h / max_substep)``, so the accuracy does not depend on the communication step chosen by
 the master.
+
+The work of one step is bounded: a step that needs more than ``MAX_SUBSTEPS`` sub-steps is
+refused (:class:`TooManySubsteps`) instead of computed, so a call can never run for an
+unbounded time whatever ``h`` and ``max_substep`` are. 100 000 sub-steps (400 000 evaluations
+of the derivative) still allow a 100 s step at the default 1 ms sub-step and a 10 ms step at
+the shortest sub-step the parameter rules accept (:data:`fmus.models.validation.MIN_SUBSTEP`).
 """
 from __future__ import annotations
 
@@ -13,6 +19,19 @@ from typing import Callable, Sequence
 
 State = tuple[float, ...]
 Derivative = Callable[[Sequence[float]], State]
+
+MAX_SUBSTEPS = 100_000
+
+
+class TooManySubsteps(ValueError):
+    """A step ``h`` [s] whose ``h / max_substep`` exceeds the bound ``limit``."""
+
+    def __init__(self, h: float, max_substep: float, limit: int):
+        self.h, self.max_substep, self.limit = h, max_substep, limit
+        super().__init__(
+            f"communication step {h!r} s refused: with max_substep = {max_substep!r} s it needs "
+            f"{h / max_substep:.6g} sub-steps, more than the {limit} one step may take (use a "
+            "shorter communication step or a longer max_substep)")
 
 
 def rk4(f: Derivative, x: Sequence[float], h: float) -> State:
@@ -25,13 +44,23 @@ def rk4(f: Derivative, x: Sequence[float], h: float) -> State:
                  for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
 
 
-def substeps(h: float, max_substep: float) -> int:
-    """Number of equal sub-steps of length at most ``max_substep`` that make up ``h``."""
-    return max(1, math.ceil(h / max_substep - 1e-9))
+def substeps(h: float, max_substep: float, limit: int = MAX_SUBSTEPS) -> int:
+    """Number of equal sub-steps of length at most ``max_substep`` [s] that make up ``h`` [s].
+
+    Raises
+    ------
+    TooManySubsteps
+        If that number exceeds ``limit`` (also when ``h / max_substep`` overflows).
+    """
+    ratio = h / max_substep
+    if not ratio - 1e-9 <= limit:  # the count below is at most limit; NaN and inf are refused
+        raise TooManySubsteps(h, max_substep, limit)
+    return max(1, math.ceil(ratio - 1e-9))
 
 
 def advance(f: Derivative, x: Sequence[float], h: float, max_substep: float) -> State:
-    """Advance ``x`` by ``h`` seconds with RK4 on ``substeps(h, max_substep)`` equal sub-steps."""
+    """Advance ``x`` by ``h`` seconds with RK4 on ``substeps(h, max_substep)`` equal sub-steps
+    (raises :class:`TooManySubsteps` beyond :data:`MAX_SUBSTEPS`)."""
     n = substeps(h, max_substep)
     dt = h / n
     state = tuple(x)

@@ -50,12 +50,15 @@ import numpy as np
 import slycot
 from slycot.exceptions import SlycotError
 
-from .integration import substeps
+from .integration import TooManySubsteps, substeps
 from .sdc import with_integrator
 
 Factorization = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 MODES = ("online", "algebraic", "lqr", "preview")
-MAX_SUBSTEPS = 10_000  # per step of the online mode; beyond, the Riccati state counts as diverged
+#: Sub-steps of the online mode's RK4 in one step: more than this many for the given
+#: max_substep is refused (integration.TooManySubsteps), more for stability (the flow too
+#: stiff) counts as a divergence of the Riccati state (ControllerFailure).
+MAX_SUBSTEPS = 10_000
 
 
 class ControllerFailure(RuntimeError):
@@ -159,15 +162,25 @@ def advance_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, d
     the closed loop A - B R^-1 B^T P, so with rho its spectral radius the sub-step keeps
     2 rho dt <= 2.5, inside RK4's stability interval (2.78 on the real axis). Far from the
     Riccati solution (after a jump of the state, say) this takes more sub-steps instead of
-    diverging.
+    diverging. At most :data:`MAX_SUBSTEPS` sub-steps are taken.
+
+    Raises
+    ------
+    ControllerFailure
+        If stability needs more than :data:`MAX_SUBSTEPS` sub-steps.
+    TooManySubsteps
+        If ``h / max_substep`` alone exceeds :data:`MAX_SUBSTEPS` (a step too long for the
+        chosen sub-step, not a failure of the controller).
     """
     brb = design.brb(b)  # held over the step, as A, B and r are
     args = (a, brb, design.ctqc, design.ctq @ ref, known)
     rho = float(np.max(np.abs(np.linalg.eigvals(a - brb @ p))))
-    n = max(substeps(h, max_substep), math.ceil(2.0 * rho * h / 2.5))
-    if n > MAX_SUBSTEPS:
+    stable = 2.0 * rho * h / 2.5  # sub-steps RK4's stability needs
+    if not stable <= MAX_SUBSTEPS:  # also NaN or inf
         raise ControllerFailure(f"the Riccati state is too stiff to integrate: the closed loop's "
-                                f"spectral radius {rho:.3g} 1/s needs {n} sub-steps in {h:g} s")
+                                f"spectral radius {rho:.3g} 1/s needs {stable:.3g} sub-steps in "
+                                f"{h:g} s, more than {MAX_SUBSTEPS}")
+    n = max(substeps(h, max_substep, MAX_SUBSTEPS), math.ceil(stable))
     dt = h / n
     for _ in range(n):
         k1 = _rates(p, z, *args)
@@ -254,8 +267,11 @@ class Tracker:
             return
         gamma = self.online_speed  # h of plant time is gamma h of the flow's time
         with np.errstate(over="ignore", invalid="ignore"):  # a divergence is reported below
-            p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
-                                  ref, gamma * h, gamma * self.max_substep, evaluated["_known"])
+            try:
+                p, z = advance_online(self.p, self.z, evaluated["_a"], evaluated["_b"], self.design,
+                                      ref, gamma * h, gamma * self.max_substep, evaluated["_known"])
+            except TooManySubsteps as err:  # named in the plant's time, as the caller gave it
+                raise TooManySubsteps(h, self.max_substep, err.limit) from None
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
                                     f"> {self.p_max:g}) at x = {np.round(x, 6).tolist()}")

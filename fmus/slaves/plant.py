@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-from ..models.integration import advance
+from ..models.integration import MAX_SUBSTEPS, TooManySubsteps, advance
 from ..models.validation import INITIAL_ANGLE, INITIAL_RATE, SUBSTEP
 
 from .base import SlaveError, UamsSlave
@@ -33,7 +33,8 @@ class PlantSlave(UamsSlave):
                                 on_set=lambda value, name=name: setattr(self, name, value))
         self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
         self.real_parameter("max_substep", 1e-3, "s",
-                            "longest internal RK4 step taken inside one communication step",
+                            "longest internal RK4 step taken inside one communication step "
+                            f"(one step may take at most {MAX_SUBSTEPS} of them)",
                             SUBSTEP)
 
     def build(self):
@@ -61,6 +62,9 @@ class PlantSlave(UamsSlave):
     def step(self, t: float, h: float) -> None:
         if not self.initialized:
             raise SlaveError("fmi2DoStep before fmi2ExitInitializationMode")
-        x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
+        try:
+            x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
+        except TooManySubsteps as err:
+            raise SlaveError(str(err)) from None
         self.check_finite(t + h, dict(zip(self.state_names, x)))
         self.publish(x)

@@ -15,7 +15,8 @@ from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models import designs
 from ..models import sliding_mode as sm
-from ..models.sdre import MODES, ControllerFailure, Design, IntegralAction, Tracker
+from ..models.integration import TooManySubsteps
+from ..models.sdre import MAX_SUBSTEPS, MODES, ControllerFailure, Design, IntegralAction, Tracker
 from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
 from . import motor_gearbox as motor_slave
@@ -76,7 +77,8 @@ class SdreController(UamsSlave):
         self.real_parameter("min_controllability", 1e-9, None,
                             "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
-        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", SUBSTEP)
+        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode; one "
+                            f"step may take at most {MAX_SUBSTEPS} of them)", SUBSTEP)
         self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
                             "faster than real time (1: the thesis's form)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
@@ -209,6 +211,8 @@ class SdreController(UamsSlave):
         if self.tracker is not None and not ev.get("failed"):
             try:
                 self.tracker.advance(ev["_x"], ev["_ref"], h, ev)
+            except TooManySubsteps as err:  # the step and max_substep, not the law: no safe mode
+                raise SlaveError(str(err)) from None
             except ControllerFailure as err:
                 self._safe_mode(err)
                 self._diverged = err  # the safe mode holds from now on
