@@ -1,5 +1,6 @@
-"""No call of our FMUs does unbounded work (project issue #9): sub-step counts beyond the
-bound are refused, through the real FMUs in FMPy."""
+"""Our FMUs never return a non-finite output with fmi2OK, and no call does unbounded work
+(project issue #9): finite but huge inputs that overflow an output, parameters outside their
+physical range, and sub-step counts beyond the bound, through the real FMUs in FMPy."""
 from __future__ import annotations
 
 import math
@@ -7,12 +8,16 @@ import math
 import pytest
 from fmpy.fmi1 import FMICallException
 
+from builders.catalog import CATALOG
+from cosim.errors import RunError
+from cosim.fmu_info import read_fmu
+from cosim.single_fmu import SingleRun, run_with_fmpy
 from fmus.models.integration import MAX_SUBSTEPS
 from fmus.models.sdre import MAX_SUBSTEPS as RICCATI_MAX_SUBSTEPS
 from fmus.models.validation import MIN_SUBSTEP
 from tests.fmi_harness import ERROR, Instance, instance
 
-ZERO = 2  # on_failure of the controllers: output zero
+HOLD, ZERO = 1, 2  # on_failure of the controllers
 
 
 def fails_once(inst: Instance, call, *words: str) -> str:
@@ -41,11 +46,117 @@ def refuses_steps(inst: Instance, *words: str) -> None:
     fails_once(inst, lambda: inst.slave.doStep(10.0, 1e-3), "failed earlier", *words)
 
 
+def real_outputs(inst: Instance) -> list[str]:
+    return [v.name for v in inst.info.description.modelVariables
+            if v.causality == "output" and v.type == "Real"]
+
+
 def initialised(inst: Instance, **start) -> Instance:
     inst.slave.enterInitializationMode()
     inst.set(**start)
     inst.slave.exitInitializationMode()
     return inst
+
+
+# -- the cases of issue #9 whose cause is a legal input -----------------------------------
+@pytest.mark.parametrize("on_failure", [0, HOLD, ZERO])
+def test_huge_reference_and_state_make_e_an_error_in_every_mode(fmu_paths, on_failure):
+    """r = 1e308, q2 = -1e308 are finite (legal at fmi2SetReal) but e = r - q2 overflows: the
+    read of e fails in the safe modes too (the choice of fmus/slaves/sdre_controllers.py)."""
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.set(on_failure=on_failure, r=1e308, q2=-1e308)  # legal inputs
+        c.slave.exitInitializationMode()  # e follows the inputs: it is checked when read
+        fails_once(c, lambda: c.get("e"), "output e = inf", "q2 = -1e+308", "r = 1e+308", "t = 0 s")
+        refuses_steps(c, "output e = inf")
+
+
+def test_huge_reference_in_a_single_run_fails_the_run(fmu_paths):
+    """What `cosim simulate SdrePendubot --set r=1e308 --set q2=-1e308 --set on_failure=2`
+    runs: it recorded e = inf on every row with success; now its first read fails."""
+    run = SingleRun(read_fmu(fmu_paths["SdrePendubot"]), ("tau", "e", "controllability", "J"),
+                    1e-3, 10, {"r": 1e308, "q2": -1e308, "on_failure": ZERO})
+    rows = []
+    with pytest.raises(RunError, match=r"SdrePendubot 'single': output e = inf \[rad\] at t = 0 s"):
+        run_with_fmpy(run, on_row=rows.append)
+    assert rows == []
+
+
+def test_safe_mode_input_stays_readable_while_e_is_not(fmu_paths):
+    """In the safe mode the control input itself is defined (zero): reading it alone is OK
+    and finite, while e, which has no meaningful value, fails."""
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        initialised(c, on_failure=ZERO)
+        c.set(r=1e308, q2=-1e308)
+        assert finite_read(c, "tau") == [0.0]
+        fails_once(c, lambda: c.get("tau", "e", "J"), "output e = inf")
+
+
+def test_motor_torque_overflow_from_a_legal_speed_is_an_error(fmu_paths):
+    """Kg = 1000 is a legal gear ratio and omega = 1e308 rad/s a legal (finite) input, but
+    the back-emf km Kg omega overflows: tau and I_m are refused in one message."""
+    with instance(fmu_paths["MotorGearbox"]) as m:
+        initialised(m, Kg=1e3)
+        m.set(omega=1e308)
+        message = fails_once(m, lambda: m.get("tau", "I_m", "V_applied"),
+                             "output tau = -inf [N.m]", "output I_m = -inf [A]", "omega = 1e+308")
+        assert "V_applied" not in message  # finite: not blamed
+        assert finite_read(m, "V_applied") == [0.0]
+        refuses_steps(m, "output tau = -inf")
+
+
+def test_state_feedback_overflow_is_an_error(fmu_paths):
+    with instance(fmu_paths["StateFeedback"]) as c:
+        initialised(c, k1=1e308)
+        c.set(x1=1e308)
+        fails_once(c, lambda: c.get("u"), "output u = -inf", "x1 = 1e+308")
+
+
+def test_plant_state_overflow_keeps_the_last_finite_outputs(fmu_paths):
+    with instance(fmu_paths["Pendubot"]) as p:
+        initialised(p)
+        before = finite_read(p, "q1", "q2", "dq1", "dq2", "energy")
+        p.set(tau=1e308)
+        fails_once(p, lambda: p.slave.doStep(0.0, 1e-3), "overflowed", "t = 0.001 s", "tau = 1e+308")
+        assert finite_read(p, "q1", "q2", "dq1", "dq2", "energy") == before
+        refuses_steps(p, "overflowed")
+
+
+def test_accumulated_cost_overflow_is_an_error_not_a_safe_mode(fmu_paths):
+    """J (no direct feedthrough) is checked at the end of the step that made it: a stage cost
+    of order 1e303 (r = 1e150) over a step of 1e10 s overflows it, also with on_failure = 2."""
+    with instance(fmu_paths["SdrePendubot"]) as c:
+        initialised(c, mode=2, on_failure=ZERO)
+        c.set(q1=math.pi / 2, r=1e150)
+        finite_read(c, "tau", "e", "J")
+        fails_once(c, lambda: c.slave.doStep(0.0, 1e10), "output J = inf", "t = 1e+10 s")
+        refuses_steps(c, "output J = inf")
+
+
+def test_reference_overflow_at_initialisation(fmu_paths):
+    """dr = A omega cos(omega t) overflows at t = 0: fmi2ExitInitializationMode fails."""
+    with instance(fmu_paths["Sine"]) as r:
+        r.slave.enterInitializationMode()
+        r.set(A=1e308, omega=2.0)
+        fails_once(r, r.slave.exitInitializationMode, "output dr = inf [rad/s]", "t = 0 s")
+        refuses_steps(r, "output dr = inf")
+
+
+def test_reference_overflow_during_a_step(fmu_paths):
+    """r = offset + A sin(omega t) with A = offset = 1e308 is finite at t = 0 and overflows
+    once sin(omega t) > 0.8: the step to t = 2 s (sin 1 = 0.84) fails."""
+    with instance(fmu_paths["Sine"]) as r:
+        initialised(r, A=1e308, offset=1e308, omega=0.5)
+        finite_read(r, "r", "dr")
+        fails_once(r, lambda: r.slave.doStep(0.0, 2.0), "output r = inf [rad]", "t = 2 s")
+        refuses_steps(r, "output r = inf")
+
+
+def test_non_finite_output_read_in_initialisation_mode_is_an_error(fmu_paths):
+    with instance(fmu_paths["Sine"]) as r:
+        r.slave.enterInitializationMode()
+        r.set(A=1e308, omega=2.0)
+        fails_once(r, lambda: r.get("r", "dr"), "output dr = inf")
 
 
 # -- bounded work per step ---------------------------------------------------------------
@@ -86,3 +197,16 @@ def test_overflowing_riccati_sub_step_count_is_a_controller_failure(fmu_paths):
         initialised(c, online_speed=1e308)
         c.set(q1=math.pi / 2)
         fails_once(c, lambda: c.slave.doStep(0.0, 1.0), "too stiff to integrate")
+
+
+# -- every FMU after a normal step ---------------------------------------------------------
+@pytest.mark.parametrize("name", list(CATALOG))
+def test_every_real_output_is_finite_after_a_normal_step(fmu_paths, name):
+    with instance(fmu_paths[name]) as inst:
+        initialised(inst)
+        names = real_outputs(inst)
+        assert names, name
+        finite_read(inst, *names)
+        inst.slave.doStep(0.0, 1e-3)
+        finite_read(inst, *names)
+        assert inst.sink.errors() == []

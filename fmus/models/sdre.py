@@ -65,6 +65,12 @@ class ControllerFailure(RuntimeError):
     """The controller cannot produce a meaningful input (message says which condition)."""
 
 
+def state_text(x: np.ndarray) -> str:
+    """x for a message, to 7 significant digits (rounding with np.round would overflow a
+    huge entry to inf)."""
+    return "[" + ", ".join(f"{float(v):.7g}" for v in x) + "]"
+
+
 @dataclass(frozen=True)
 class Design:
     """Weights Q = diag(q) [on e = r - C x], R [on u], output matrix C."""
@@ -234,11 +240,11 @@ class Tracker:
         else:
             a, b = self.factorize(x)
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-                raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {np.round(x, 6).tolist()}")
+                raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {state_text(x)}")
             with np.errstate(over="ignore", invalid="ignore"):
                 measure = controllability(a, b)
         if not measure >= self.min_controllability:  # also a NaN measure (A(x) overflowing)
-            raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {np.round(x, 6).tolist()}: "
+            raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {state_text(x)}: "
                                     f"controllability measure {measure:.3g} < {self.min_controllability:g}")
         if self.mode == "online":
             p, z = self.p, self.z
@@ -255,9 +261,9 @@ class Tracker:
             e = ref - self.design.c @ x
             stage_cost = 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u)
         if not np.isfinite(u):
-            raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
+            raise ControllerFailure(f"the control input is {u!r} at x = {state_text(x)}")
         if not np.isfinite(stage_cost):
-            raise ControllerFailure(f"the cost's integrand (eq. 3.4) overflows at x = {np.round(x, 6).tolist()}")
+            raise ControllerFailure(f"the cost's integrand (eq. 3.4) overflows at x = {state_text(x)}")
         return {"u": u, "controllability": measure, "stage_cost": stage_cost, "_a": a, "_b": b, "_known": known}
 
     def advance(self, x: np.ndarray, ref: np.ndarray, h: float, evaluated: dict) -> None:
@@ -274,7 +280,7 @@ class Tracker:
                 raise TooManySubsteps(h, self.max_substep, err.limit) from None
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
-                                    f"> {self.p_max:g}) at x = {np.round(x, 6).tolist()}")
+                                    f"> {self.p_max:g}) at x = {state_text(x)}")
         self.p, self.z = p, z
 
 

@@ -102,7 +102,7 @@ import numpy as np
 
 from .pendubot import PendubotParameters, bias_torques, mass_matrix
 from .sdc import sdc_state_to_pendubot, sinc
-from .sdre import ControllerFailure, Design, Tracker
+from .sdre import ControllerFailure, Design, Tracker, state_text
 
 #: First-block weights on e = r - (x1, x2, x3') and on v (module docstring, "Weights").
 DEFAULT_Q: tuple[float, float, float] = (2000.0, 1.0, 10.0)
@@ -241,7 +241,7 @@ class OptimalSlidingMode:
         nu = -self.k1 * math.sqrt(abs(sigma)) * _sign(sigma) + self.w
         u = nu / b
         if not math.isfinite(u):
-            raise ControllerFailure(f"the control input is {u!r} at x = {np.round(x, 6).tolist()}")
+            raise ControllerFailure(f"the control input is {u!r} at x = {state_text(x)}")
         return {"u": u, "sigma": sigma, "x_regular": xr, "ref": ref,
                 "controllability": inner["controllability"], "stage_cost": inner["stage_cost"],
                 "_tracker": inner}

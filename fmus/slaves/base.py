@@ -6,10 +6,31 @@
   Every entry point catches the problem, logs one message at fmi2Error status naming the FMU,
   the instance, the variable and the value, and the builder's status adapter turns that
   message into an fmi2Error return. After an error the instance stays failed: later steps
-  log the first error again and leave the outputs at their last finite values.
+  and fmi2ExitInitializationMode are refused, logging the first error again.
 * Non-finite inputs and parameters are refused at fmi2SetReal; a parameter's physical rule
   (from the FMI-free model) is applied there too, and the cross-checks at
   fmi2ExitInitializationMode.
+* No Real output is ever returned non-finite with fmi2OK. A finite input can still be too
+  large for the model (r = 1e308 makes e = r - q2 overflow), so outputs are checked where
+  they get their values:
+
+  - outputs without direct feedthrough (states, energy, accumulated cost, references...)
+    are fixed by fmi2ExitInitializationMode and by each fmi2DoStep until the next step, so
+    they are checked once, at the end of those calls: a non-finite one makes that call fail;
+  - outputs with direct feedthrough (``output_dependencies``: tau, e, controllability,
+    sigma, ...) are functions of the inputs the importer sets *after* the step, so a value
+    checked at the end of the step could still become non-finite before it is read, and
+    evaluating them there would cost a second evaluation of a controller per step at inputs
+    about to be replaced. They are checked when they are evaluated for the importer: every
+    fmi2GetReal checks the values it returns (a comparison per value, the values being
+    computed anyway), which also covers initialisation mode, where parameters still change.
+
+  Either way the call returns fmi2Error with one message naming the FMU, the instance, the
+  output, its value, the time and, for a feedthrough output, the inputs it follows from; the
+  instance is failed from then on. Plants check their new state and energy before
+  publishing them, so their outputs keep their last finite values; an output computed on
+  demand (e.g. a controller's e) stays non-finite while its inputs are, and every read of it
+  returns fmi2Error again.
 """
 from __future__ import annotations
 
@@ -57,8 +78,10 @@ class UamsSlave(Fmi2Slave):
         self.units: dict[str, str] = {}
         self.failure: str | None = None
         self.initialized = False
+        self.time = 0.0  # the present communication point [s]
         self._getters: dict | None = None
         self._setters: dict = {}
+        self._held: list[tuple[str, Callable[[], float]]] | None = None
 
     # -- declarations -------------------------------------------------------------------
     def _declare(self, kind, name: str, start, causality: Fmi2Causality,
@@ -198,9 +221,18 @@ class UamsSlave(Fmi2Slave):
     def get_real(self, vrs):
         getters = self._getters or self._real_accessors()[0]
         try:  # fast path; any problem is reported item by item below
-            return [float(getters[vr]()) for vr in vrs]
+            values = [float(getters[vr]()) for vr in vrs]
         except Exception:
-            return self._get(Real, float, "fmi2GetReal", vrs)
+            values = self._get(Real, float, "fmi2GetReal", vrs)
+        if not all(map(math.isfinite, values)):
+            self._refuse_non_finite(vrs, values)
+        return values
+
+    def _refuse_non_finite(self, vrs, values) -> None:
+        """fmi2GetReal found non-finite values: one error naming each (module docstring)."""
+        found = [(self.vars[vr], value) for vr, value in zip(vrs, values) if not math.isfinite(value)]
+        self.fail("; ".join(self._non_finite(var.name, value, var.causality.name)
+                            for var, value in found))
 
     def get_boolean(self, vrs):
         return self._get(Boolean, bool, "fmi2GetBoolean", vrs)
@@ -236,15 +268,42 @@ class UamsSlave(Fmi2Slave):
         self._guarded("fmi2DoStep", lambda: self._step(current_time, step_size))
         return True  # a failure has been logged at error status: the adapter returns fmi2Error
 
+    def setup_experiment(self, start_time: float, *args) -> None:
+        """fmi2SetupExperiment: the time starts at ``start_time`` [s]."""
+        self.time = start_time
+
     def _initialize(self) -> None:
         self.initialize()
         self.initialized = True
+        self._check_held_outputs()
 
     def _step(self, t: float, h: float) -> None:
         if not (math.isfinite(h) and h > 0.0):
             raise SlaveError(f"communication step {h!r} at t = {t!r} refused: expected a "
                              "finite step > 0 s")
+        self.time = t + h  # the outputs are those at the end of the step
         self.step(t, h)
+        self._check_held_outputs()
+
+    def _check_held_outputs(self) -> None:
+        """Raise SlaveError naming the first non-finite output without direct feedthrough
+        (the others are checked when read: module docstring)."""
+        if self._held is None:
+            self._held = [(var.name, var.getter) for var in self.vars.values()
+                          if isinstance(var, Real) and var.causality == Fmi2Causality.output
+                          and not self.output_dependencies.get(var.name)]
+        for name, getter in self._held:
+            value = getter()
+            if not math.isfinite(value):
+                raise SlaveError(self._non_finite(name, value, "output"))
+
+    def _non_finite(self, name: str, value: float, kind: str) -> str:
+        """The message for ``name`` = ``value`` (not finite) at the present time."""
+        unit = self.units.get(name)
+        inputs = ", ".join(f"{i} = {getattr(self, i)!r}" for i in self.output_dependencies.get(name, ()))
+        cause = f" (it follows directly from the inputs {inputs})" if inputs else ""
+        return (f"{kind} {name} = {value!r}{f' [{unit}]' if unit else ''} at t = {self.time:.9g} s"
+                f"{cause}: expected a finite value")
 
     def initialize(self) -> None:
         """Build the model from the parameters (called at fmi2ExitInitializationMode)."""
@@ -254,8 +313,15 @@ class UamsSlave(Fmi2Slave):
         raise NotImplementedError
 
     def check_finite(self, t: float, named: dict[str, float]) -> None:
-        """Raise SlaveError naming the first non-finite value in ``named``."""
+        """Raise SlaveError naming the first non-finite value in ``named`` (at time ``t`` [s])
+        and the present inputs."""
         for name, value in named.items():
             if not math.isfinite(value):
-                raise SlaveError(f"{name} became {value!r} at t = {t:.9g} s; the outputs keep their "
-                                 "last finite values")
+                raise SlaveError(f"{name} became {value!r} at t = {t:.9g} s{self.inputs_text()}; "
+                                 "the outputs keep their last finite values")
+
+    def inputs_text(self) -> str:
+        """' with the inputs a = 1.0, b = 2.0' (the present Real inputs), or '' if none."""
+        inputs = ", ".join(f"{v.name} = {getattr(self, v.name)!r}" for v in self.vars.values()
+                           if isinstance(v, Real) and v.causality == Fmi2Causality.input)
+        return f" with the inputs {inputs}" if inputs else ""

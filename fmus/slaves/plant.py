@@ -50,14 +50,18 @@ class PlantSlave(UamsSlave):
 
     def initialize(self) -> None:
         self.params = self.build()
-        x = tuple(getattr(self, f"{name}_0") for name in self.state_names)
-        self.publish(x)
+        self.publish(tuple(getattr(self, f"{name}_0") for name in self.state_names))
 
     def publish(self, x: Sequence[float]) -> None:
+        """Make ``x`` and its energy the outputs, unless one of them is not finite (then
+        SlaveError names it at the present time and the outputs keep their values)."""
+        self.check_finite(self.time, dict(zip(self.state_names, x)))
+        energy = self.energy_of(self.params, x)  # of a finite state: math.sin(inf) would raise
+        self.check_finite(self.time, {"energy": energy})
         self.x = tuple(x)
         for name, value in zip(self.state_names, x):
             setattr(self, name, value)
-        self.energy = self.energy_of(self.params, x)
+        self.energy = energy
 
     def step(self, t: float, h: float) -> None:
         if not self.initialized:
@@ -66,5 +70,8 @@ class PlantSlave(UamsSlave):
             x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
         except TooManySubsteps as err:
             raise SlaveError(str(err)) from None
-        self.check_finite(t + h, dict(zip(self.state_names, x)))
+        except (ValueError, ArithmeticError) as err:  # e.g. math.cos of an overflowed angle
+            raise SlaveError(f"the state overflowed within the step to t = {self.time:.9g} s "
+                             f"({err}){self.inputs_text()}; the outputs keep their last finite "
+                             "values") from None
         self.publish(x)

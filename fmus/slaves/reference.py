@@ -14,7 +14,6 @@ class ReferenceSlave(UamsSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.t = 0.0
         self._cached_t: float | None = None
         self._cached = (0.0, 0.0)
         self.real_output("r", "rad", self.r_description)
@@ -27,16 +26,13 @@ class ReferenceSlave(UamsSlave):
     def _now(self) -> tuple[float, float]:
         """signal(t) at the present time, computed once per step (r and dr read together);
         before initialisation it follows parameter changes."""
-        if not self.initialized or self._cached_t != self.t:
-            self._cached = self.signal(self.t)
-            self._cached_t = self.t
+        if not self.initialized or self._cached_t != self.time:
+            self._cached = self.signal(self.time)
+            self._cached_t = self.time
         return self._cached
 
     r = computed(lambda self: self._now()[0])
     dr = computed(lambda self: self._now()[1])
 
-    def setup_experiment(self, start_time: float, *args) -> None:
-        self.t = start_time
-
     def step(self, t: float, h: float) -> None:
-        self.t = t + h
+        """No state: the outputs follow the present time (the base class advances it)."""

@@ -3,6 +3,18 @@
 Model: :mod:`fmus.models.sdre` with the factorizations of :mod:`fmus.models.sdc`. The
 controller's output follows its inputs directly (u = -R^-1 B(x)^T (P x - z)); fmi2DoStep
 accumulates the cost and, in the online mode, integrates P and z over the step.
+
+Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
+Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
+that holds the last input or outputs zero, with one warning. Non-finite diagnostics are not
+covered by the safe modes: like every output of our FMUs (:mod:`fmus.slaves.base`), a
+non-finite e, controllability, J, sigma or Phi makes the call that would return it fail
+with fmi2Error, whatever ``on_failure`` is. A safe mode replaces the input of a law that
+failed by a defined one; a non-finite diagnostic has no such replacement: e = r - q2
+overflows only when the measured state or the reference is itself beyond any physical range
+(the plant or the reference source has failed, not the law), and J or Phi only when the
+cost or the integral has overflowed. Holding the last finite value instead would report a
+tracking error or a cost the loop does not have, with fmi2OK.
 """
 from __future__ import annotations
 
