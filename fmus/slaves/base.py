@@ -81,7 +81,7 @@ class UamsSlave(Fmi2Slave):
         self.time = 0.0  # the present communication point [s]
         self._getters: dict | None = None
         self._setters: dict = {}
-        self._held: list[tuple[str, Callable[[], float]]] | None = None
+        self._held: tuple[str, ...] | None = None  # outputs without direct feedthrough
 
     # -- declarations -------------------------------------------------------------------
     def _declare(self, kind, name: str, start, causality: Fmi2Causality,
@@ -289,11 +289,11 @@ class UamsSlave(Fmi2Slave):
         """Raise SlaveError naming the first non-finite output without direct feedthrough
         (the others are checked when read: module docstring)."""
         if self._held is None:
-            self._held = [(var.name, var.getter) for var in self.vars.values()
-                          if isinstance(var, Real) and var.causality == Fmi2Causality.output
-                          and not self.output_dependencies.get(var.name)]
-        for name, getter in self._held:
-            value = getter()
+            self._held = tuple(var.name for var in self.vars.values()
+                               if isinstance(var, Real) and var.causality == Fmi2Causality.output
+                               and not self.output_dependencies.get(var.name))
+        for name in self._held:  # a plain loop over getattr: the cheapest form, once per step
+            value = getattr(self, name)
             if not math.isfinite(value):
                 raise SlaveError(self._non_finite(name, value, "output"))
 

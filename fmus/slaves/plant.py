@@ -1,6 +1,7 @@
 """Shared FMI behaviour of the two-degree-of-freedom plants (Pendubot, rotary pendulum)."""
 from __future__ import annotations
 
+import math
 from typing import Callable, Sequence
 
 from ..models.integration import MAX_SUBSTEPS, TooManySubsteps, advance
@@ -55,9 +56,11 @@ class PlantSlave(UamsSlave):
     def publish(self, x: Sequence[float]) -> None:
         """Make ``x`` and its energy the outputs, unless one of them is not finite (then
         SlaveError names it at the present time and the outputs keep their values)."""
-        self.check_finite(self.time, dict(zip(self.state_names, x)))
+        if not all(map(math.isfinite, x)):
+            self.check_finite(self.time, dict(zip(self.state_names, x)))
         energy = self.energy_of(self.params, x)  # of a finite state: math.sin(inf) would raise
-        self.check_finite(self.time, {"energy": energy})
+        if not math.isfinite(energy):
+            self.check_finite(self.time, {"energy": energy})
         self.x = tuple(x)
         for name, value in zip(self.state_names, x):
             setattr(self, name, value)
