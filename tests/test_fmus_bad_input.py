@@ -78,6 +78,15 @@ def test_non_finite_input_returns_error_and_outputs_stay_finite(fmu_paths, capfd
     assert "Traceback" not in capfd.readouterr().err
 
 
+def test_setting_an_output_returns_error_and_keeps_it(fmu_paths):
+    with instance(fmu_paths["Pendubot"]) as inst:
+        inst.slave.enterInitializationMode()
+        inst.slave.exitInitializationMode()
+        before = inst.get("q1")
+        expect_error(inst, lambda: inst.set(q1=math.nan), "output q1 = nan refused")
+        assert inst.get("q1") == before
+
+
 def test_state_overflow_is_an_error_not_a_nan(fmu_paths, capfd):
     with instance(fmu_paths["Pendubot"]) as inst:
         inst.slave.enterInitializationMode()

@@ -114,9 +114,13 @@ class UamsSlave(Fmi2Slave):
                       f"{description} ({listing})", None, setter, Fmi2Initial.exact)
 
     def real_output(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
-        """A continuous Real output (initial = calculated)."""
+        """A continuous Real output (initial = calculated); fmi2SetReal on it is refused
+        (pythonfmu would otherwise give it a setter that stores any value, NaN included)."""
+        def refuse(value, name=name):
+            raise SlaveError(f"output {name} = {value!r} refused: an output is computed by the "
+                             "FMU; only inputs and parameters can be set")
         self._declare(Real, name, float(start), Fmi2Causality.output, Fmi2Variability.continuous,
-                      description, unit, None)
+                      description, unit, refuse)
 
     def real_parameter(self, name: str, start: float, unit: str | None, description: str,
                        rule: Rule | None = None,
