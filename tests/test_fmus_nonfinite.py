@@ -9,12 +9,10 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from builders.catalog import CATALOG
-from cosim.errors import RunError
-from cosim.fmu_info import read_fmu
-from cosim.single_fmu import SingleRun, run_with_fmpy
 from fmus.models.integration import MAX_SUBSTEPS
 from fmus.models.sdre import MAX_SUBSTEPS as RICCATI_MAX_SUBSTEPS
 from fmus.models.validation import MIN_SUBSTEP
+from tests.closed_loop import cosim
 from tests.fmi_harness import ERROR, Instance, instance
 
 HOLD, ZERO = 1, 2  # on_failure of the controllers
@@ -71,15 +69,15 @@ def test_huge_reference_and_state_make_e_an_error_in_every_mode(fmu_paths, on_fa
         refuses_steps(c, "output e = inf")
 
 
-def test_huge_reference_in_a_single_run_fails_the_run(fmu_paths):
-    """What `cosim simulate SdrePendubot --set r=1e308 --set q2=-1e308 --set on_failure=2`
-    runs: it recorded e = inf on every row with success; now its first read fails."""
-    run = SingleRun(read_fmu(fmu_paths["SdrePendubot"]), ("tau", "e", "controllability", "J"),
-                    1e-3, 10, {"r": 1e308, "q2": -1e308, "on_failure": ZERO})
-    rows = []
-    with pytest.raises(RunError, match=r"SdrePendubot 'single': output e = inf \[rad\] at t = 0 s"):
-        run_with_fmpy(run, on_row=rows.append)
-    assert rows == []
+def test_huge_reference_fails_cosim_simulate(fmu_paths, tmp_path):
+    """`cosim simulate SdrePendubot --set r=1e308 --set q2=-1e308 --set on_failure=2`
+    recorded e = inf on every row and exited with 0; now it fails, naming e."""
+    result = cosim("simulate", str(fmu_paths["SdrePendubot"]), "--set", "r=1e308", "--set", "q2=-1e308",
+                   "--set", "on_failure=2", "--stop-time", "0.01", "--out", str(tmp_path / "sim"))
+    assert result.returncode != 0
+    said = result.stdout + result.stderr
+    assert "SdrePendubot '" in said and "output e = inf [rad] at t = 0 s" in said, said
+    assert "Traceback" not in said
 
 
 def test_safe_mode_input_stays_readable_while_e_is_not(fmu_paths):
