@@ -17,11 +17,32 @@ PARAMETER_CASES = [
     ("Pendubot", dict(l2=0.1), "init", ["lc2", "0.164", "l2 = 0.1"]),
     ("Pendubot", dict(use_theta=True, theta3=0.05), "init", ["theta3", "0.05", "positive definite"]),
     ("Pendubot", dict(q1_0=math.nan), "set", ["q1_0", "nan"]),
-    ("Pendubot", dict(max_substep=0.0), "set", ["max_substep", "0.0", "> 0"]),
+    ("Pendubot", dict(max_substep=0.0), "set", ["max_substep", "0.0", ">= 1e-07 s"]),
     ("RotaryPendulum", dict(mp=-0.1), "set", ["mp", "-0.1"]),
     ("RotaryPendulum", dict(Jr=0.0, Jp=0.0), "init", ["Jr", "0.0", "positive definite"]),
-    ("MotorGearbox", dict(Rm=0.0), "set", ["Rm", "0.0", "> 0"]),
+    ("MotorGearbox", dict(Rm=0.0), "set", ["Rm", "0.0", ">= 1e-4"]),
     ("MotorGearbox", dict(eta_g=1.5), "set", ["eta_g", "1.5", "(0, 1]"]),
+    # finite but outside the physical range (issue #9: each led to a non-finite output or a
+    # step that never returned)
+    ("MotorGearbox", dict(km=1e308), "set", ["km", "1e+308", "<= 100 V.s/rad"]),
+    ("MotorGearbox", dict(kt=1e308), "set", ["kt", "1e+308", "<= 100 N.m/A"]),
+    ("MotorGearbox", dict(Kg=1e308), "set", ["Kg", "1e+308", "<= 1e4"]),
+    ("MotorGearbox", dict(Rm=1e-300), "set", ["Rm", "1e-300", ">= 1e-4"]),
+    ("MotorGearbox", dict(V_max=1e308), "set", ["V_max", "1e+308", "<= 1e4 V"]),
+    ("Pendubot", dict(dq1_0=1e308), "set", ["dq1_0", "1e+308", "<= 1000 rad/s"]),
+    ("Pendubot", dict(q2_0=-1e308), "set", ["q2_0", "-1e+308", "<= 1000 rad"]),
+    ("Pendubot", dict(max_substep=1e-308), "set", ["max_substep", "1e-308", ">= 1e-07 s"]),
+    ("Pendubot", dict(m2=1e308), "set", ["m2", "1e+308", "<= 1000 kg"]),
+    ("Pendubot", dict(l1=1e308), "set", ["l1", "1e+308", "<= 10 m"]),
+    ("Pendubot", dict(I1=1e308), "set", ["I1", "1e+308", "<= 1e5 kg.m2"]),
+    ("Pendubot", dict(mu2=1e308), "set", ["mu2", "1e+308", "<= 1000 N.m.s/rad"]),
+    ("Pendubot", dict(g=1e308), "set", ["g", "1e+308", "<= 100 m/s2"]),
+    ("Pendubot", dict(theta1=1e308), "set", ["theta1", "1e+308", "<= 3e5 kg.m2"]),
+    ("Pendubot", dict(theta4=-1e308), "set", ["theta4", "-1e+308", "<= 2e4 kg.m"]),
+    ("RotaryPendulum", dict(dalpha_0=1e308), "set", ["dalpha_0", "1e+308", "<= 1000 rad/s"]),
+    ("RotaryPendulum", dict(Lp=1e308), "set", ["Lp", "1e+308", "<= 10 m"]),
+    ("SdrePendubot", dict(max_substep=1e-308), "set", ["max_substep", "1e-308", ">= 1e-07 s"]),
+    ("SdreRotaryPendulum", dict(km=1e308), "set", ["km", "1e+308", "<= 100 V.s/rad"]),
 ]
 
 
@@ -55,6 +76,15 @@ def test_non_finite_input_returns_error_and_outputs_stay_finite(fmu_paths, capfd
         expect_error(inst, lambda: inst.set(**inputs), name, f"input {var} = {value!r}")
         assert all(math.isfinite(v) for v in inst.get(*outputs))
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_setting_an_output_returns_error_and_keeps_it(fmu_paths):
+    with instance(fmu_paths["Pendubot"]) as inst:
+        inst.slave.enterInitializationMode()
+        inst.slave.exitInitializationMode()
+        before = inst.get("q1")
+        expect_error(inst, lambda: inst.set(q1=math.nan), "output q1 = nan refused")
+        assert inst.get("q1") == before
 
 
 def test_state_overflow_is_an_error_not_a_nan(fmu_paths, capfd):

@@ -1,10 +1,11 @@
 """Shared FMI behaviour of the two-degree-of-freedom plants (Pendubot, rotary pendulum)."""
 from __future__ import annotations
 
+import math
 from typing import Callable, Sequence
 
-from ..models.integration import advance
-from ..models.validation import POSITIVE
+from ..models.integration import MAX_SUBSTEPS, TooManySubsteps, advance
+from ..models.validation import INITIAL_ANGLE, INITIAL_RATE, SUBSTEP
 
 from .base import SlaveError, UamsSlave
 
@@ -20,19 +21,22 @@ class PlantSlave(UamsSlave):
 
     state_names: tuple[str, str, str, str]
     state_units = ("rad", "rad", "rad/s", "rad/s")
+    initial_rules = (INITIAL_ANGLE, INITIAL_ANGLE, INITIAL_RATE, INITIAL_RATE)
 
     def declare_state(self, descriptions: Sequence[str], initial: Sequence[float]) -> None:
         """Outputs for the state and ``<name>_0`` parameters for the initial state."""
         for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
             self.real_output(name, unit, text, x0)
-        for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
+        for name, unit, text, x0, rule in zip(self.state_names, self.state_units, descriptions,
+                                              initial, self.initial_rules):
             # during initialisation the state outputs are the initial values (InitialUnknowns)
-            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}",
+            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}", rule,
                                 on_set=lambda value, name=name: setattr(self, name, value))
         self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
         self.real_parameter("max_substep", 1e-3, "s",
-                            "longest internal RK4 step taken inside one communication step",
-                            POSITIVE)
+                            "longest internal RK4 step taken inside one communication step "
+                            f"(one step may take at most {MAX_SUBSTEPS} of them)",
+                            SUBSTEP)
 
     def build(self):
         """Return the model parameter object (raises ParameterError when invalid)."""
@@ -47,18 +51,30 @@ class PlantSlave(UamsSlave):
 
     def initialize(self) -> None:
         self.params = self.build()
-        x = tuple(getattr(self, f"{name}_0") for name in self.state_names)
-        self.publish(x)
+        self.publish(tuple(getattr(self, f"{name}_0") for name in self.state_names))
 
     def publish(self, x: Sequence[float]) -> None:
+        """Make ``x`` and its energy the outputs, unless one of them is not finite (then
+        SlaveError names it at the present time and the outputs keep their values)."""
+        if not all(map(math.isfinite, x)):
+            self.check_finite(self.time, dict(zip(self.state_names, x)))
+        energy = self.energy_of(self.params, x)  # of a finite state: math.sin(inf) would raise
+        if not math.isfinite(energy):
+            self.check_finite(self.time, {"energy": energy})
         self.x = tuple(x)
         for name, value in zip(self.state_names, x):
             setattr(self, name, value)
-        self.energy = self.energy_of(self.params, x)
+        self.energy = energy
 
     def step(self, t: float, h: float) -> None:
         if not self.initialized:
             raise SlaveError("fmi2DoStep before fmi2ExitInitializationMode")
-        x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
-        self.check_finite(t + h, dict(zip(self.state_names, x)))
+        try:
+            x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
+        except TooManySubsteps as err:
+            raise SlaveError(str(err)) from None
+        except (ValueError, ArithmeticError) as err:  # e.g. math.cos of an overflowed angle
+            raise SlaveError(f"the state overflowed within the step to t = {self.time:.9g} s "
+                             f"({err}){self.inputs_text()}; the outputs keep their last finite "
+                             "values") from None
         self.publish(x)

@@ -3,6 +3,18 @@
 Model: :mod:`fmus.models.sdre` with the factorizations of :mod:`fmus.models.sdc`. The
 controller's output follows its inputs directly (u = -R^-1 B(x)^T (P x - z)); fmi2DoStep
 accumulates the cost and, in the online mode, integrates P and z over the step.
+
+Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
+Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
+that holds the last input or outputs zero, with one warning. Non-finite diagnostics are not
+covered by the safe modes: like every output of our FMUs (:mod:`fmus.slaves.base`), a
+non-finite e, controllability, J, sigma or Phi makes the call that would return it fail
+with fmi2Error, whatever ``on_failure`` is. A safe mode replaces the input of a law that
+failed by a defined one; a non-finite diagnostic has no such replacement: e = r - q2
+overflows only when the measured state or the reference is itself beyond any physical range
+(the plant or the reference source has failed, not the law), and J or Phi only when the
+cost or the integral has overflowed. Holding the last finite value instead would report a
+tracking error or a cost the loop does not have, with fmi2OK.
 """
 from __future__ import annotations
 
@@ -15,8 +27,9 @@ from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models import designs
 from ..models import sliding_mode as sm
-from ..models.sdre import MODES, ControllerFailure, Design, IntegralAction, Tracker
-from ..models.validation import NON_NEGATIVE, POSITIVE
+from ..models.integration import TooManySubsteps
+from ..models.sdre import MAX_SUBSTEPS, MODES, ControllerFailure, Design, IntegralAction, Tracker
+from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
 from . import motor_gearbox as motor_slave
 from . import pendubot as pendubot_slave
@@ -76,7 +89,8 @@ class SdreController(UamsSlave):
         self.real_parameter("min_controllability", 1e-9, None,
                             "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
-        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode)", POSITIVE)
+        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode; one "
+                            f"step may take at most {MAX_SUBSTEPS} of them)", SUBSTEP)
         self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
                             "faster than real time (1: the thesis's form)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
@@ -209,6 +223,8 @@ class SdreController(UamsSlave):
         if self.tracker is not None and not ev.get("failed"):
             try:
                 self.tracker.advance(ev["_x"], ev["_ref"], h, ev)
+            except TooManySubsteps as err:  # the step and max_substep, not the law: no safe mode
+                raise SlaveError(str(err)) from None
             except ControllerFailure as err:
                 self._safe_mode(err)
                 self._diverged = err  # the safe mode holds from now on
