@@ -6,7 +6,8 @@
  * never let an exception escape: they log the problem at fmi2Error status instead. This
  * library is the FMU's binary. It loads pythonfmu's binary (shipped beside it as
  * pythonfmu-export.so), forwards every fmi2 call, watches the messages logged at
- * fmi2Error/fmi2Fatal during a call and then returns at least fmi2Error from that call.
+ * fmi2Error/fmi2Fatal during a call and then returns at least fmi2Error from that call (and
+ * at least fmi2Warning from a call that logged a warning, e.g. a controller's safe mode).
  * Errors and warnings always reach the importer's logger; other messages only when the
  * importer switched logging on.
  *
@@ -56,6 +57,7 @@ typedef struct {
     fmi2ComponentEnvironment user_env;
     fmi2Boolean user_logging;
     int failed_in_call;                  /* an Error/Fatal message was logged in this call */
+    int warned_in_call;                  /* a Warning message was logged in this call */
 } Wrapper;
 
 /* Empty pythonfmu's interpreter-state pointer, once, through pythonfmu's own reset (the
@@ -131,13 +133,15 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2S
     vsnprintf(text, sizeof(text), message ? message : "", args);
     va_end(args);
     if (status >= fmi2Error) w->failed_in_call = 1;
+    else if (status == fmi2Warning) w->warned_in_call = 1;
     if (w->user_logger && (status >= fmi2Warning || w->user_logging))
         w->user_logger(w->user_env, instance, status, category, "%s", text);
 }
 
 static fmi2Status finish(Wrapper *w, fmi2Status status) {
     if (w->failed_in_call && status < fmi2Error) status = fmi2Error;
-    w->failed_in_call = 0;
+    else if (w->warned_in_call && status < fmi2Warning) status = fmi2Warning;
+    w->failed_in_call = w->warned_in_call = 0;
     return status;
 }
 
@@ -171,6 +175,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free(w);
         return NULL;
     }
+    w->warned_in_call = 0;  /* fmi2Instantiate returns no status to raise */
     return w;
 }
 

@@ -12,7 +12,7 @@ from fmpy.fmi2 import FMU2Slave
 from cosim.fmu_info import read_fmu
 from cosim.fmu_logging import LogSink, callbacks_for
 
-ERROR = 3  # fmi2Error
+WARNING, ERROR = 1, 3  # fmi2Warning, fmi2Error
 
 class Instance:
     """An instantiated FMU with name-based access and the messages it logged."""

@@ -2,6 +2,7 @@
 master with the real FMUs, and their behaviour at uncontrollable configurations."""
 from __future__ import annotations
 
+import ctypes
 import math
 import tomllib
 
@@ -17,7 +18,7 @@ from fmus.models import designs, sdc
 from fmus.models import pendubot as pb
 from fmus.models.sdre import Tracker, algebraic_riccati, augmented_design
 from tests.closed_loop import rms_after, upright_after, with_fmu
-from tests.fmi_harness import ERROR, instance
+from tests.fmi_harness import ERROR, WARNING, instance
 
 SCENARIOS = scenarios.SHIPPED
 ONLINE, ALGEBRAIC, LQR, PREVIEW = 0, 1, 2, 3
@@ -136,7 +137,10 @@ def test_safe_modes_hold_or_zero_and_warn(fmu_paths, mode):
         before = c.get("tau")[0]
         assert before != 0.0
         c.set(**UNCONTROLLABLE)
-        (u,) = c.get("tau")
+        refs, values = (ctypes.c_uint * 1)(c.ref("tau")), (ctypes.c_double * 1)()
+        status = c.slave.fmi2GetReal(c.slave.component, refs, 1, values)
+        assert status == WARNING  # the call that logged the safe mode says so
+        u = values[0]
         assert math.isfinite(u) and u == (before if mode == 1 else 0.0)
         assert any(s == "WARNING" and "safe mode" in m for _, s, m in c.sink.messages)
         c.slave.doStep(0.0, 1e-3)  # stepping in safe mode is not an error
