@@ -151,3 +151,21 @@ def test_memory_stays_flat_over_600000_rows(fmu_paths, tmp_path):
         assert _meta(tmp_path / str(stop))["rows"] == int(stop * 1000) + 1
     kept = (600_000 - 60_000) * 3 * 24  # the extra rows' values as Python floats alone
     assert peaks[600.0] - peaks[60.0] < kept / 4, peaks
+
+
+def test_second_run_into_a_held_folder_is_refused_naming_the_holder(fmu_paths, tmp_path):
+    """The lock is an flock on the folder's .lock: held here by another RunFolder (another
+    open file, as another process would hold it), a run into that folder is refused."""
+    from cosim.run_folder import RunFolder
+
+    holder = RunFolder(tmp_path / "out")
+    holder.acquire("2026-01-01T00:00:00+00:00")
+    try:
+        with pytest.raises(InputError) as err:
+            master.run(_sine(fmu_paths), tmp_path / "out")
+        assert (f"result folder {tmp_path / 'out'}: in use by another run (pid {os.getpid()}, "
+                "started 2026-01-01T00:00:00+00:00)") in str(err.value)
+    finally:
+        holder.release()
+    master.run(_sine(fmu_paths), tmp_path / "out")  # free again once released
+    assert _meta(tmp_path / "out")["status"] == "completed"
