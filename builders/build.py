@@ -23,7 +23,9 @@ from pythonfmu.builder import FmuBuilder
 
 import fmus
 
-from . import FMU_DIR, PLATFORM, model_description
+from fmpy import platform as PLATFORM
+
+from . import model_description
 from .catalog import CATALOG
 from .status_shim import BuildError, compile_shim
 
@@ -73,7 +75,7 @@ def package_name(name: str, digest: str) -> str:
     return f"uams_{name.lower()}_{digest}"
 
 
-def build_fmu(name: str, out_dir: Path = FMU_DIR) -> Path:
+def build_fmu(name: str, out_dir: Path) -> Path:
     """Build the FMU ``name`` into ``out_dir/<name>.fmu`` and return its path."""
     return build_all(out_dir, [name])[0]
 
@@ -122,7 +124,7 @@ def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
     shutil.move(partial, target)
 
 
-def build_all(out_dir: Path = FMU_DIR, names: list[str] | None = None) -> list[Path]:
+def build_all(out_dir: Path, names: list[str] | None = None) -> list[Path]:
     """Build every FMU of the catalog (or ``names``) and return their paths; the status
     adapter (the same binary for all) is compiled and the package hashed once."""
     out_dir = Path(out_dir)

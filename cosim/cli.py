@@ -10,10 +10,10 @@ from .blas_threads import prefer_single_threaded_blas
 
 prefer_single_threaded_blas()  # before numpy is first imported
 
-from builders import FMU_DIR as DEFAULT_FMU_DIR
 from builders.status_shim import BuildError
 
 from .errors import CosimError, InputError, Interrupted
+from .locations import default_fmu_dir
 from .scenario import ALGORITHMS, Value, resolve_fmu
 
 
@@ -146,7 +146,7 @@ def cmd_export_ssp(args) -> int:
 
 
 def _fmu_dir_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--fmu-dir", default=str(DEFAULT_FMU_DIR),
+    p.add_argument("--fmu-dir", default=str(default_fmu_dir()),
                    help="where FMUs named without a path are (default %(default)s)")
 
 
@@ -169,7 +169,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("build", help="build every FMU into build/fmus/<Name>.fmu")
-    p.add_argument("--out", default=str(DEFAULT_FMU_DIR), help="output folder (default %(default)s)")
+    p.add_argument("--out", default=str(default_fmu_dir()), help="output folder (default %(default)s)")
     p.add_argument("--only", nargs="*", help="build only these FMUs")
     p.set_defaults(func=cmd_build)
 

@@ -46,9 +46,8 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from builders import FMU_DIR as DEFAULT_FMU_DIR
-
 from .errors import InputError, did_you_mean
+from .locations import default_fmu_dir
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 #: The scenarios shipped with the package: ``cosim run NAME`` runs ``SHIPPED / "NAME.toml"``.
@@ -383,7 +382,7 @@ def _connection(source: str, k: int, spec: Any) -> Connection:
 
 
 def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path("."),
-              fmu_dir: Path = DEFAULT_FMU_DIR) -> Scenario:
+              fmu_dir: Path | None = None) -> Scenario:
     """Build and check a Scenario from parsed TOML (see the module docstring).
 
     Parameters
@@ -394,14 +393,15 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
         The file name, for messages.
     base_dir : Path
         Folder that relative FMU paths start from (the scenario file's folder).
-    fmu_dir : Path
-        Where FMUs named without a path are.
+    fmu_dir : Path, optional
+        Where FMUs named without a path are (default :func:`cosim.locations.default_fmu_dir`).
 
     Raises
     ------
     InputError
         Naming the file, key, instance or value and what was expected.
     """
+    fmu_dir = default_fmu_dir() if fmu_dir is None else Path(fmu_dir)
     _table(data, source, _TOP_KEYS)
     exp = _table(data.get("experiment", {}), f"{source}: [experiment]", _EXPERIMENT_KEYS)
     if not isinstance(data.get("instances"), dict) or not data["instances"]:
@@ -437,7 +437,7 @@ def from_dict(data: dict, source: str = "<scenario>", base_dir: Path = Path(".")
     return scenario
 
 
-def load(path: str | Path, fmu_dir: Path = DEFAULT_FMU_DIR) -> Scenario:
+def load(path: str | Path, fmu_dir: Path | None = None) -> Scenario:
     """Read a TOML scenario file.
 
     Raises

@@ -3,6 +3,7 @@ with scenarios: swap an FMU, compare with libcosim, measure tracking, run the CL
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -89,7 +90,9 @@ def upright_after(d, t0: float) -> float:
     return float(np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)))
 
 
-def cosim(*args, cwd=None):
-    """The ``cosim`` command line in a subprocess (its exit code and output)."""
+def cosim(*args, cwd=None, env=None):
+    """The ``cosim`` command line in a subprocess (its exit code and output); ``env`` adds
+    environment variables."""
     return subprocess.run([sys.executable, "-m", "cosim.cli", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
+                          text=True, cwd=cwd, timeout=300,
+                          env=None if env is None else {**os.environ, **env})

@@ -94,3 +94,16 @@ def test_export_ssp_then_run_it(fmu_dir, tmp_path):
     assert result.returncode == 0, result.stderr
     assert len((tmp_path / "r" / "results.csv").read_text().splitlines()) == 1 + 51
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith("rip")] == ["rip.ssp"]
+
+
+def test_fmus_named_without_a_path_are_found_whatever_the_working_folder(fmu_dir, tmp_path):
+    """COSIM_FMU_DIR names the folder; the working folder plays no part."""
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    result = cosim("simulate", "Sine", "--stop-time", "0.01", "--out", str(tmp_path / "s"),
+                   cwd=elsewhere, env={"COSIM_FMU_DIR": str(fmu_dir)})
+    assert result.returncode == 0, result.stderr
+    meta = json.loads((tmp_path / "s" / "run.json").read_text())
+    assert meta["fmus"]["fmu"]["path"] == str(fmu_dir / "Sine.fmu")
+    missing = cosim("simulate", "Sine", cwd=elsewhere, env={"COSIM_FMU_DIR": str(tmp_path / "none")})
+    assert missing.returncode == 2 and f"no built FMU {tmp_path / 'none' / 'Sine.fmu'}" in missing.stderr
