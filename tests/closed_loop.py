@@ -52,6 +52,19 @@ def pendubot_loop(paths, step=1e-3, algorithm="gauss-seidel", stop_time=2.0, lag
     }, source="<pendubot loop>")
 
 
+def overflowing_loop(paths) -> Scenario:
+    """StateFeedback with a huge gain (k1 = -1e7) on the Pendubot: the plant's step fails
+    within the first second (a run that fails after it has recorded rows)."""
+    return from_dict({
+        "experiment": {"stop_time": 1.0, "step": 1e-3},
+        "instances": {"reference": {"fmu": str(paths["Sine"])},
+                      "controller": {"fmu": str(paths["StateFeedback"]), "parameters": {"k1": -1e7}},
+                      "plant": {"fmu": str(paths["Pendubot"])}},
+        "connections": [{"from": "reference.r", "to": "controller.r1"},
+                        {"from": "controller.u", "to": "plant.tau"}],
+        "record": {"variables": ["plant.q1"]}}, source="overflow.toml")
+
+
 def with_fmu(scenario: Scenario, instance: str, fmu_stem: str, parameters: dict | None = None) -> Scenario:
     """``scenario`` with ``instance`` running ``<fmu_stem>.fmu`` from the same folder (and,
     if given, these parameters instead of its own)."""

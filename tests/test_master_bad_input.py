@@ -15,7 +15,7 @@ from cosim.fmu_info import read_fmu
 from cosim.master import run
 from cosim.wiring import check_links
 from cosim.scenario import from_dict, load
-from tests.closed_loop import cosim
+from tests.closed_loop import cosim, overflowing_loop
 from tests.fake_fmus import make_fmu, model_description
 
 HERE = Path(__file__).parent
@@ -183,14 +183,7 @@ def _read_rows(folder):
 
 
 def test_do_step_error_stops_the_run_and_keeps_the_results(fmu_paths, tmp_path):
-    s = from_dict({
-        "experiment": {"stop_time": 1.0, "step": 1e-3},
-        "instances": {"reference": {"fmu": str(fmu_paths["Sine"])},
-                      "controller": {"fmu": str(fmu_paths["StateFeedback"]), "parameters": {"k1": -1e7}},
-                      "plant": {"fmu": str(fmu_paths["Pendubot"])}},
-        "connections": [{"from": "reference.r", "to": "controller.r1"},
-                        {"from": "controller.u", "to": "plant.tau"}],
-        "record": {"variables": ["plant.q1"]}}, source="overflow.toml")
+    s = overflowing_loop(fmu_paths)
     message = _expect(RunError, lambda: run(s, tmp_path / "out"),
                       "instance plant", "fmi2DoStep returned Error", "became")
     meta = json.loads((tmp_path / "out" / "run.json").read_text())

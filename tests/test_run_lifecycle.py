@@ -17,24 +17,13 @@ from cosim import master
 from cosim.errors import InputError, RunError
 from cosim.results import load_results
 from cosim.scenario import from_dict
+from tests.closed_loop import overflowing_loop
 
 
 def _sine(fmu_paths, stop_time=0.1, **parameters):
     return from_dict({"experiment": {"stop_time": stop_time, "step": 1e-3},
                       "instances": {"ref": {"fmu": str(fmu_paths["Sine"]), "parameters": parameters}}},
                      source="sine.toml")
-
-
-def _overflowing_loop(fmu_paths):
-    """StateFeedback with a huge gain: the plant's step fails within the first second."""
-    return from_dict({
-        "experiment": {"stop_time": 1.0, "step": 1e-3},
-        "instances": {"reference": {"fmu": str(fmu_paths["Sine"])},
-                      "controller": {"fmu": str(fmu_paths["StateFeedback"]), "parameters": {"k1": -1e7}},
-                      "plant": {"fmu": str(fmu_paths["Pendubot"])}},
-        "connections": [{"from": "reference.r", "to": "controller.r1"},
-                        {"from": "controller.u", "to": "plant.tau"}],
-        "record": {"variables": ["plant.q1"]}}, source="overflow.toml")
 
 
 def _meta(folder: Path) -> dict:
@@ -59,7 +48,7 @@ def test_failing_rerun_keeps_the_completed_results_in_previous(fmu_paths, tmp_pa
     master.run(_sine(fmu_paths, A=0.5), out)
     good_csv = (out / "results.csv").read_text()
     with pytest.raises(RunError):
-        master.run(_overflowing_loop(fmu_paths), out)
+        master.run(overflowing_loop(fmu_paths), out)
     assert _meta(out)["status"] == "failed" and "instance plant" in _meta(out)["reason"]
     assert len(_csv_rows(out)) == _meta(out)["rows"] > 5  # the failed run's rows, whole
     assert (out / "previous" / "results.csv").read_text() == good_csv
