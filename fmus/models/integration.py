@@ -17,10 +17,18 @@ from __future__ import annotations
 import math
 from typing import Callable, Sequence
 
+from .params import Param
+from .validation import SUBSTEP
+
 State = tuple[float, ...]
 Derivative = Callable[[Sequence[float]], State]
 
 MAX_SUBSTEPS = 100_000
+
+#: The plants' sub-step parameter.
+MAX_SUBSTEP = Param("max_substep", 1e-3, "s", SUBSTEP,
+                    "longest internal RK4 step taken inside one communication step "
+                    f"(one step may take at most {MAX_SUBSTEPS} of them)")
 
 
 class TooManySubsteps(ValueError):

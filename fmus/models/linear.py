@@ -8,6 +8,21 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from .params import Param, table
+from .validation import FINITE, NON_NEGATIVE
+
+#: Number of state components of the state-feedback controller.
+STATE_FEEDBACK_SIZE = 4
+
+#: Parameters of :func:`state_feedback` for :data:`STATE_FEEDBACK_SIZE` states: gains k1..k4,
+#: feed-forward u0 and saturation u_max (in the units of the plant's input and state).
+STATE_FEEDBACK_PARAMETERS: dict[str, Param] = table(
+    *(Param(f"k{i}", 0.0, None, FINITE, f"gain on state component {i}")
+      for i in range(1, STATE_FEEDBACK_SIZE + 1)),
+    Param("u0", 0.0, None, FINITE, "feed-forward input"),
+    Param("u_max", 0.0, None, NON_NEGATIVE, "saturation |u| <= u_max (0: none)"),
+)
+
 
 def state_feedback(gains: Sequence[float], x: Sequence[float], r: Sequence[float],
                    u0: float = 0.0, u_max: float = 0.0) -> float:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .params import Param, ParameterSet, sets, table
 from .validation import (BACK_EMF_CONSTANT, EFFICIENCY, GEAR_RATIO, MOTOR_CONSTANT, RESISTANCE,
                          VOLTAGE_LIMIT, Rule, check_all)
 
@@ -22,10 +23,26 @@ TABLE_4_3_MOTOR: dict[str, float] = dict(
     eta_g=0.90, eta_m=0.69, Kg=70.0, kt=7.68e-3, km=7.68e-3, Rm=2.6, V_max=10.0,
 )
 
-RULES: dict[str, Rule] = dict(
-    eta_g=EFFICIENCY, eta_m=EFFICIENCY, Kg=GEAR_RATIO, kt=MOTOR_CONSTANT, km=BACK_EMF_CONSTANT,
-    Rm=RESISTANCE, V_max=VOLTAGE_LIMIT,
+PARAMETER_SETS: dict[str, ParameterSet] = sets(
+    ParameterSet("Table 4.3", "motor-gearbox parameters of thesis Table 4.3 and the "
+                 "amplifier's +-10 V range", TABLE_4_3_MOTOR),
 )
+
+PARAMETERS: dict[str, Param] = table(
+    Param("eta_g", TABLE_4_3_MOTOR["eta_g"], None, EFFICIENCY, "gearbox efficiency"),
+    Param("eta_m", TABLE_4_3_MOTOR["eta_m"], None, EFFICIENCY, "motor efficiency"),
+    Param("Kg", TABLE_4_3_MOTOR["Kg"], None, GEAR_RATIO,
+          "total gear ratio (motor turns per load-shaft turn)"),
+    Param("kt", TABLE_4_3_MOTOR["kt"], "N.m/A", MOTOR_CONSTANT, "motor current-torque constant"),
+    Param("km", TABLE_4_3_MOTOR["km"], "V.s/rad", BACK_EMF_CONSTANT, "motor back-emf constant"),
+    Param("Rm", TABLE_4_3_MOTOR["Rm"], "Ohm", RESISTANCE, "armature resistance"),
+    Param("V_max", TABLE_4_3_MOTOR["V_max"], "V", VOLTAGE_LIMIT,
+          "amplifier voltage limit (+-V_max)"),
+    Param("limit_voltage", True, None, None, "clip the commanded voltage to +-V_max"),
+)
+
+#: The rules of the Real parameters of :data:`PARAMETERS` (a view).
+RULES: dict[str, Rule] = {name: PARAMETERS[name].rule for name in TABLE_4_3_MOTOR}
 
 
 @dataclass(frozen=True)
@@ -38,8 +55,8 @@ class MotorGearboxParameters:
     kt: float
     km: float
     Rm: float
-    V_max: float = 10.0
-    limit_voltage: bool = True
+    V_max: float = TABLE_4_3_MOTOR["V_max"]
+    limit_voltage: bool = PARAMETERS["limit_voltage"].default
 
     def __post_init__(self) -> None:
         check_all(RULES, {k: v for k, v in self.__dict__.items() if k != "limit_voltage"})

@@ -18,8 +18,9 @@ q1 = -pi/2, q2 = 0. I1, I2 are the link inertias about their centres of mass [kg
 viscous joint friction [N m s/rad]. The thesis prints a spurious ``th6 cos(q1)`` in G1 (see
 reports/errata.md); it is not part of this model.
 
-The plant can be given by physical parameters (Table 4.1) or directly by th1..th5 (appendix F
-code); the two sets of the thesis disagree on th2 by about 40 %, see :data:`APPENDIX_F_THETA`.
+The plant can be given by physical parameters (Table 4.1, g = 9.81) or directly by th1..th5
+(appendix F code, g = 9.8): the two named sets of :data:`PARAMETER_SETS`. They disagree on
+th2 by about 40 %, see :data:`APPENDIX_F_THETA`.
 """
 from __future__ import annotations
 
@@ -28,8 +29,10 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from . import lagrangian_2dof as two_dof
-from .validation import (GRAVITY, GROUPED_INERTIA, GROUPED_MOMENT, GROUPED_PRODUCT, INERTIA, LENGTH,
-                         MASS, VISCOUS_FRICTION, ParameterError, Rule, check_all)
+from .params import Param, ParameterSet, StateVariable, initial_state, sets, table
+from .validation import (GRAVITY, GROUPED_INERTIA, GROUPED_MOMENT, GROUPED_PRODUCT, INERTIA,
+                         INITIAL_ANGLE, INITIAL_RATE, LENGTH, MASS, VISCOUS_FRICTION,
+                         ParameterError, Rule, check_all)
 
 #: Table 4.1 of the thesis (SI units).
 TABLE_4_1: dict[str, float] = dict(
@@ -43,19 +46,61 @@ APPENDIX_F_THETA: dict[str, float] = dict(
     theta5=0.0556227, mu1=0.00545, mu2=0.00047, g=9.8,
 )
 
-PHYSICAL_RULES: dict[str, Rule] = dict(
-    m1=MASS, m2=MASS, l1=LENGTH, l2=LENGTH, lc1=LENGTH, lc2=LENGTH,
-    I1=INERTIA, I2=INERTIA, mu1=VISCOUS_FRICTION, mu2=VISCOUS_FRICTION, g=GRAVITY,
+#: The named sets, selected as a whole; the first is the default. Each set's names say which
+#: form of the model it gives (:func:`from_set`).
+PARAMETER_SETS: dict[str, ParameterSet] = sets(
+    ParameterSet("Table 4.1", "physical parameters m1..I2, mu1, mu2 and g = 9.81 m/s2 of "
+                 "thesis Table 4.1", TABLE_4_1),
+    ParameterSet("appendix F", "grouped parameters theta1..theta5, mu1, mu2 and g = 9.8 m/s2 "
+                 "of the thesis's appendix F Simulink code", APPENDIX_F_THETA),
 )
-THETA_RULES: dict[str, Rule] = dict(
-    theta1=GROUPED_INERTIA, theta2=GROUPED_INERTIA, theta3=GROUPED_PRODUCT,
-    theta4=GROUPED_MOMENT, theta5=GROUPED_MOMENT,
-    mu1=VISCOUS_FRICTION, mu2=VISCOUS_FRICTION, g=GRAVITY,
+
+#: Every physical and grouped parameter, default from the set that defines it.
+PARAMETERS: dict[str, Param] = table(
+    Param("m1", TABLE_4_1["m1"], "kg", MASS, "mass of link 1"),
+    Param("m2", TABLE_4_1["m2"], "kg", MASS, "mass of link 2"),
+    Param("l1", TABLE_4_1["l1"], "m", LENGTH, "length of link 1"),
+    Param("l2", TABLE_4_1["l2"], "m", LENGTH, "length of link 2"),
+    Param("lc1", TABLE_4_1["lc1"], "m", LENGTH,
+          "distance from the shoulder to the centre of mass of link 1"),
+    Param("lc2", TABLE_4_1["lc2"], "m", LENGTH,
+          "distance from the elbow to the centre of mass of link 2"),
+    Param("I1", TABLE_4_1["I1"], "kg.m2", INERTIA, "inertia of link 1 about its centre of mass"),
+    Param("I2", TABLE_4_1["I2"], "kg.m2", INERTIA, "inertia of link 2 about its centre of mass"),
+    Param("mu1", TABLE_4_1["mu1"], "N.m.s/rad", VISCOUS_FRICTION,
+          "viscous friction of the shoulder joint"),
+    Param("mu2", TABLE_4_1["mu2"], "N.m.s/rad", VISCOUS_FRICTION,
+          "viscous friction of the elbow joint"),
+    Param("g", TABLE_4_1["g"], "m/s2", GRAVITY, "gravitational acceleration"),
+    Param("theta1", APPENDIX_F_THETA["theta1"], "kg.m2", GROUPED_INERTIA,
+          "grouped parameter m1 lc1^2 + m2 l1^2 + I1 (used by the appendix F set)"),
+    Param("theta2", APPENDIX_F_THETA["theta2"], "kg.m2", GROUPED_INERTIA,
+          "grouped parameter m2 lc2^2 + I2 (used by the appendix F set)"),
+    Param("theta3", APPENDIX_F_THETA["theta3"], "kg.m2", GROUPED_PRODUCT,
+          "grouped parameter m2 l1 lc2 (used by the appendix F set)"),
+    Param("theta4", APPENDIX_F_THETA["theta4"], "kg.m", GROUPED_MOMENT,
+          "grouped parameter m1 lc1 + m2 l1 (used by the appendix F set)"),
+    Param("theta5", APPENDIX_F_THETA["theta5"], "kg.m", GROUPED_MOMENT,
+          "grouped parameter m2 lc2 (used by the appendix F set)"),
 )
+
+#: The rules of the two forms of the model (views of :data:`PARAMETERS`).
+PHYSICAL_RULES: dict[str, Rule] = {name: PARAMETERS[name].rule for name in TABLE_4_1}
+THETA_RULES: dict[str, Rule] = {name: PARAMETERS[name].rule for name in APPENDIX_F_THETA}
 
 UPRIGHT: tuple[float, float, float, float] = (math.pi / 2, 0.0, 0.0, 0.0)
 X0_4_1_3: tuple[float, float, float, float] = (1.5607, 0.01, 0.01, 0.01)  # x(0) of section 4.1.3 (errata 9)
 HANGING: tuple[float, float, float, float] = (-math.pi / 2, 0.0, 0.0, 0.0)
+
+#: The state x = (q1, q2, q1', q2').
+STATE: tuple[StateVariable, ...] = (
+    StateVariable("q1", "rad", "link 1 angle from the horizontal", INITIAL_ANGLE),
+    StateVariable("q2", "rad", "elbow angle, link 2 relative to link 1", INITIAL_ANGLE),
+    StateVariable("dq1", "rad/s", "link 1 angular velocity", INITIAL_RATE),
+    StateVariable("dq2", "rad/s", "elbow angular velocity", INITIAL_RATE),
+)
+#: The initial state parameters q1_0..dq2_0, defaults x(0) of section 4.1.3.
+INITIAL_STATE: dict[str, Param] = initial_state(STATE, X0_4_1_3)
 
 
 @dataclass(frozen=True)
@@ -106,8 +151,26 @@ class PendubotParameters:
 
     @classmethod
     def appendix_f(cls) -> "PendubotParameters":
-        """The th1..th5 of the thesis's appendix F code."""
+        """The th1..th5, friction and g = 9.8 of the thesis's appendix F code."""
         return cls(**APPENDIX_F_THETA)
+
+
+def from_set(name: str, values: dict[str, float]) -> PendubotParameters:
+    """The model in the form of parameter set ``name``, with the values of that set's
+    parameters taken from ``values`` (physical for "Table 4.1", grouped for "appendix F").
+
+    Raises
+    ------
+    ParameterError
+        If a value breaks its rule or the cross-checks of the form.
+    KeyError
+        If ``name`` is not in :data:`PARAMETER_SETS` or ``values`` lacks one of its names.
+    """
+    build = _FORMS[name]
+    return build(**{n: values[n] for n in PARAMETER_SETS[name].values})
+
+
+_FORMS = {"Table 4.1": PendubotParameters.from_physical, "appendix F": PendubotParameters}
 
 
 def mass_matrix(p: PendubotParameters, q2: float) -> tuple[float, float, float]:

@@ -5,6 +5,17 @@ import bisect
 import math
 from typing import NamedTuple, Sequence
 
+from .params import Param, table
+from .validation import FINITE, NON_NEGATIVE, POSITIVE
+
+
+#: Parameters of :func:`sine` (defaults: the thesis's Pendubot reference 1.2 sin(0.2 t)).
+SINE_PARAMETERS: dict[str, Param] = table(
+    Param("A", 1.2, "rad", FINITE, "amplitude"),
+    Param("omega", 0.2, "rad/s", FINITE, "angular frequency"),
+    Param("offset", 0.0, "rad", FINITE, "offset"),
+)
+
 
 def sine(t: float, amplitude: float, omega: float, offset: float = 0.0) -> tuple[float, float]:
     """r = offset + A sin(omega t), dr/dt = A omega cos(omega t) (thesis: 1.2 sin(0.2 t))."""
@@ -35,6 +46,13 @@ SCHEDULE_4_29: tuple[SchedulePiece, ...] = (
 _STARTS_4_29 = tuple(p.start for p in SCHEDULE_4_29)
 
 
+#: Parameters of the eq. 4.29 source: r = scale r429(t - time_shift).
+SCHEDULE_4_29_PARAMETERS: dict[str, Param] = table(
+    Param("scale", 1.0, None, FINITE, "factor on r and dr"),
+    Param("time_shift", 0.0, "s", FINITE, "delay: r(t) = scale r429(t - time_shift)"),
+)
+
+
 def _piece_value(piece: SchedulePiece, t: float) -> tuple[float, float]:
     return (piece.level + piece.amplitude * math.sin(piece.omega * t),
             piece.amplitude * piece.omega * math.cos(piece.omega * t))
@@ -55,6 +73,22 @@ def schedule_4_29(t: float) -> tuple[float, float]:
     if index > 0 and t == piece.start and _piece_value(SCHEDULE_4_29[index - 1], t)[0] != r:
         dr = 0.0
     return r, dr
+
+
+#: Number of level changes of the steps-and-ramps source, and their default (time [s], level
+#: [rad]).
+STEPS_AND_RAMPS_CHANGES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (3.0, 0.0), (5.0, -1.0),
+                                                            (7.0, 0.0))
+
+#: Parameters of the steps-and-ramps source: v0, then t_i, v_i for each change, then ramp.
+STEPS_AND_RAMPS_PARAMETERS: dict[str, Param] = table(
+    Param("v0", 0.0, "rad", FINITE, "initial level, held until t1"),
+    *(p for i, (time, value) in enumerate(STEPS_AND_RAMPS_CHANGES, start=1) for p in (
+        Param(f"t{i}", time, "s", FINITE,
+              f"start of change {i} (t{i} >= t{i - 1})" if i > 1 else "start of change 1"),
+        Param(f"v{i}", value, "rad", FINITE, f"level reached after change {i}"))),
+    Param("ramp", 0.5, "s", NON_NEGATIVE, "duration of each change (0: steps)"),
+)
 
 
 def steps_and_ramps(t: float, times: Sequence[float], values: Sequence[float],
@@ -90,6 +124,14 @@ def steps_and_ramps(t: float, times: Sequence[float], values: Sequence[float],
         start = ramped(start_time, start, target, times[i])[0]
         start_time, target = times[i], float(values[i])
     return ramped(start_time, start, target, t)
+
+
+#: Parameters of :func:`exosystem` (defaults: 1.2 sin(0.2 t), the Pendubot reference).
+EXOSYSTEM_PARAMETERS: dict[str, Param] = table(
+    Param("w1_0", -1.2, "rad", FINITE, "exosystem state w1 at t = 0"),
+    Param("w2_0", 0.0, "rad", FINITE, "exosystem state w2 (= r) at t = 0"),
+    Param("alpha", 0.2, "rad/s", POSITIVE, "angular frequency (> 0)"),
+)
 
 
 def exosystem(t: float, omega1_0: float, omega2_0: float, alpha: float) -> tuple[float, float]:

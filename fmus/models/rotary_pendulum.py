@@ -31,21 +31,51 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from . import lagrangian_2dof as two_dof
-from .validation import (GRAVITY, INERTIA, LENGTH, MASS, VISCOUS_FRICTION, ParameterError, Rule,
-                         check_all)
+from .params import Param, ParameterSet, StateVariable, initial_state, sets, table
+from .validation import (GRAVITY, INERTIA, INITIAL_ANGLE, INITIAL_RATE, LENGTH, MASS,
+                         VISCOUS_FRICTION, ParameterError, Rule, check_all)
 
 #: Table 4.3 of the thesis, mechanical part (SI units); g as in the appendix code.
 TABLE_4_3: dict[str, float] = dict(
     mp=0.1270, Lr=0.2159, Lp=0.3365, Jr=9.9829e-4, Jp=0.0012, Br=0.0024, Bp=0.0024, g=9.81,
 )
 
-RULES: dict[str, Rule] = dict(
-    mp=MASS, Lr=LENGTH, Lp=LENGTH, Jr=INERTIA, Jp=INERTIA,
-    Br=VISCOUS_FRICTION, Bp=VISCOUS_FRICTION, g=GRAVITY,
+#: The named sets. The appendix F.3 code gives the same mp, Lr, Lp, Jr, Jp, friction and
+#: g = 9.81 (its first g = 9.8 is overwritten): no second set for this model.
+PARAMETER_SETS: dict[str, ParameterSet] = sets(
+    ParameterSet("Table 4.3", "mechanical parameters of thesis Table 4.3 (g = 9.81 m/s2)",
+                 TABLE_4_3),
 )
+
+PARAMETERS: dict[str, Param] = table(
+    Param("mp", TABLE_4_3["mp"], "kg", MASS, "pendulum mass"),
+    Param("Lr", TABLE_4_3["Lr"], "m", LENGTH, "arm length (pivot to pendulum hinge)"),
+    Param("Lp", TABLE_4_3["Lp"], "m", LENGTH, "pendulum length (centre of mass at Lp/2)"),
+    Param("Jr", TABLE_4_3["Jr"], "kg.m2", INERTIA, "arm inertia about the pivot (motor) axis"),
+    Param("Jp", TABLE_4_3["Jp"], "kg.m2", INERTIA, "pendulum inertia about its centre of mass"),
+    Param("Br", TABLE_4_3["Br"], "N.m.s/rad", VISCOUS_FRICTION,
+          "viscous friction at the arm pivot"),
+    Param("Bp", TABLE_4_3["Bp"], "N.m.s/rad", VISCOUS_FRICTION,
+          "viscous friction at the pendulum hinge"),
+    Param("g", TABLE_4_3["g"], "m/s2", GRAVITY, "gravitational acceleration"),
+)
+
+#: The rules of :data:`PARAMETERS` (a view).
+RULES: dict[str, Rule] = {name: p.rule for name, p in PARAMETERS.items()}
 
 UPRIGHT: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 HANGING: tuple[float, float, float, float] = (0.0, math.pi, 0.0, 0.0)
+X0_4_2_1: tuple[float, float, float, float] = (-0.01, 0.01, -0.01, 0.01)  # x(0) of section 4.2.1
+
+#: The state x = (theta, alpha, theta', alpha').
+STATE: tuple[StateVariable, ...] = (
+    StateVariable("theta", "rad", "arm angle", INITIAL_ANGLE),
+    StateVariable("alpha", "rad", "pendulum angle from upright", INITIAL_ANGLE),
+    StateVariable("dtheta", "rad/s", "arm angular velocity", INITIAL_RATE),
+    StateVariable("dalpha", "rad/s", "pendulum angular velocity", INITIAL_RATE),
+)
+#: The initial state parameters theta_0..dalpha_0, defaults x(0) of section 4.2.1.
+INITIAL_STATE: dict[str, Param] = initial_state(STATE, X0_4_2_1)
 
 
 @dataclass(frozen=True)
