@@ -15,7 +15,7 @@ PARAMETER_CASES = [
     ("Pendubot", dict(I2=math.nan), "set", ["I2", "nan", "finite"]),
     ("Pendubot", dict(g=math.inf), "set", ["g", "inf"]),
     ("Pendubot", dict(l2=0.1), "init", ["lc2", "0.164", "l2 = 0.1"]),
-    ("Pendubot", dict(use_theta=True, theta3=0.05), "init", ["theta3", "0.05", "positive definite"]),
+    ("Pendubot", dict(parameter_set=1, theta3=0.05), "init", ["theta3", "0.05", "positive definite"]),
     ("Pendubot", dict(q1_0=math.nan), "set", ["q1_0", "nan"]),
     ("Pendubot", dict(max_substep=0.0), "set", ["max_substep", "0.0", ">= 1e-07 s"]),
     ("RotaryPendulum", dict(mp=-0.1), "set", ["mp", "-0.1"]),
@@ -123,7 +123,7 @@ def test_parameter_change_after_initialisation_returns_error(fmu_paths):
 def test_valid_input_is_silent(fmu_paths):
     with instance(fmu_paths["Pendubot"]) as inst:
         inst.slave.enterInitializationMode()
-        inst.set(m1=0.9, use_theta=False)
+        inst.set(m1=0.9, parameter_set=0)
         inst.slave.exitInitializationMode()
         inst.set(tau=0.1)
         inst.slave.doStep(0.0, 1e-3)

@@ -40,6 +40,7 @@ from typing import Callable, ClassVar
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
+from ..models.params import Param
 from ..models.validation import ParameterError, Rule
 
 
@@ -101,8 +102,10 @@ class UamsSlave(Fmi2Slave):
         self._declare(Real, name, float(start), Fmi2Causality.input, Fmi2Variability.continuous,
                       description, unit, setter)
 
-    def integer_parameter(self, name: str, start: int, choices: dict[int, str], description: str) -> None:
-        """A fixed Integer parameter taking one of ``choices`` (value -> meaning)."""
+    def integer_parameter(self, name: str, start: int, choices: dict[int, str], description: str,
+                          on_set: Callable[[int], None] | None = None) -> None:
+        """A fixed Integer parameter taking one of ``choices`` (value -> meaning); ``on_set``
+        runs after a value is accepted."""
         listing = ", ".join(f"{k} = {v}" for k, v in choices.items())
 
         def setter(value, name=name):
@@ -111,7 +114,7 @@ class UamsSlave(Fmi2Slave):
                 raise SlaveError(f"parameter {name} = {value!r} refused: expected one of {listing}")
             setattr(self, name, int(value))
         self._declare(Integer, name, int(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
-                      f"{description} ({listing})", None, setter, Fmi2Initial.exact)
+                      f"{description} ({listing})", None, _then(setter, on_set), Fmi2Initial.exact)
 
     def real_output(self, name: str, unit: str, description: str, start: float = 0.0) -> None:
         """A continuous Real output (initial = calculated); fmi2SetReal on it is refused
@@ -131,13 +134,28 @@ class UamsSlave(Fmi2Slave):
         self._declare(Real, name, float(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
                       description, unit, setter, Fmi2Initial.exact)
 
-    def boolean_parameter(self, name: str, start: bool, description: str) -> None:
-        """A fixed Boolean parameter."""
+    def parameter(self, param: Param, on_set: Callable | None = None) -> None:
+        """A fixed parameter declared from its model table entry (a Boolean for a switch, a
+        Real otherwise): name, start, unit, description and rule all from ``param``."""
+        if isinstance(param.default, bool):
+            self.boolean_parameter(param.name, param.default, param.description, on_set)
+        else:
+            self.real_parameter(param.name, param.default, param.unit, param.description,
+                                param.rule, on_set)
+
+    def parameters_from(self, params: dict[str, Param]) -> None:
+        """Every parameter of a model table, in its order (:meth:`parameter`)."""
+        for param in params.values():
+            self.parameter(param)
+
+    def boolean_parameter(self, name: str, start: bool, description: str,
+                          on_set: Callable[[bool], None] | None = None) -> None:
+        """A fixed Boolean parameter; ``on_set`` runs after a value is accepted."""
         def setter(value, name=name):
             self._refuse_after_init(name, value)
             setattr(self, name, bool(value))
         self._declare(Boolean, name, bool(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
-                      description, None, setter, Fmi2Initial.exact)
+                      description, None, _then(setter, on_set), Fmi2Initial.exact)
 
     def _real_setter(self, name: str, unit: str | None, rule: Rule | None, parameter: bool):
         kind = "parameter" if parameter else "input"

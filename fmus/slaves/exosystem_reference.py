@@ -3,8 +3,7 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from ..models.references import exosystem
-from ..models.validation import FINITE, POSITIVE
+from ..models.references import EXOSYSTEM_PARAMETERS, exosystem
 
 from .reference import ReferenceSlave
 
@@ -22,9 +21,7 @@ class Exosystem(ReferenceSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("w1_0", -1.2, "rad", "exosystem state w1 at t = 0", FINITE)
-        self.real_parameter("w2_0", 0.0, "rad", "exosystem state w2 (= r) at t = 0", FINITE)
-        self.real_parameter("alpha", 0.2, "rad/s", "angular frequency (> 0)", POSITIVE)
+        self.parameters_from(EXOSYSTEM_PARAMETERS)
 
     def signal(self, t: float) -> tuple[float, float]:
         return exosystem(t, self.w1_0, self.w2_0, self.alpha)

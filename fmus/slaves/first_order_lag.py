@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
+from ..models import lag
 from ..models.blocks import first_order_lag_step
-from ..models.validation import FINITE, POSITIVE
 
 from .base import UamsSlave
 
@@ -20,8 +20,7 @@ class FirstOrderLag(UamsSlave):
         super().__init__(**kwargs)
         self.real_input("u", "N.m", "input of the lag")
         self.real_output("y", "N.m", "output of the lag, y0 at the start")
-        self.real_parameter("T", 0.02, "s", "time constant", POSITIVE)
-        self.real_parameter("y0", 0.0, "N.m", "initial output", FINITE)
+        self.parameters_from(lag.PARAMETERS)
 
     def initialize(self) -> None:
         self.y = self.y0

@@ -7,12 +7,9 @@ from ..models import motor_gearbox as model
 
 from .base import UamsSlave, computed
 
-PARAMETERS = dict(
-    eta_g=(None, "gearbox efficiency"), eta_m=(None, "motor efficiency"),
-    Kg=(None, "total gear ratio (motor turns per load-shaft turn)"),
-    kt=("N.m/A", "motor current-torque constant"), km=("V.s/rad", "motor back-emf constant"),
-    Rm=("Ohm", "armature resistance"), V_max=("V", "amplifier voltage limit (+-V_max)"),
-)
+#: A view of the model table (name -> (unit, description)) read by
+#: fmus/slaves/sdre_controllers.py until it takes the units from model.PARAMETERS.
+PARAMETERS = {n: (p.unit, p.description) for n, p in model.PARAMETERS.items()}
 
 
 class MotorGearbox(UamsSlave):
@@ -32,9 +29,7 @@ class MotorGearbox(UamsSlave):
         self.real_output("tau", "N.m", "torque on the load shaft")
         self.real_output("I_m", "A", "armature current")
         self.real_output("V_applied", "V", "voltage applied after the amplifier's limit")
-        for name, (unit, text) in PARAMETERS.items():
-            self.real_parameter(name, model.TABLE_4_3_MOTOR[name], unit, text, model.RULES[name])
-        self.boolean_parameter("limit_voltage", True, "clip the commanded voltage to +-V_max")
+        self.parameters_from(model.PARAMETERS)
 
     tau = computed(lambda self: model.load_torque(self._parameters(), self.V, self.omega))
     I_m = computed(lambda self: model.armature_current(self._parameters(), self.V, self.omega))
@@ -43,7 +38,7 @@ class MotorGearbox(UamsSlave):
     def _parameters(self) -> model.MotorGearboxParameters:
         if self.params is None or not self.initialized:
             self.params = model.MotorGearboxParameters(
-                **{n: getattr(self, n) for n in PARAMETERS}, limit_voltage=self.limit_voltage)
+                **{n: getattr(self, n) for n in model.PARAMETERS})
         return self.params
 
     def initialize(self) -> None:

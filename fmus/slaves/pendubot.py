@@ -4,63 +4,66 @@ from __future__ import annotations
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ..models import pendubot as model
+from ..models.params import resolve
 
 from .plant import PlantSlave
 
-PHYSICAL = dict(
-    m1=("kg", "mass of link 1"), m2=("kg", "mass of link 2"),
-    l1=("m", "length of link 1"), l2=("m", "length of link 2"),
-    lc1=("m", "distance from the shoulder to the centre of mass of link 1"),
-    lc2=("m", "distance from the elbow to the centre of mass of link 2"),
-    I1=("kg.m2", "inertia of link 1 about its centre of mass"),
-    I2=("kg.m2", "inertia of link 2 about its centre of mass"),
-)
-COMMON = dict(
-    mu1=("N.m.s/rad", "viscous friction of the shoulder joint"),
-    mu2=("N.m.s/rad", "viscous friction of the elbow joint"),
-    g=("m/s2", "gravitational acceleration"),
-)
-THETA = dict(
-    theta1=("kg.m2", "m1 lc1^2 + m2 l1^2 + I1"), theta2=("kg.m2", "m2 lc2^2 + I2"),
-    theta3=("kg.m2", "m2 l1 lc2"), theta4=("kg.m", "m1 lc1 + m2 l1"), theta5=("kg.m", "m2 lc2"),
-)
+#: parameter_set value -> set name, in the model's order (0: the default set).
+SET_NAMES: dict[int, str] = dict(enumerate(model.PARAMETER_SETS))
+
+#: Views of the model table (name -> (unit, description)) read by
+#: fmus/slaves/sdre_controllers.py until it takes the units from model.PARAMETERS.
+COMMON = {n: (model.PARAMETERS[n].unit, model.PARAMETERS[n].description) for n in ("mu1", "mu2", "g")}
+THETA = {n: (model.PARAMETERS[n].unit, model.PARAMETERS[n].description)
+         for n in model.APPENDIX_F_THETA if n not in COMMON}
 
 
 class Pendubot(PlantSlave):
     """Pendubot (thesis eq. 2.40-2.41). q1 from the horizontal, q2 relative; upright is
-    q1 = pi/2, q2 = 0. Parameters by default from Table 4.1; with use_theta = true the grouped
-    theta1..theta5 (default: the appendix F code values) are used instead and m1..I2 ignored."""
+    q1 = pi/2, q2 = 0. The parameters come from the named set selected by parameter_set:
+    0 = Table 4.1 (physical m1..I2, mu1, mu2, g = 9.81; the default), 1 = appendix F (grouped
+    theta1..theta5, mu1, mu2, g = 9.8; m1..I2 ignored). A parameter set explicitly keeps its
+    value whatever set is selected, before or after it."""
 
     description = __doc__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
-    state_names = ("q1", "q2", "dq1", "dq2")
+    state = model.STATE
+    state_names = tuple(s.name for s in model.STATE)
+    initial_state = model.INITIAL_STATE
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self._explicit: dict[str, float] = {}
         self.real_input("tau", "N.m", "torque applied at the shoulder (actuated joint)")
         self.real_input("tau_d1", "N.m", "disturbance torque at the shoulder")
         self.real_input("tau_d2", "N.m", "disturbance torque at the elbow")
-        self.declare_state(
-            ("link 1 angle from the horizontal", "elbow angle, link 2 relative to link 1",
-             "link 1 angular velocity", "elbow angular velocity"),
-            model.X0_4_1_3)
-        for name, (unit, text) in (PHYSICAL | COMMON).items():
-            rule = model.PHYSICAL_RULES[name]
-            self.real_parameter(name, model.TABLE_4_1[name], unit, text, rule)
-        self.boolean_parameter("use_theta", False,
-                               "true: the plant is given by theta1..theta5 (m1..I2 ignored); "
-                               "false: by the physical parameters m1..I2")
-        for name, (unit, text) in THETA.items():
-            self.real_parameter(name, model.APPENDIX_F_THETA[name], unit,
-                                f"grouped parameter {text} (used when use_theta = true)",
-                                model.THETA_RULES[name])
+        self.declare_state()
+        for name in model.TABLE_4_1:
+            self._set_member(name)
+        self.integer_parameter(
+            "parameter_set", 0, SET_NAMES,
+            "named parameter set supplying every model parameter not set explicitly; "
+            + "; ".join(f"{s.name}: {s.source}" for s in model.PARAMETER_SETS.values()),
+            on_set=lambda value: self._select())
+        for name in model.PARAMETERS:
+            if name not in model.TABLE_4_1:
+                self._set_member(name)
+
+    def _set_member(self, name: str) -> None:
+        """Declare parameter ``name``; setting it records it as set explicitly."""
+        self.parameter(model.PARAMETERS[name],
+                       on_set=lambda value, name=name: self._explicit.__setitem__(name, value))
+
+    def _select(self) -> None:
+        """Give every parameter not set explicitly its value from the selected set."""
+        values = resolve(model.PARAMETERS, model.PARAMETER_SETS[SET_NAMES[self.parameter_set]],
+                         self._explicit)
+        for name, value in values.items():
+            setattr(self, name, value)
 
     def build(self) -> model.PendubotParameters:
-        common = {name: getattr(self, name) for name in COMMON}
-        if self.use_theta:
-            return model.PendubotParameters(**{n: getattr(self, n) for n in THETA}, **common)
-        return model.PendubotParameters.from_physical(
-            **{n: getattr(self, n) for n in PHYSICAL}, **common)
+        return model.from_set(SET_NAMES[self.parameter_set],
+                              {n: getattr(self, n) for n in model.PARAMETERS})
 
     def derivative_at(self, params):
         tau1, tau2 = self.tau + self.tau_d1, self.tau_d2

@@ -4,8 +4,8 @@ from __future__ import annotations
 import math
 from typing import Callable, Sequence
 
-from ..models.integration import MAX_SUBSTEPS, TooManySubsteps, advance
-from ..models.validation import INITIAL_ANGLE, INITIAL_RATE, SUBSTEP
+from ..models.integration import MAX_SUBSTEP, TooManySubsteps, advance
+from ..models.params import Param, StateVariable
 
 from .base import SlaveError, UamsSlave
 
@@ -15,28 +15,25 @@ Derivative = Callable[[Sequence[float]], tuple[float, ...]]
 class PlantSlave(UamsSlave):
     """A plant integrated inside fmi2DoStep with RK4 on sub-steps <= ``max_substep``.
 
-    Subclasses name the four state outputs in ``state_names`` (positions then velocities),
-    declare parameters and inputs, and implement :meth:`build` and :meth:`derivative_at`.
+    Subclasses take the four state components (positions then velocities) and their initial
+    value parameters from the model (``state``, ``state_names``, ``initial_state``), declare
+    parameters and inputs, and implement :meth:`build` and :meth:`derivative_at`.
     """
 
-    state_names: tuple[str, str, str, str]
-    state_units = ("rad", "rad", "rad/s", "rad/s")
-    initial_rules = (INITIAL_ANGLE, INITIAL_ANGLE, INITIAL_RATE, INITIAL_RATE)
+    state: tuple[StateVariable, ...]
+    state_names: tuple[str, ...]  # the names of ``state``, in its order
+    initial_state: dict[str, Param]
 
-    def declare_state(self, descriptions: Sequence[str], initial: Sequence[float]) -> None:
+    def declare_state(self) -> None:
         """Outputs for the state and ``<name>_0`` parameters for the initial state."""
-        for name, unit, text, x0 in zip(self.state_names, self.state_units, descriptions, initial):
-            self.real_output(name, unit, text, x0)
-        for name, unit, text, x0, rule in zip(self.state_names, self.state_units, descriptions,
-                                              initial, self.initial_rules):
+        for s in self.state:
+            self.real_output(s.name, s.unit, s.description, self.initial_state[f"{s.name}_0"].default)
+        for s in self.state:
             # during initialisation the state outputs are the initial values (InitialUnknowns)
-            self.real_parameter(f"{name}_0", x0, unit, f"initial value of {name}: {text}", rule,
-                                on_set=lambda value, name=name: setattr(self, name, value))
+            self.parameter(self.initial_state[f"{s.name}_0"],
+                           on_set=lambda value, name=s.name: setattr(self, name, value))
         self.real_output("energy", "J", "total mechanical energy (kinetic + potential)")
-        self.real_parameter("max_substep", 1e-3, "s",
-                            "longest internal RK4 step taken inside one communication step "
-                            f"(one step may take at most {MAX_SUBSTEPS} of them)",
-                            SUBSTEP)
+        self.parameter(MAX_SUBSTEP)
 
     def build(self):
         """Return the model parameter object (raises ParameterError when invalid)."""

@@ -3,8 +3,7 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from ..models.references import schedule_4_29
-from ..models.validation import FINITE
+from ..models.references import SCHEDULE_4_29_PARAMETERS, schedule_4_29
 
 from .reference import ReferenceSlave
 
@@ -21,9 +20,7 @@ class Schedule429(ReferenceSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("scale", 1.0, None, "factor on r and dr", FINITE)
-        self.real_parameter("time_shift", 0.0, "s", "delay: r(t) = scale r429(t - time_shift)",
-                            FINITE)
+        self.parameters_from(SCHEDULE_4_29_PARAMETERS)
 
     def signal(self, t: float) -> tuple[float, float]:
         r, dr = schedule_4_29(t - self.time_shift)

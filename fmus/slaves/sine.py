@@ -3,8 +3,7 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from ..models.references import sine
-from ..models.validation import FINITE
+from ..models.references import SINE_PARAMETERS, sine
 
 from .reference import ReferenceSlave
 
@@ -18,9 +17,7 @@ class Sine(ReferenceSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("A", 1.2, "rad", "amplitude", FINITE)
-        self.real_parameter("omega", 0.2, "rad/s", "angular frequency", FINITE)
-        self.real_parameter("offset", 0.0, "rad", "offset", FINITE)
+        self.parameters_from(SINE_PARAMETERS)
 
     def signal(self, t: float) -> tuple[float, float]:
         return sine(t, self.A, self.omega, self.offset)

@@ -3,12 +3,11 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from ..models.linear import state_feedback
-from ..models.validation import FINITE, NON_NEGATIVE
+from ..models.linear import STATE_FEEDBACK_PARAMETERS, STATE_FEEDBACK_SIZE, state_feedback
 
 from .base import UamsSlave, computed
 
-_N = 4
+_N = STATE_FEEDBACK_SIZE
 
 
 class StateFeedback(UamsSlave):
@@ -27,10 +26,7 @@ class StateFeedback(UamsSlave):
         for i in range(1, _N + 1):
             self.real_input(f"r{i}", "", f"reference for state component {i}")
         self.real_output("u", "", "control input")
-        for i in range(1, _N + 1):
-            self.real_parameter(f"k{i}", 0.0, None, f"gain on state component {i}", FINITE)
-        self.real_parameter("u0", 0.0, None, "feed-forward input", FINITE)
-        self.real_parameter("u_max", 0.0, None, "saturation |u| <= u_max (0: none)", NON_NEGATIVE)
+        self.parameters_from(STATE_FEEDBACK_PARAMETERS)
 
     u = computed(lambda self: state_feedback([self.k1, self.k2, self.k3, self.k4],
                                              [self.x1, self.x2, self.x3, self.x4],

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from ..models.references import steps_and_ramps
-from ..models.validation import FINITE, NON_NEGATIVE, ParameterError
+from ..models.references import STEPS_AND_RAMPS_CHANGES, STEPS_AND_RAMPS_PARAMETERS, steps_and_ramps
+from ..models.validation import ParameterError
 
 from .reference import ReferenceSlave
 
-_N = 4  # number of level changes
+_N = len(STEPS_AND_RAMPS_CHANGES)  # number of level changes
 
 
 class StepsAndRamps(ReferenceSlave):
@@ -21,16 +21,10 @@ class StepsAndRamps(ReferenceSlave):
     description = __doc__
     dr_description = "time derivative of the reference (0 at a jump)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-2)
-    _DEFAULTS = ((1.0, 1.0), (3.0, 0.0), (5.0, -1.0), (7.0, 0.0))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("v0", 0.0, "rad", "initial level, held until t1", FINITE)
-        for i, (time, value) in enumerate(self._DEFAULTS, start=1):
-            self.real_parameter(f"t{i}", time, "s", f"start of change {i} (t{i} >= t{i - 1})"
-                                if i > 1 else "start of change 1", FINITE)
-            self.real_parameter(f"v{i}", value, "rad", f"level reached after change {i}", FINITE)
-        self.real_parameter("ramp", 0.5, "s", "duration of each change (0: steps)", NON_NEGATIVE)
+        self.parameters_from(STEPS_AND_RAMPS_PARAMETERS)
 
     def _times(self) -> list[float]:
         times = [getattr(self, f"t{i}") for i in range(1, _N + 1)]
