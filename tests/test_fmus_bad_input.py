@@ -16,6 +16,8 @@ PARAMETER_CASES = [
     ("Pendubot", dict(g=math.inf), "set", ["g", "inf"]),
     ("Pendubot", dict(l2=0.1), "init", ["lc2", "0.164", "l2 = 0.1"]),
     ("Pendubot", dict(parameter_set=1, theta3=0.05), "init", ["theta3", "0.05", "positive definite"]),
+    ("Pendubot", dict(parameter_set=2), "set", ["parameter_set", "2", "0 = Table 4.1, 1 = appendix F"]),
+    ("Pendubot", dict(theta3=0.05, parameter_set=1), "init", ["theta3", "0.05", "positive definite"]),
     ("Pendubot", dict(q1_0=math.nan), "set", ["q1_0", "nan"]),
     ("Pendubot", dict(max_substep=0.0), "set", ["max_substep", "0.0", ">= 1e-07 s"]),
     ("RotaryPendulum", dict(mp=-0.1), "set", ["mp", "-0.1"]),

@@ -40,8 +40,10 @@ TABLE_4_3: dict[str, float] = dict(
     mp=0.1270, Lr=0.2159, Lp=0.3365, Jr=9.9829e-4, Jp=0.0012, Br=0.0024, Bp=0.0024, g=9.81,
 )
 
-#: The named sets. The appendix F.3 code gives the same mp, Lr, Lp, Jr, Jp, friction and
-#: g = 9.81 (its first g = 9.8 is overwritten): no second set for this model.
+#: The named sets. The appendix F.3 code names the same Mp, Lr, Lp, Jr, Jp, Dr, Dp and
+#: g = 9.81 (its first g = 9.8 is overwritten) but computes with its own grouped th1..th5
+#: (0.1 to 0.3 % above De1..De5 of these values) and friction mu1 = 0.5, mu2 = 0.0005 N m s/rad,
+#: a form this model does not have: it is not a set of these parameters.
 PARAMETER_SETS: dict[str, ParameterSet] = sets(
     ParameterSet("Table 4.3", "mechanical parameters of thesis Table 4.3 (g = 9.81 m/s2)",
                  TABLE_4_3),

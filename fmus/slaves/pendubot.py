@@ -22,8 +22,8 @@ class Pendubot(PlantSlave):
     """Pendubot (thesis eq. 2.40-2.41). q1 from the horizontal, q2 relative; upright is
     q1 = pi/2, q2 = 0. The parameters come from the named set selected by parameter_set:
     0 = Table 4.1 (physical m1..I2, mu1, mu2, g = 9.81; the default), 1 = appendix F (grouped
-    theta1..theta5, mu1, mu2, g = 9.8; m1..I2 ignored). A parameter set explicitly keeps its
-    value whatever set is selected, before or after it."""
+    theta1..theta5, mu1, mu2, g = 9.8; m1..I2 ignored). A parameter given a value explicitly
+    keeps it, whether it is given before or after parameter_set."""
 
     description = __doc__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
