@@ -75,8 +75,8 @@ def schedule_4_29(t: float) -> tuple[float, float]:
     return r, dr
 
 
-#: Number of level changes of the steps-and-ramps source, and their default (time [s], level
-#: [rad]).
+#: The default level changes of the steps-and-ramps source, each (time [s], level [rad]); their
+#: count is the number of changes the source has.
 STEPS_AND_RAMPS_CHANGES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (3.0, 0.0), (5.0, -1.0),
                                                             (7.0, 0.0))
 
