@@ -13,7 +13,7 @@ algorithm) and what to record at which interval. Example::
 
     [instances.plant]
     fmu = "Pendubot"
-    parameters = { q1_0 = 1.5607, use_theta = true }
+    parameters = { q1_0 = 1.5607, parameter_set = 1 }
 
     [instances.reference]
     fmu = "Sine"
