@@ -7,10 +7,10 @@
 enum { VR_U, VR_Y, VR_K, VR_B, N_VARIABLES };
 
 static const Variable VARIABLES[N_VARIABLES] = {
-    {"u", TYPE_REAL, CAUSALITY_INPUT},
-    {"y", TYPE_REAL, CAUSALITY_OUTPUT},
-    {"k", TYPE_REAL, CAUSALITY_PARAMETER},
-    {"b", TYPE_REAL, CAUSALITY_PARAMETER},
+    {"u", TYPE_REAL, CAUSALITY_INPUT, "V"},
+    {"y", TYPE_REAL, CAUSALITY_OUTPUT, "V"},
+    {"k", TYPE_REAL, CAUSALITY_PARAMETER, NULL},
+    {"b", TYPE_REAL, CAUSALITY_PARAMETER, "V"},
 };
 
 typedef struct {
@@ -59,6 +59,7 @@ static fmi2Status do_step(Instance *inst, fmi2Real t, fmi2Real h)
 }
 
 const Model MODEL = {
-    "NoDepsC", "{71c9e0a4-d35b-4e86-9f12-a6b83c0d5e27}", VARIABLES, N_VARIABLES, sizeof(Data),
-    set_start_values, get, set, do_step, NULL,
+    .identifier = "NoDepsC", .guid = "{71c9e0a4-d35b-4e86-9f12-a6b83c0d5e27}",
+    .variables = VARIABLES, .n_variables = N_VARIABLES, .data_size = sizeof(Data),
+    .set_start_values = set_start_values, .get = get, .set = set, .do_step = do_step,
 };

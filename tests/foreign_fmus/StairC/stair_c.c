@@ -21,8 +21,8 @@
 enum { VR_COUNTER, VR_STOP_AT, N_VARIABLES };
 
 static const Variable VARIABLES[N_VARIABLES] = {
-    {"counter", TYPE_INTEGER, CAUSALITY_OUTPUT},
-    {"stop_at", TYPE_REAL, CAUSALITY_PARAMETER},
+    {"counter", TYPE_INTEGER, CAUSALITY_OUTPUT, NULL},
+    {"stop_at", TYPE_REAL, CAUSALITY_PARAMETER, "s"},
 };
 
 typedef struct {
@@ -81,6 +81,7 @@ static fmi2Status do_step(Instance *inst, fmi2Real t, fmi2Real h)
 }
 
 const Model MODEL = {
-    "StairC", "{b4d07c35-62e1-4f9a-a8c3-15e9f27d40b6}", VARIABLES, N_VARIABLES, sizeof(Data),
-    set_start_values, get, set, do_step, NULL,
+    .identifier = "StairC", .guid = "{b4d07c35-62e1-4f9a-a8c3-15e9f27d40b6}",
+    .variables = VARIABLES, .n_variables = N_VARIABLES, .data_size = sizeof(Data),
+    .set_start_values = set_start_values, .get = get, .set = set, .do_step = do_step,
 };

@@ -21,18 +21,18 @@ enum {
 };
 
 static const Variable VARIABLES[N_VARIABLES] = {
-    {"u_real", TYPE_REAL, CAUSALITY_INPUT},
-    {"u_int", TYPE_INTEGER, CAUSALITY_INPUT},
-    {"u_bool", TYPE_BOOLEAN, CAUSALITY_INPUT},
-    {"y_real", TYPE_REAL, CAUSALITY_OUTPUT},
-    {"y_int", TYPE_INTEGER, CAUSALITY_OUTPUT},
-    {"y_bool", TYPE_BOOLEAN, CAUSALITY_OUTPUT},
-    {"count", TYPE_INTEGER, CAUSALITY_OUTPUT},
-    {"positive", TYPE_BOOLEAN, CAUSALITY_OUTPUT},
-    {"gain", TYPE_REAL, CAUSALITY_PARAMETER},
-    {"offset_int", TYPE_INTEGER, CAUSALITY_PARAMETER},
-    {"invert", TYPE_BOOLEAN, CAUSALITY_PARAMETER},
-    {"label", TYPE_STRING, CAUSALITY_PARAMETER},
+    {"u_real", TYPE_REAL, CAUSALITY_INPUT, NULL},
+    {"u_int", TYPE_INTEGER, CAUSALITY_INPUT, NULL},
+    {"u_bool", TYPE_BOOLEAN, CAUSALITY_INPUT, NULL},
+    {"y_real", TYPE_REAL, CAUSALITY_OUTPUT, NULL},
+    {"y_int", TYPE_INTEGER, CAUSALITY_OUTPUT, NULL},
+    {"y_bool", TYPE_BOOLEAN, CAUSALITY_OUTPUT, NULL},
+    {"count", TYPE_INTEGER, CAUSALITY_OUTPUT, NULL},
+    {"positive", TYPE_BOOLEAN, CAUSALITY_OUTPUT, NULL},
+    {"gain", TYPE_REAL, CAUSALITY_PARAMETER, NULL},
+    {"offset_int", TYPE_INTEGER, CAUSALITY_PARAMETER, NULL},
+    {"invert", TYPE_BOOLEAN, CAUSALITY_PARAMETER, NULL},
+    {"label", TYPE_STRING, CAUSALITY_PARAMETER, NULL},
 };
 
 typedef struct {
@@ -127,6 +127,8 @@ static void release(Instance *inst)
 }
 
 const Model MODEL = {
-    "TypesC", "{3f8e2b71-9c4d-4a05-b6e2-7d1a0c5f9e48}", VARIABLES, N_VARIABLES, sizeof(Data),
-    set_start_values, get, set, do_step, release,
+    .identifier = "TypesC", .guid = "{3f8e2b71-9c4d-4a05-b6e2-7d1a0c5f9e48}",
+    .variables = VARIABLES, .n_variables = N_VARIABLES, .data_size = sizeof(Data),
+    .set_start_values = set_start_values, .get = get, .set = set, .do_step = do_step,
+    .release = release,
 };

@@ -341,16 +341,22 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     return fmi2OK;
 }
 
-fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+/* A life-cycle call that only moves an instance from one of the states in from to state to. */
+static fmi2Status move(fmi2Component c, const char *function, int from, State to)
 {
     Instance *inst = (Instance *)c;
 
-    if (!allowed(inst, "fmi2EnterInitializationMode", STATE_INSTANTIATED)) {
+    if (!allowed(inst, function, from)) {
         return fmi2Error;
     }
-    inst->state = STATE_INITIALIZATION_MODE;
-    trace(inst, "fmi2EnterInitializationMode");
+    inst->state = to;
+    trace(inst, function);
     return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    return move(c, "fmi2EnterInitializationMode", STATE_INSTANTIATED, STATE_INITIALIZATION_MODE);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
@@ -364,6 +370,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         return fail(inst, "fmi2ExitInitializationMode refused: the instance failed earlier: %s",
                     inst->failure);
     }
+    if (MODEL.exit_initialization != NULL) {
+        MODEL.exit_initialization(inst);
+    }
     inst->state = STATE_STEP_COMPLETE;
     trace(inst, "fmi2ExitInitializationMode");
     return fmi2OK;
@@ -371,14 +380,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    Instance *inst = (Instance *)c;
-
-    if (!allowed(inst, "fmi2Terminate", STATE_STEP_COMPLETE | STATE_STEP_FAILED)) {
-        return fmi2Error;
-    }
-    inst->state = STATE_TERMINATED;
-    trace(inst, "fmi2Terminate");
-    return fmi2OK;
+    return move(c, "fmi2Terminate", STATE_STEP_COMPLETE | STATE_STEP_FAILED, STATE_TERMINATED);
 }
 
 fmi2Status fmi2Reset(fmi2Component c)
@@ -483,8 +485,12 @@ static fmi2Status set_one(Instance *inst, const char *function, fmi2ValueReferen
                     var->name, text, state_name(inst->state));
     }
     if (type == TYPE_REAL && !isfinite(value.real)) {
-        return fail(inst, "%s refused: %s %s = %s, expected a finite value", function,
-                    CAUSALITY_NAMES[var->causality], var->name, text);
+        char unit[48] = "";
+        if (var->unit != NULL) {
+            snprintf(unit, sizeof unit, " [%s]", var->unit);
+        }
+        return fail(inst, "%s refused: %s %s = %s, expected a finite value%s", function,
+                    CAUSALITY_NAMES[var->causality], var->name, text, unit);
     }
     if (type == TYPE_BOOLEAN && value.boolean != fmi2True && value.boolean != fmi2False) {
         return fail(inst, "%s refused: %s %s = %s, expected fmi2True (1) or fmi2False (0)",
@@ -497,94 +503,72 @@ static fmi2Status set_one(Instance *inst, const char *function, fmi2ValueReferen
     return MODEL.set(inst, vr, value);
 }
 
-/* The body of every fmi2Get<Type>: check, then read each value through the model. */
-#define GET_VALUES(function, type, member)                                                   \
+/* 1 if an fmi2Get<Type> or fmi2Set<Type> call of nvr values may go on (an instance, and
+   both arrays unless nvr is 0); otherwise log and return 0. */
+static int array_call_allowed(Instance *inst, const char *function, size_t nvr, const void *vr,
+                              const void *value)
+{
+    if (!allowed(inst, function, ANY_STATE)) {
+        return 0;
+    }
+    if (nvr > 0 && (vr == NULL || value == NULL)) {
+        fail(inst, "%s refused: null vr or value array for %zu values", function, nvr);
+        return 0;
+    }
+    return 1;
+}
+
+/* Define fmi2Get<Type>: check, then read each value through the model. */
+#define DEFINE_GET(function, type, c_type, member)                                           \
+fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
+                    c_type value[])                                                          \
+{                                                                                            \
     Instance *inst = (Instance *)c;                                                          \
     Value v;                                                                                 \
     size_t i;                                                                                \
-    if (!allowed(inst, function, ANY_STATE)) {                                               \
+    if (!array_call_allowed(inst, #function, nvr, vr, value)) {                              \
         return fmi2Error;                                                                    \
     }                                                                                        \
-    if (nvr > 0 && (vr == NULL || value == NULL)) {                                          \
-        return fail(inst, function " refused: null vr or value array for %zu values", nvr);  \
-    }                                                                                        \
     for (i = 0; i < nvr; i++) {                                                              \
-        if (lookup(inst, function, vr[i], type) == NULL ||                                   \
+        if (lookup(inst, #function, vr[i], type) == NULL ||                                  \
             MODEL.get(inst, vr[i], &v) != fmi2OK) {                                          \
             return fmi2Error;                                                                \
         }                                                                                    \
         value[i] = v.member;                                                                 \
     }                                                                                        \
-    return fmi2OK
+    return fmi2OK;                                                                           \
+}
 
-/* The body of every fmi2Set<Type>: every value is checked (and every refusal logged);
-   refused values are not stored. */
-#define SET_VALUES(function, type, member)                                                   \
+/* Define fmi2Set<Type>: every value is checked (and every refusal logged); refused values are
+   not stored. */
+#define DEFINE_SET(function, type, c_type, member)                                           \
+fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
+                    const c_type value[])                                                    \
+{                                                                                            \
     Instance *inst = (Instance *)c;                                                          \
     fmi2Status status = fmi2OK;                                                              \
     Value v;                                                                                 \
     size_t i;                                                                                \
-    if (!allowed(inst, function, ANY_STATE)) {                                               \
+    if (!array_call_allowed(inst, #function, nvr, vr, value)) {                              \
         return fmi2Error;                                                                    \
-    }                                                                                        \
-    if (nvr > 0 && (vr == NULL || value == NULL)) {                                          \
-        return fail(inst, function " refused: null vr or value array for %zu values", nvr);  \
     }                                                                                        \
     for (i = 0; i < nvr; i++) {                                                              \
         v.member = value[i];                                                                 \
-        if (set_one(inst, function, vr[i], type, v) != fmi2OK) {                             \
+        if (set_one(inst, #function, vr[i], type, v) != fmi2OK) {                            \
             status = fmi2Error;                                                              \
         }                                                                                    \
     }                                                                                        \
-    return status
-
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       fmi2Real value[])
-{
-    GET_VALUES("fmi2GetReal", TYPE_REAL, real);
+    return status;                                                                           \
 }
 
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Integer value[])
-{
-    GET_VALUES("fmi2GetInteger", TYPE_INTEGER, integer);
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Boolean value[])
-{
-    GET_VALUES("fmi2GetBoolean", TYPE_BOOLEAN, boolean);
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                         fmi2String value[])
-{
-    GET_VALUES("fmi2GetString", TYPE_STRING, string);
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[])
-{
-    SET_VALUES("fmi2SetReal", TYPE_REAL, real);
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Integer value[])
-{
-    SET_VALUES("fmi2SetInteger", TYPE_INTEGER, integer);
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Boolean value[])
-{
-    SET_VALUES("fmi2SetBoolean", TYPE_BOOLEAN, boolean);
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                         const fmi2String value[])
-{
-    SET_VALUES("fmi2SetString", TYPE_STRING, string);
-}
+DEFINE_GET(fmi2GetReal, TYPE_REAL, fmi2Real, real)
+DEFINE_GET(fmi2GetInteger, TYPE_INTEGER, fmi2Integer, integer)
+DEFINE_GET(fmi2GetBoolean, TYPE_BOOLEAN, fmi2Boolean, boolean)
+DEFINE_GET(fmi2GetString, TYPE_STRING, fmi2String, string)
+DEFINE_SET(fmi2SetReal, TYPE_REAL, fmi2Real, real)
+DEFINE_SET(fmi2SetInteger, TYPE_INTEGER, fmi2Integer, integer)
+DEFINE_SET(fmi2SetBoolean, TYPE_BOOLEAN, fmi2Boolean, boolean)
+DEFINE_SET(fmi2SetString, TYPE_STRING, fmi2String, string)
 
 /* ---------------------------------------------------------------------------------------- */
 /* Not supported (capability flags false in modelDescription.xml): fmi2Error                */
@@ -726,9 +710,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 /* ---------------------------------------------------------------------------------------- */
 /* Status inquiry: steps are never asynchronous                                             */
 
-static fmi2Status status_not_available(Instance *inst, const char *function, fmi2StatusKind s)
+/* The answer for a status kind that is not available: fmi2Discard, not fmi2Error (the
+   instance is fine, only this status is not available). */
+static fmi2Status status_not_available(fmi2Component c, const char *function, fmi2StatusKind s)
 {
-    /* fmi2Discard, not fmi2Error: the instance is fine, only this status is not available */
+    Instance *inst = (Instance *)c;
+
+    if (!allowed(inst, function, ANY_STATE)) {
+        return fmi2Error;
+    }
     if (inst->logging_on) {
         report(inst, fmi2Discard, "logStatusDiscard", "%s: status kind %d is not available "
                "(fmi2DoStep never returns fmi2Pending)", function, (int)s);
@@ -736,63 +726,33 @@ static fmi2Status status_not_available(Instance *inst, const char *function, fmi
     return fmi2Discard;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
-{
-    Instance *inst = (Instance *)c;
+/* The body of an fmi2Get<Type>Status that answers one status kind with the value of what. */
+#define ONE_STATUS(function, kind, what)                                                     \
+    Instance *inst = (Instance *)c;                                                          \
+    if (allowed(inst, function, ANY_STATE) && s == kind && value != NULL) {                  \
+        *value = what;                                                                       \
+        return fmi2OK;                                                                       \
+    }                                                                                        \
+    return status_not_available(c, function, s)
 
-    (void)value;
-    if (!allowed(inst, "fmi2GetStatus", ANY_STATE)) {
-        return fmi2Error;
+/* An fmi2Get<Type>Status that answers no status kind. */
+#define NO_STATUS(function, type)                                                            \
+    fmi2Status function(fmi2Component c, const fmi2StatusKind s, type *value)                \
+    {                                                                                        \
+        (void)value;                                                                         \
+        return status_not_available(c, #function, s);                                        \
     }
-    return status_not_available(inst, "fmi2GetStatus", s);
-}
+
+NO_STATUS(fmi2GetStatus, fmi2Status)
+NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
+NO_STATUS(fmi2GetStringStatus, fmi2String)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    Instance *inst = (Instance *)c;
-
-    if (!allowed(inst, "fmi2GetRealStatus", ANY_STATE)) {
-        return fmi2Error;
-    }
-    if (s == fmi2LastSuccessfulTime && value != NULL) {
-        *value = inst->time;
-        return fmi2OK;
-    }
-    return status_not_available(inst, "fmi2GetRealStatus", s);
-}
-
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
-{
-    Instance *inst = (Instance *)c;
-
-    (void)value;
-    if (!allowed(inst, "fmi2GetIntegerStatus", ANY_STATE)) {
-        return fmi2Error;
-    }
-    return status_not_available(inst, "fmi2GetIntegerStatus", s);
+    ONE_STATUS("fmi2GetRealStatus", fmi2LastSuccessfulTime, inst->time);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    Instance *inst = (Instance *)c;
-
-    if (!allowed(inst, "fmi2GetBooleanStatus", ANY_STATE)) {
-        return fmi2Error;
-    }
-    if (s == fmi2Terminated && value != NULL) {
-        *value = inst->terminated;
-        return fmi2OK;
-    }
-    return status_not_available(inst, "fmi2GetBooleanStatus", s);
-}
-
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
-{
-    Instance *inst = (Instance *)c;
-
-    (void)value;
-    if (!allowed(inst, "fmi2GetStringStatus", ANY_STATE)) {
-        return fmi2Error;
-    }
-    return status_not_available(inst, "fmi2GetStringStatus", s);
+    ONE_STATUS("fmi2GetBooleanStatus", fmi2Terminated, inst->terminated);
 }

@@ -25,6 +25,7 @@ typedef struct {
     const char *name;
     VariableType type;
     Causality causality;
+    const char *unit; /* as in modelDescription.xml, for messages; NULL if it has none */
 } Variable;
 
 typedef union {
@@ -73,6 +74,9 @@ typedef struct {
     /* Store variable vr (type, causality, state and the generic checks already passed);
        fmi2Error (after fail()) to refuse it. */
     fmi2Status (*set)(Instance *inst, fmi2ValueReference vr, Value value);
+    /* Compute the values that the start values and parameters determine, when
+       fmi2ExitInitializationMode enters step mode (NULL if there are none). */
+    void (*exit_initialization)(Instance *inst);
     /* Advance from t by h (h >= 0, both finite): set inst->time to the time reached and
        return fmi2OK, or set inst->terminated and return fmi2Discard to end the simulation. */
     fmi2Status (*do_step)(Instance *inst, fmi2Real t, fmi2Real h);
