@@ -1,7 +1,8 @@
 """Compile and package the plain C FMU ``FirstOrderLagC`` (tests' "FMU made by another tool").
 
-The C source and modelDescription.xml live next to this file; the binary is compiled at test
-time by :func:`tests.native_fmu.pack_c_fmu`.
+The model file and modelDescription.xml live next to this file; the binary is compiled at test
+time, with the tests' shared fmi2 frame (``tests/c_frame``), by
+:func:`tests.native_fmu.pack_c_fmu`.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ MODEL_IDENTIFIER = "FirstOrderLagC"
 
 
 def build_first_order_lag(out_dir: Path) -> Path:
-    """Compile ``first_order_lag.c`` into ``out_dir/FirstOrderLagC.fmu``.
+    """Compile ``first_order_lag.c`` (with the frame) into ``out_dir/FirstOrderLagC.fmu``.
 
     Parameters
     ----------
@@ -26,11 +27,11 @@ def build_first_order_lag(out_dir: Path) -> Path:
     Returns
     -------
     Path
-        The FMU written.
+        ``out_dir/FirstOrderLagC.fmu``.
 
     Raises
     ------
     RuntimeError
-        If there is no C compiler or it fails (with the compiler's stderr).
+        From :func:`tests.native_fmu.pack_c_fmu`: no C compiler, or compiling failed.
     """
-    return pack_c_fmu(MODEL_IDENTIFIER, [SOURCE], MODEL_DESCRIPTION, out_dir)
+    return pack_c_fmu(MODEL_IDENTIFIER, SOURCE, MODEL_DESCRIPTION, out_dir)

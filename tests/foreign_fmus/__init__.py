@@ -2,9 +2,9 @@
 
 They use no Python and nothing of uams-cosim: only the FMI 2.0 headers that FMPy ships.
 Each is FMI 2.0 co-simulation, with a hand-written modelDescription.xml in its folder and a
-model file compiled together with the shared frame (``frame/frame.c``: the fmi2 functions,
-state machine, checks and logging; every bad call is answered by fmi2Error and one message
-naming the FMU, the instance, the variable and the value).
+model file compiled together with the tests' shared frame (``tests/c_frame/frame.c``: the
+fmi2 functions, state machine, checks and logging; every bad call is answered by fmi2Error and
+one message naming the FMU, the instance, the variable and the value).
 
 ``TypesC`` (``TypesC/``)
     Every FMI 2.0 type, direct feedthrough. Inputs ``u_real`` (Real), ``u_int`` (Integer),
@@ -44,7 +44,6 @@ from pathlib import Path
 from tests.native_fmu import pack_c_fmu
 
 HERE = Path(__file__).resolve().parent
-FRAME = HERE / "frame"
 RING_SSD = HERE / "ring.ssd"
 MODEL_SOURCES = {"TypesC": "types_c.c", "StairC": "stair_c.c", "NoDepsC": "no_deps_c.c"}
 
@@ -62,21 +61,21 @@ def build(name: str, out_dir: Path) -> Path:
     Returns
     -------
     Path
-        The FMU written.
+        ``out_dir/<name>.fmu``.
 
     Raises
     ------
     ValueError
         If ``name`` is not one of these FMUs.
     RuntimeError
-        If there is no C compiler, or it fails (with the compiler's messages).
+        From :func:`tests.native_fmu.pack_c_fmu`: no C compiler, or compiling failed.
     """
     if name not in MODEL_SOURCES:
         raise ValueError(f"unknown foreign test FMU {name!r}: expected one of "
                          f"{', '.join(MODEL_SOURCES)}")
     folder = HERE / name
-    return pack_c_fmu(name, [FRAME / "frame.c", folder / MODEL_SOURCES[name]],
-                      folder / "modelDescription.xml", out_dir, include_dirs=[FRAME])
+    return pack_c_fmu(name, folder / MODEL_SOURCES[name], folder / "modelDescription.xml",
+                      out_dir)
 
 
 def build_all(out_dir: Path) -> dict[str, Path]:

@@ -1,6 +1,6 @@
 /*
  * NoDepsC: y = k * u + b, direct feedthrough, whose modelDescription.xml declares no output
- * dependencies (see ../frame/frame.h). y is computed from the current u whenever it is read.
+ * dependencies (see tests/c_frame/frame.h). y is computed from the current u whenever it is read.
  */
 #include "frame.h"
 

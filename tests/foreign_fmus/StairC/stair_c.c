@@ -1,6 +1,6 @@
 /*
  * StairC: a counter that ends the simulation, like the Reference-FMUs' Stair (see
- * ../frame/frame.h).
+ * tests/c_frame/frame.h).
  *
  *     counter = 1 + floor(t - t_start)    (1 at the start, +1 at every whole second after it)
  *

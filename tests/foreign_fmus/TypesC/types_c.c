@@ -1,5 +1,5 @@
 /*
- * TypesC: one variable of every FMI 2.0 type, with direct feedthrough (see ../frame/frame.h).
+ * TypesC: one variable of every FMI 2.0 type, with direct feedthrough (see tests/c_frame/frame.h).
  *
  *     y_real   = gain * u_real + u_int
  *     y_int    = u_int + offset_int        (fmi2Error if it leaves the fmi2Integer range)

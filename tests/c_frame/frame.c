@@ -1,5 +1,5 @@
 /*
- * The FMI 2.0 co-simulation functions of the foreign test FMUs (see frame.h).
+ * The FMI 2.0 co-simulation functions of the tests' plain C FMUs (see frame.h).
  *
  * Error discipline: a refused call returns fmi2Error after logging one message at fmi2Error
  * status (always, whatever fmi2SetDebugLogging said) naming the FMU, the instance, the

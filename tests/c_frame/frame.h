@@ -1,5 +1,6 @@
 /*
- * The FMI 2.0 co-simulation frame shared by the foreign test FMUs (TypesC, StairC, NoDepsC).
+ * The FMI 2.0 co-simulation frame of the tests' plain C FMUs (tests/c_fmu: FirstOrderLagC;
+ * tests/foreign_fmus: TypesC, StairC, NoDepsC).
  *
  * frame.c implements every fmi2 function once: the life cycle, the state machine, logging,
  * the checks of fmi2Set and fmi2Get calls (value reference, type, causality, state, finite
@@ -11,8 +12,8 @@
  * Value references are the indices of the model's variable table; every parameter is fixed
  * (settable before fmi2ExitInitializationMode only), every input settable until fmi2Terminate.
  */
-#ifndef FOREIGN_FMU_FRAME_H
-#define FOREIGN_FMU_FRAME_H
+#ifndef C_FRAME_H
+#define C_FRAME_H
 
 #include <stddef.h>
 
