@@ -1,5 +1,6 @@
 /*
- * The FMI 2.0 co-simulation frame shared by the foreign test FMUs (TypesC, StairC, NoDepsC).
+ * The FMI 2.0 co-simulation frame of the tests' plain C FMUs (tests/c_fmu: FirstOrderLagC;
+ * tests/foreign_fmus: TypesC, StairC, NoDepsC).
  *
  * frame.c implements every fmi2 function once: the life cycle, the state machine, logging,
  * the checks of fmi2Set and fmi2Get calls (value reference, type, causality, state, finite
@@ -11,8 +12,8 @@
  * Value references are the indices of the model's variable table; every parameter is fixed
  * (settable before fmi2ExitInitializationMode only), every input settable until fmi2Terminate.
  */
-#ifndef FOREIGN_FMU_FRAME_H
-#define FOREIGN_FMU_FRAME_H
+#ifndef C_FRAME_H
+#define C_FRAME_H
 
 #include <stddef.h>
 
@@ -25,6 +26,7 @@ typedef struct {
     const char *name;
     VariableType type;
     Causality causality;
+    const char *unit; /* as in modelDescription.xml, for messages; NULL if it has none */
 } Variable;
 
 typedef union {
@@ -73,6 +75,9 @@ typedef struct {
     /* Store variable vr (type, causality, state and the generic checks already passed);
        fmi2Error (after fail()) to refuse it. */
     fmi2Status (*set)(Instance *inst, fmi2ValueReference vr, Value value);
+    /* Compute the values that the start values and parameters determine, when
+       fmi2ExitInitializationMode enters step mode (NULL if there are none). */
+    void (*exit_initialization)(Instance *inst);
     /* Advance from t by h (h >= 0, both finite): set inst->time to the time reached and
        return fmi2OK, or set inst->terminated and return fmi2Discard to end the simulation. */
     fmi2Status (*do_step)(Instance *inst, fmi2Real t, fmi2Real h);
