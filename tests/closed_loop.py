@@ -14,6 +14,7 @@ from cosim.interop.libcosim import run_ssp_in_libcosim
 from cosim.master import run
 from cosim.scenario import Scenario, from_dict
 from cosim.interop.ssp import export_ssp
+from fmus.models import metrics
 from fmus.models import pendubot as pb
 from fmus.models.linear import linearise
 
@@ -73,20 +74,16 @@ def compare_with_libcosim(scenario: Scenario, ssp_path) -> tuple[np.ndarray, np.
     return ours, theirs
 
 
-def _after(d, t0):
-    return d["time"] > t0
-
-
 def rms_after(d, t0: float, reference: str = "reference.r", output: str = "plant.q2") -> float:
-    """rms of reference - output over the recorded rows with t > t0."""
-    m = _after(d, t0)
-    return float(np.sqrt(np.mean((d[reference][m] - d[output][m]) ** 2)))
+    """rms of reference - output over the recorded rows with t > t0 (fmus.models.metrics)."""
+    m = metrics.after(d["time"], t0)
+    return metrics.rms_error(d[reference][m], d[output][m])
 
 
 def upright_after(d, t0: float) -> float:
     """Largest |q1 + q2 - pi/2| (link 2's angle from upright) over the rows with t > t0."""
-    m = _after(d, t0)
-    return float(np.max(np.abs(d["plant.q1"][m] + d["plant.q2"][m] - math.pi / 2)))
+    m = metrics.after(d["time"], t0)
+    return metrics.upright_deviation(d["plant.q1"][m], d["plant.q2"][m])
 
 
 def cosim(*args, cwd=None):
