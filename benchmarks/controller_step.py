@@ -21,24 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
-from fmus.models import rotary_pendulum as rp
 from fmus.models import sdc
 from fmus.models import designs
-from fmus.models.sdre import MODES, IntegralAction, Tracker, algebraic_riccati
-from fmus.models.sliding_mode import OptimalSlidingMode, SlidingModeTracker
+from fmus.models.control.catalog import LAWS
+from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import algebraic_riccati
 
 _PENDUBOT = pb.PendubotParameters.appendix_f()
-_RIP = (rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3())
-LAWS = {  # name: (modes, law for a mode)
-    "Pendubot SDRE": (MODES, lambda mode: Tracker(lambda x: sdc.pendubot(_PENDUBOT, x), designs.PENDUBOT, mode=mode)),
-    "Pendubot SDRE + integral": (MODES, lambda mode: IntegralAction(
-        lambda x: sdc.pendubot(_PENDUBOT, x), designs.PENDUBOT, designs.PENDUBOT_QI, tracked=1, mode=mode)),
-    "Pendubot sliding mode": (MODES[:3], lambda mode: SlidingModeTracker(OptimalSlidingMode(_PENDUBOT, mode=mode))),
-    "RotaryPendulum+SRV02 SDRE": (MODES, lambda mode: Tracker(
-        lambda x: sdc.rotary_pendulum(*_RIP, x), designs.RIP, mode=mode)),
-}
 
 
 def states(n: int) -> np.ndarray:
@@ -66,12 +56,12 @@ def riccati_solvers(xs: np.ndarray) -> str:
 
 _PENDUBOT_INPUTS = (("q1", "q2", "dq1", "dq2", "r", "dr"),
                     lambda x: (*sdc.sdc_state_to_pendubot(x), x[1], x[3]))
-FMU_LAWS = {  # FMU: (modes, (input names, their values at a benchmark state x), output)
-    "SdrePendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
-    "SdreIntegralPendubot": (MODES, _PENDUBOT_INPUTS, "tau"),
-    "SmcPendubot": (MODES[:3], _PENDUBOT_INPUTS, "tau"),
-    "SdreRotaryPendulum": (MODES, (("theta", "alpha", "dtheta", "dalpha", "r", "dr"),
-                                   lambda x: (x[1], 0.01, x[3], 0.0, x[1], x[3])), "V"),
+FMU_LAWS = {  # FMU: (its law, (input names, their values at a benchmark state x), output)
+    "SdrePendubot": ("pendubot_sdre", _PENDUBOT_INPUTS, "tau"),
+    "SdreIntegralPendubot": ("pendubot_sdre_integral", _PENDUBOT_INPUTS, "tau"),
+    "SmcPendubot": ("pendubot_sliding_mode", _PENDUBOT_INPUTS, "tau"),
+    "SdreRotaryPendulum": ("rip_sdre", (("theta", "alpha", "dtheta", "dalpha", "r", "dr"),
+                                        lambda x: (x[1], 0.01, x[3], 0.0, x[1], x[3])), "V"),
 }
 
 
@@ -82,20 +72,20 @@ def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
     from fmpy.fmi2 import FMU2Slave
 
     from cosim.fmu_info import read_fmu
-    for name, (modes, (inputs, values), output) in FMU_LAWS.items():
+    for name, (law, (inputs, values), output) in FMU_LAWS.items():
         info = read_fmu(fmu_dir / f"{name}.fmu")
         md = info.description
         refs = [info.variable(n).valueReference for n in inputs]
         out, mode_ref = [info.variable(output).valueReference], info.variable("mode").valueReference
         cost = {}
-        for index, mode in enumerate(modes):
+        for mode in LAWS[law].modes:
             unzipped = extract(str(info.path))
             slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
             slave.instantiate()
             slave.setupExperiment(startTime=0.0)
             slave.enterInitializationMode()
-            slave.setInteger([mode_ref], [index])
+            slave.setInteger([mode_ref], [int(mode)])
             slave.exitInitializationMode()
             start = time.perf_counter()
             for k, x in enumerate(xs):
@@ -106,7 +96,7 @@ def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
             slave.terminate()
             slave.freeInstance()
             shutil.rmtree(unzipped, ignore_errors=True)
-        print(f"{name}.fmu: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items()), flush=True)
+        print(f"{name}.fmu: " + ", ".join(f"{m.label} {1e6 * c:.0f} us/step" for m, c in cost.items()), flush=True)
 
 
 def main() -> None:
@@ -116,19 +106,18 @@ def main() -> None:
                         help="folder of built FMUs (cosim build): also time the controller FMUs")
     args = parser.parse_args()
     xs = states(args.steps)
-    for name, (modes, make) in LAWS.items():
+    for name, entry in LAWS.items():
         cost = {}
-        for mode in modes:
-            law = make(mode)
+        for mode in entry.modes:
+            law = entry.build(mode)
             start = time.perf_counter()
             for x in xs:
                 ref = sdc.pendubot_reference(x[1], x[3])
                 rate = sdc.pendubot_reference_rate(x[1], x[3], 0.2)
-                ev = law.evaluate(x, ref, rate)
-                law.advance(x, ref, 1e-3, ev)
+                law.advance(law.evaluate(x, ref, rate), 1e-3)
             cost[mode] = (time.perf_counter() - start) / len(xs)
-        print(f"{name}: " + ", ".join(f"{m} {1e6 * c:.0f} us/step" for m, c in cost.items())
-              + f"; algebraic / online = {cost['algebraic'] / cost['online']:.2f}", flush=True)
+        print(f"{name} ({entry.plant}): " + ", ".join(f"{m.label} {1e6 * c:.0f} us/step" for m, c in cost.items())
+              + f"; algebraic / online = {cost[Mode.ALGEBRAIC] / cost[Mode.ONLINE]:.2f}", flush=True)
     print(riccati_solvers(xs))
     if args.fmus is not None:
         fmu_steps(args.fmus, xs)

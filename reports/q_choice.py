@@ -6,14 +6,14 @@ Run: python reports/q_choice.py
 """
 from __future__ import annotations
 
-from fmus.models.closed_loops import run_pendubot_sdre, tracking_metrics
+from fmus.models.closed_loops import run_pendubot_law, tracking_metrics
 from fmus.models import designs
-from fmus.models import pendubot as pb
-from fmus.models import sdc
-from fmus.models.sdre import Design, Tracker
+from fmus.models.control.catalog import LAWS
+from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import Design
 
-p = pb.PendubotParameters.appendix_f()
 for q in [designs.PENDUBOT.q, (2000.0, 1.0, 1.0, 10.0)]:  # eq. 4.3, the appendix F code's
     design = Design(q, designs.PENDUBOT.r, designs.PENDUBOT.c)
-    rms, upright = tracking_metrics(run_pendubot_sdre(Tracker(lambda x: sdc.pendubot(p, x), design, "online"), 1.2, 20.0))
+    law = LAWS["pendubot_sdre"].build(Mode.ONLINE, design=design)
+    rms, upright = tracking_metrics(run_pendubot_law(law, 1.2, 20.0))
     print(q, f"online rms e {rms:.4f} max|up| {upright:.5f}")

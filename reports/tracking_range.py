@@ -21,32 +21,24 @@ import argparse  # noqa: E402
 import math  # noqa: E402
 
 
-from fmus.models.closed_loops import run_pendubot_sdre, tracking_metrics  # noqa: E402
-from fmus.models import designs  # noqa: E402
-from fmus.models import pendubot as pb  # noqa: E402
-from fmus.models import sdc  # noqa: E402
-from fmus.models.sdre import MODES, IntegralAction, Tracker  # noqa: E402
-from fmus.models.sliding_mode import OptimalSlidingMode, SlidingModeTracker  # noqa: E402
+from fmus.models.closed_loops import run_pendubot_law, tracking_metrics  # noqa: E402
+from fmus.models.control.catalog import LAWS  # noqa: E402
+from fmus.models.control.modes import Mode  # noqa: E402
 
 PERIOD = 2 * math.pi / 0.2
-MODEL = pb.PendubotParameters.appendix_f()
-CONTROLLERS = {
-    "sdre": (MODES, lambda **options: Tracker(lambda x: sdc.pendubot(MODEL, x), designs.PENDUBOT, **options)),
-    "integral": (MODES, lambda **options: IntegralAction(lambda x: sdc.pendubot(MODEL, x), designs.PENDUBOT,
-                                                         designs.PENDUBOT_QI, tracked=1, **options)),
-    "smc": (MODES[:3], lambda **options: SlidingModeTracker(OptimalSlidingMode(MODEL, **options))),
-}
+CONTROLLERS = {"sdre": LAWS["pendubot_sdre"], "integral": LAWS["pendubot_sdre_integral"],
+               "smc": LAWS["pendubot_sliding_mode"]}
 
 
-def tracks(controller: str, mode: str, amplitude: float, speed: float = 1.0) -> tuple[bool, float, float]:
-    rows = run_pendubot_sdre(CONTROLLERS[controller][1](mode=mode, online_speed=speed), amplitude, PERIOD)
+def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0) -> tuple[bool, float, float]:
+    rows = run_pendubot_law(CONTROLLERS[controller].build(mode, online_speed=speed), amplitude, PERIOD)
     if len(rows) < round(PERIOD / 1e-3):
         return False, math.inf, math.inf
     rms, upright = tracking_metrics(rows)
     return upright < 0.05 and rms < 0.25 * amplitude, upright, rms
 
 
-def tracking_range(controller: str, mode: str, speed: float = 1.0, low: float = 0.05, high: float = 3.0,
+def tracking_range(controller: str, mode: Mode, speed: float = 1.0, low: float = 0.05, high: float = 3.0,
                    tol: float = 0.01) -> float:
     if not tracks(controller, mode, low, speed)[0]:
         return 0.0
@@ -61,15 +53,15 @@ def tracking_range(controller: str, mode: str, speed: float = 1.0, low: float = 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
-    parser.add_argument("--modes", nargs="*", default=list(MODES))
+    parser.add_argument("--modes", nargs="*", default=[m.label for m in Mode], choices=[m.label for m in Mode])
     parser.add_argument("--online-speed", type=float, default=1.0,
                         help="online mode's flow speed gamma (1: the thesis's form)")
     args = parser.parse_args()
     for controller in args.controllers:
-        for mode in (m for m in CONTROLLERS[controller][0] if m in args.modes):
+        for mode in (m for m in CONTROLLERS[controller].modes if m.label in args.modes):
             a = tracking_range(controller, mode, args.online_speed)
             ok, upright, rms = tracks(controller, mode, a, args.online_speed)
-            print(f"{controller:<9} {mode:<10} range A = {a:.2f} rad ({math.degrees(a):.0f} deg): at that A "
+            print(f"{controller:<9} {mode.label:<10} range A = {a:.2f} rad ({math.degrees(a):.0f} deg): at that A "
                   f"upright deviation {upright:.4f} rad, rms error {rms:.4f} rad", flush=True)
 
 

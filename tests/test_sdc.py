@@ -12,6 +12,9 @@ from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
 from fmus.models import sdc
+from fmus.models.control.catalog import LAWS
+from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import algebraic_riccati
 
 
 def _states(rng, n):
@@ -55,6 +58,15 @@ def test_sinc_is_accurate_near_zero():
         assert sdc.sinc(v) == pytest.approx(expected, rel=1e-15, abs=1e-16)
 
 
+@pytest.mark.parametrize("q2", [0.0, 0.7, -2.0, 3.0])
+def test_inverse_mass_is_the_inverse_of_the_mass_matrix(q2):
+    for d11, d12, d22 in (pb.mass_matrix(pb.PendubotParameters.appendix_f(), q2),
+                          rp.mass_matrix(rp.RotaryPendulumParameters.table_4_3(), q2)):
+        i11, i12, i22 = sdc.inverse_mass(d11, d12, d22)
+        product = np.array([[i11, i12], [i12, i22]]) @ np.array([[d11, d12], [d12, d22]])
+        assert np.allclose(product, np.eye(2), rtol=0, atol=1e-12)
+
+
 def test_factorization_at_the_origin_is_the_linearisation():
     """At x = 0 the SDC matrices are the Jacobian (all the terms are first-order exact)."""
     from fmus.models.linear import linearise
@@ -70,15 +82,13 @@ def test_online_riccati_integration_stays_stable_after_a_state_jump():
     """From P(0) at the origin, a state far away makes the closed loop fast (an eigenvalue
     near -4300 1/s): a fixed 1 ms RK4 step would diverge; the sub-stepping converges to the
     algebraic solution at that state instead."""
-    from fmus.models.sdre import Tracker, algebraic_riccati
-
     p = pb.PendubotParameters.appendix_f()
     design = designs.PENDUBOT
-    tracker = Tracker(lambda x: sdc.pendubot(p, x), design, "online")
+    tracker = LAWS["pendubot_sdre"].build(Mode.ONLINE, p, design)
     x = np.array([-1.0, 1.01, -0.24, 0.24])
     ref = np.zeros(4)
     for _ in range(3000):
-        tracker.advance(x, ref, 1e-3, tracker.evaluate(x, ref))
+        tracker.advance(tracker.evaluate(x, ref), 1e-3)
     a, b = sdc.pendubot(p, x)
     target = algebraic_riccati(a, b, design)
     assert np.allclose(tracker.p, target, rtol=1e-6, atol=1e-6 * np.max(np.abs(target)))

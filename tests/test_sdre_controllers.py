@@ -14,24 +14,22 @@ from cosim import scenario as scenarios
 from cosim.errors import RunError
 from cosim.master import run
 from cosim.scenario import from_dict
-from fmus.models import designs, sdc
+from fmus.models import designs, metrics, sdc
 from fmus.models import pendubot as pb
-from fmus.models.sdre import Tracker, algebraic_riccati, augmented_design
+from fmus.models.control.catalog import LAWS
+from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import algebraic_riccati, augmented_design, with_integrator
 from tests.closed_loop import rms_after, upright_after, with_fmu
 from tests.fmi_harness import ERROR, WARNING, instance
 
 SCENARIOS = scenarios.SHIPPED
-ONLINE, ALGEBRAIC, LQR, PREVIEW = 0, 1, 2, 3
+ONLINE, ALGEBRAIC, LQR, PREVIEW = Mode.ONLINE, Mode.ALGEBRAIC, Mode.LQR, Mode.PREVIEW
 
 
 def _pendubot(fmu_dir, mode, stop_time=16.0, amplitude=1.2):
     s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir)
     return run(s.with_overrides(stop_time=stop_time, parameters={
         "controller.mode": mode, "reference.A": amplitude})).data
-
-
-def _after(data, t0):
-    return data["time"] > t0
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +39,7 @@ def pendubot_online(fmu_dir):
 
 def test_pendubot_online_keeps_link_2_upright_and_tracks(pendubot_online):
     d = pendubot_online
-    m = _after(d, 5.0)
+    m = metrics.after(d["time"], 5.0)
     assert upright_after(d, 5.0) < 0.05  # the issue's bound
     # tracking: the error stays a small fraction of the 1.2 rad amplitude (the thesis shows a
     # "constant error", Fig. 4.2); 0.2 rad rms is 1/6 of the amplitude
@@ -107,7 +105,7 @@ def test_rip_preview_removes_the_lag_on_the_sine_piece(rip_schedule):
     for mode in (ONLINE, PREVIEW):
         d = rip_schedule(mode)
         sine = (d["time"] > 70.0) & (d["time"] < 111.0)
-        rms[mode] = float(np.sqrt(np.mean((d["reference.r"][sine] - d["plant.theta"][sine]) ** 2)))
+        rms[mode] = metrics.rms_error(d["reference.r"][sine], d["plant.theta"][sine])
     assert rms[PREVIEW] * 10 < rms[ONLINE]
 
 
@@ -164,10 +162,8 @@ def _p0_parameters(p: np.ndarray) -> dict:
 
 def test_initial_riccati_state_is_a_parameter_of_the_online_mode(fmu_paths):
     """P0_given + P0_ij set P(0); the output is the FMI-free tracker's with that P(0)."""
-    model = pb.PendubotParameters.appendix_f()
-    design = designs.PENDUBOT
-    factorize = lambda x: sdc.pendubot(model, x)  # noqa: E731
-    p0 = 2.0 * Tracker(factorize, design).p0
+    law = LAWS["pendubot_sdre"]  # the FMU's defaults: appendix F model, eq. 4.3 weights
+    p0 = 2.0 * law.build(ONLINE).p0
     q = dict(q1=math.pi / 2 + 0.1, q2=-0.05, dq1=0.2, dq2=0.0, r=0.1, dr=0.02)
     x = np.array(sdc.pendubot_to_sdc_state((q["q1"], q["q2"], q["dq1"], q["dq2"])))
     ref = sdc.pendubot_reference(q["r"], q["dr"])
@@ -179,7 +175,7 @@ def test_initial_riccati_state_is_a_parameter_of_the_online_mode(fmu_paths):
             c.slave.exitInitializationMode()
             c.set(**q)
             taus.append(c.get("tau")[0])
-    expected = Tracker(factorize, design, p_initial=p0).evaluate(x, ref)["u"]
+    expected = law.build(ONLINE, p_initial=p0).evaluate(x, ref).u
     assert taus[1] == pytest.approx(expected, rel=1e-12)
     assert abs(taus[1] - taus[0]) > 1e-3 * abs(taus[0])  # the parameter matters
 
@@ -256,7 +252,7 @@ def test_integral_action_tracks_closer_than_plain_sdre_in_the_same_mode(fmu_dir,
 def _slowest_closed_loop_rate(qi: float, q2: float) -> float:
     """Real part of the slowest eigenvalue of A_a - B_a R^-1 B_a^T P at the equilibrium with
     q2 = r, link 2 upright (appendix F model, eq. 4.3 weights): the integrator's mode."""
-    a, b = sdc.with_integrator(*sdc.pendubot(pb.PendubotParameters.appendix_f(), np.array([-q2, q2, 0, 0])), 1)
+    a, b = with_integrator(*sdc.pendubot(pb.PendubotParameters.appendix_f(), np.array([-q2, q2, 0, 0])), 1)
     design = augmented_design(designs.PENDUBOT, qi)
     eig = np.linalg.eigvals(a - design.brb(b) @ algebraic_riccati(a, b, design))
     return float(eig[np.argmin(np.abs(eig.real))].real)
@@ -310,9 +306,9 @@ def test_sliding_mode_tracks_and_rejects_matched_disturbances_better_than_sdre(f
     rms, worst = {}, {}
     for controller in ("SdrePendubot", "SmcPendubot"):
         d = _pendubot_with_disturbance(fmu_dir, controller, disturbance)
-        m = _after(d, 5.0)
+        m = metrics.after(d["time"], 5.0)
         rms[controller] = rms_after(d, 5.0)
-        worst[controller] = float(np.max(np.abs(d["reference.r"][m] - d["plant.q2"][m])))
+        worst[controller] = metrics.max_error(d["reference.r"][m], d["plant.q2"][m])
         assert upright_after(d, 5.0) < 0.05
         if controller == "SmcPendubot":
             # sigma is held near zero once the sliding mode is reached (0.5 s here)
@@ -334,7 +330,7 @@ def test_preview_is_not_offered_with_the_sliding_mode(fmu_paths):
     with instance(fmu_paths["SmcPendubot"]) as c:
         c.slave.enterInitializationMode()
         with pytest.raises(FMICallException):
-            c.set(mode=3)
+            c.set(mode=PREVIEW)
         assert "mode = 3 refused" in " ".join(c.sink.errors())
 
 

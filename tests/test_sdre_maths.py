@@ -1,4 +1,4 @@
-"""The SDRE tracker's mathematics (fmus.models.sdre), FMI-free: the Riccati solver against
+"""The SDRE tracker's mathematics (fmus.models.control), FMI-free: the Riccati solver against
 scipy's, z against the equations it solves, and integral action's augmentation."""
 from __future__ import annotations
 
@@ -10,8 +10,12 @@ from fmus.models import designs, sdc
 from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
 from fmus.models import rotary_pendulum as rp
-from fmus.models.sdre import (ControllerFailure, Design, IntegralAction, Tracker, advance_online,
-                              algebraic_riccati, preview_z, steady_z)
+from fmus.models.control.catalog import LAWS
+from fmus.models.control.integral_action import IntegralAction
+from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import (ControllerFailure, Design, algebraic_riccati, closed_loop,
+                                         integrate_online, preview_z, steady_z, with_integrator)
+from fmus.models.control.tracker import Tracker
 
 PENDUBOT = pb.PendubotParameters.appendix_f()
 PENDUBOT_DESIGN = designs.PENDUBOT
@@ -28,7 +32,7 @@ def _rip(x):
 
 
 def _augmented(xa):
-    return sdc.with_integrator(*_pendubot(xa[1:]), tracked=1)
+    return with_integrator(*_pendubot(xa[1:]), tracked=1)
 
 
 CASES = [(_pendubot, PENDUBOT_DESIGN, 4), (_rip, RIP_DESIGN, 4), (_augmented, AUGMENTED_DESIGN, 5)]
@@ -71,7 +75,7 @@ def test_riccati_refuses_an_unstabilisable_pair():
         algebraic_riccati(a, b, Design((1.0, 1.0), 1.0, np.eye(2)))
 
 
-@pytest.mark.parametrize("mode", ["online", "algebraic", "preview"])
+@pytest.mark.parametrize("mode", [Mode.ONLINE, Mode.ALGEBRAIC, Mode.PREVIEW])
 def test_tracker_refuses_a_non_finite_factorization(mode):
     def factorize(x):  # finite at the operating point, NaN elsewhere
         scale = 1.0 if x[0] == 0.0 else np.nan
@@ -94,8 +98,8 @@ def test_steady_z_is_the_limit_of_the_forward_integration_with_a_known_input():
     ref, known = np.array([0.0, -0.4, 0.4, 0.0, 0.0]), np.array([-0.4, 0.0, 0.0, 0.0, 0.0])
     p_end, z_end = p, np.zeros(5)
     for _ in range(200):  # 200 s
-        p_end, z_end = advance_online(p_end, z_end, a, b, AUGMENTED_DESIGN, ref, 1.0, 1e-2, known)
-    z = steady_z(a, b, p, AUGMENTED_DESIGN, ref, known)
+        p_end, z_end = integrate_online(p_end, z_end, a, b, AUGMENTED_DESIGN, ref, 1.0, 1e-2, known)
+    z = steady_z(closed_loop(a, b, p, AUGMENTED_DESIGN), p, AUGMENTED_DESIGN, ref, known)
     # the slowest closed-loop mode (-0.2 1/s) has decayed by e^-40 over 200 s
     assert np.max(np.abs(z_end - z)) < 1e-8 * np.max(np.abs(z))
     assert np.max(np.abs(p_end - p)) < 1e-8 * np.max(np.abs(p))
@@ -115,7 +119,7 @@ def test_preview_z_solves_the_backward_equation_for_a_sinusoidal_reference():
         return ref, rate, np.array([-chi, 0, 0, 0, 0]), np.array([-dchi, 0, 0, 0, 0])
 
     def z(t):
-        return preview_z(a, b, p, AUGMENTED_DESIGN, *signals(t)[:2], w, *signals(t)[2:])
+        return preview_z(closed, p, AUGMENTED_DESIGN, *signals(t)[:2], w, *signals(t)[2:])
 
     for t in (0.0, 3.0, 11.0, 25.0):
         ref, _, known, _ = signals(t)
@@ -128,12 +132,12 @@ def test_integral_action_is_the_tracker_on_the_augmented_state():
     """IntegralAction = Tracker on x_a = (Phi, x) with A_a, B_a of eq. 3.41 and D = (-r, 0):
     same u as a hand-built augmented tracker, and Phi integrates q2 - r."""
     x, ref = np.array([0.05, 0.2, 0.1, -0.1]), sdc.pendubot_reference(0.3, 0.02)
-    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, designs.PENDUBOT_QI, tracked=1, phi0=0.5, mode="algebraic")
-    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="algebraic")
-    expected = hand.evaluate(np.r_[0.5, x], np.r_[0.0, ref], known=np.array([-0.3, 0, 0, 0, 0]))["u"]
+    law = LAWS["pendubot_sdre_integral"].build(Mode.ALGEBRAIC, PENDUBOT, phi0=0.5)
+    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode=Mode.ALGEBRAIC)
+    expected = hand.evaluate(np.r_[0.5, x], np.r_[0.0, ref], known=np.array([-0.3, 0, 0, 0, 0])).u
     evaluated = law.evaluate(x, ref)
-    assert evaluated["u"] == pytest.approx(expected, rel=1e-12)
-    law.advance(x, ref, 1e-3, evaluated)
+    assert evaluated.u == pytest.approx(expected, rel=1e-12)
+    law.advance(evaluated, 1e-3)
     assert law.phi == pytest.approx(0.5 + 1e-3 * (0.2 - 0.3), rel=1e-12)
 
 
@@ -152,13 +156,13 @@ def test_integral_action_preview_uses_the_rates_of_its_augmented_signals():
         ref = reference(t)[0]
         return np.r_[0.0, ref], np.r_[-ref[1], 0.0, 0.0, 0.0, 0.0]
 
-    law = IntegralAction(_pendubot, PENDUBOT_DESIGN, designs.PENDUBOT_QI, tracked=1, phi0=0.5, mode="preview")
-    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode="preview")
+    law = LAWS["pendubot_sdre_integral"].build(Mode.PREVIEW, PENDUBOT, phi0=0.5)
+    hand = Tracker(_augmented, AUGMENTED_DESIGN, mode=Mode.PREVIEW)
     for t in (1.0, 7.0, 20.0):
         (ra, known), (ra_plus, known_plus), (ra_minus, known_minus) = augmented(t), augmented(t + h), augmented(t - h)
         expected = hand.evaluate(np.r_[0.5, x], ra, (ra_plus - ra_minus) / (2 * h), known,
-                                 (known_plus - known_minus) / (2 * h))["u"]
-        assert law.evaluate(x, *reference(t))["u"] == pytest.approx(expected, rel=1e-7)
+                                 (known_plus - known_minus) / (2 * h)).u
+        assert law.evaluate(x, *reference(t)).u == pytest.approx(expected, rel=1e-7)
 
 
 def test_integral_action_needs_a_full_state_reference():

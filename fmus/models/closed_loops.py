@@ -8,8 +8,8 @@ rounding; the benchmark uses it as the cost floor of the FMI layer and the maste
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -17,10 +17,12 @@ from . import motor_gearbox as mg
 from . import pendubot as pb
 from . import rotary_pendulum as rp
 from . import sdc
+from .control.law import Law
+from .control.riccati import ControllerFailure
 from .integration import advance
 from .linear import state_feedback
+from .metrics import after as window_after, rms_error, upright_deviation
 from .references import sine
-from .sdre import ControllerFailure
 
 
 @dataclass(frozen=True)
@@ -55,14 +57,37 @@ def run_rip_loop(loop: RipLoop, step: float, steps: int) -> np.ndarray:
     return rows
 
 
-def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float = 1e-3,
-                      omega: float = 0.2, plant: pb.PendubotParameters | None = None,
-                      x0: tuple[float, float, float, float] = pb.X0_4_1_3,
-                      disturbance=lambda t: 0.0) -> np.ndarray:
-    """The Pendubot under a tracking law (evaluate/advance of fmus.models.sdre.Tracker on the
-    4-state SDC model) with chi = A sin(omega t), as one plain loop. Rows (t, chi, q1, q2, u);
-    stops early (and returns the rows so far) when the state leaves the finite numbers or the
-    law fails."""
+def run_pendubot_law(law: Law, amplitude: float, stop_time: float, step: float = 1e-3,
+                     omega: float = 0.2, plant: pb.PendubotParameters | None = None,
+                     x0: tuple[float, float, float, float] = pb.X0_4_1_3,
+                     disturbance: Callable[[float], float] = lambda t: 0.0) -> np.ndarray:
+    """The Pendubot under a tracking law (a :class:`fmus.models.control.law.Law` on the
+    Pendubot's state, e.g. one of :data:`fmus.models.control.catalog.LAWS`) with
+    chi = A sin(omega t), as one plain loop.
+
+    Parameters
+    ----------
+    law : Law
+        The controller (evaluated on x = (q1 - pi/2, q2, q1', q2') and the reference of eq. 4.2).
+    amplitude : float
+        A [rad].
+    stop_time, step : float
+        The run's length and the control step [s].
+    omega : float
+        The reference's frequency [rad/s].
+    plant : PendubotParameters, optional
+        The simulated plant (default: appendix F).
+    x0 : tuple of float
+        (q1, q2, q1', q2') at t = 0 [rad, rad/s].
+    disturbance : callable
+        d(t) [N m] added to tau.
+
+    Returns
+    -------
+    numpy.ndarray
+        Rows (t, chi, q1, q2, u); fewer than stop_time / step when the state left the finite
+        numbers or the law failed (the rows so far).
+    """
     plant = plant or pb.PendubotParameters.appendix_f()
     q = tuple(x0)
     steps = round(stop_time / step)
@@ -74,11 +99,11 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
         ref_rate = sdc.pendubot_reference_rate(chi, dchi, omega)
         x = np.array(sdc.pendubot_to_sdc_state(q))
         try:
-            ev = tracker.evaluate(x, ref, ref_rate)
-            tracker.advance(x, ref, step, ev)
+            evaluation = law.evaluate(x, ref, ref_rate)
+            law.advance(evaluation, step)
         except ControllerFailure:
             return rows[:k]
-        u = ev["u"]
+        u = evaluation.u
         rows[k] = (t, chi, q[0], q[1], u)
         q = advance(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
         if not all(np.isfinite(q)):
@@ -87,8 +112,7 @@ def run_pendubot_sdre(tracker, amplitude: float, stop_time: float, step: float =
 
 
 def tracking_metrics(rows: np.ndarray, after: float = 5.0) -> tuple[float, float]:
-    """(rms of q2 - chi, largest |q1 + q2 - pi/2|) over the rows of :func:`run_pendubot_sdre`
-    with t > ``after`` [rad]."""
-    m = rows[:, 0] > after
-    rms = float(np.sqrt(np.mean((rows[m, 3] - rows[m, 1]) ** 2)))
-    return rms, float(np.max(np.abs(rows[m, 2] + rows[m, 3] - math.pi / 2)))
+    """(rms of chi - q2, largest |q1 + q2 - pi/2|) [rad] over the rows of
+    :func:`run_pendubot_law` with t > ``after`` [s] (:mod:`fmus.models.metrics`)."""
+    m = window_after(rows[:, 0], after)
+    return rms_error(rows[m, 1], rows[m, 3]), upright_deviation(rows[m, 2], rows[m, 3])

@@ -35,10 +35,16 @@ def sinc(v: float) -> float:
     return math.sin(v) / v
 
 
+def inverse_mass(d11: float, d12: float, d22: float) -> tuple[float, float, float]:
+    """(i11, i12, i22) of D^-1 for the symmetric 2 x 2 mass matrix D = [[d11, d12], [d12, d22]]
+    (Cramer's rule: (d22, -d12, d11) / det, det = d11 d22 - d12^2)."""
+    det = d11 * d22 - d12 * d12
+    return d22 / det, -d12 / det, d11 / det
+
+
 def _assemble(d11: float, d12: float, d22: float, h1: list[float], h2: list[float],
               b: float) -> tuple[np.ndarray, np.ndarray]:
-    det = d11 * d22 - d12 * d12
-    i11, i12, i22 = d22 / det, -d12 / det, d11 / det
+    i11, i12, i22 = inverse_mass(d11, d12, d22)
     a = np.zeros((4, 4))
     a[0, 2] = a[1, 3] = 1.0
     for j in range(4):
@@ -86,14 +92,3 @@ def rotary_pendulum(p: RotaryPendulumParameters, m: MotorGearboxParameters, x) -
     h1 = [0.0, 0.0, 2.0 * d2 * s * c * dal + p.Br + m.back_emf_damping, d3 * s * dal]
     h2 = [0.0, -d5 * p.g * sinc(alpha), -d2 * s * c * dth, p.Bp]
     return _assemble(*rip_mass(p, alpha), h1, h2, m.voltage_gain)
-
-
-def with_integrator(a: np.ndarray, b: np.ndarray, tracked: int) -> tuple[np.ndarray, np.ndarray]:
-    """A_a, B_a of eq. 3.41 for one integrator Phi' = x[tracked] - r on the state
-    x_a = (Phi, x) (thesis eq. 4.4 prints the integrator row as (0, q2, 0, 0, 0); it is the
-    output matrix, a 1 at x2)."""
-    n = a.shape[0]
-    a_aug = np.zeros((n + 1, n + 1))
-    a_aug[0, 1 + tracked] = 1.0
-    a_aug[1:, 1:] = a
-    return a_aug, np.vstack([np.zeros((1, 1)), b])

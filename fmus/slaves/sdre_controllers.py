@@ -1,8 +1,9 @@
 """SDRE tracking controller FMUs (Theorem 3) and the LQR baseline, for both plants.
 
-Model: :mod:`fmus.models.sdre` with the factorizations of :mod:`fmus.models.sdc`. The
-controller's output follows its inputs directly (u = -R^-1 B(x)^T (P x - z)); fmi2DoStep
-accumulates the cost and, in the online mode, integrates P and z over the step.
+Model: the laws of :data:`fmus.models.control.catalog.LAWS` (modes:
+:class:`fmus.models.control.modes.Mode`, the Integer parameter ``mode``). The controller's
+output follows its inputs directly (the law's evaluate: u = -R^-1 B(x)^T (P x - z));
+fmi2DoStep advances the law over the step (the cost, and in the online mode P and z).
 
 Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
 Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
@@ -18,6 +19,8 @@ tracking error or a cost the loop does not have, with fmi2OK.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
 
@@ -26,9 +29,12 @@ from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models import designs
-from ..models import sliding_mode as sm
+from ..models.control import sliding_mode as sm
+from ..models.control.catalog import LAWS, LawEntry
+from ..models.control.law import Evaluation, Law
+from ..models.control.modes import Mode
+from ..models.control.riccati import MAX_SUBSTEPS, ControllerFailure, Design
 from ..models.integration import TooManySubsteps
-from ..models.sdre import MAX_SUBSTEPS, MODES, ControllerFailure, Design, IntegralAction, Tracker
 from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
 from . import motor_gearbox as motor_slave
@@ -40,6 +46,20 @@ ON_FAILURE = {0: "fmi2Error", 1: "hold the last input", 2: "output zero"}
 _MOTOR_MODEL = ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")  # the motor parameters the controller uses
 
 
+class _Output(NamedTuple):
+    """The outputs at the current inputs: u (saturated), the controllability measure and sigma,
+    and the law's evaluation they come from (None when no law gave them: the safe mode, or no
+    law yet; then nothing is advanced)."""
+
+    u: float
+    controllability: float
+    sigma: float
+    evaluation: Evaluation | None
+
+
+_NO_LAW = _Output(0.0, 0.0, 0.0, None)  # the outputs while no law can be built
+
+
 def _dependencies(state_inputs: tuple[str, ...], control: str, tracked: str) -> dict:
     """Direct feedthrough of a tracking controller's outputs (ModelStructure)."""
     return {control: (*state_inputs, "r", "dr"), "e": (tracked, "r"), "controllability": state_inputs}
@@ -48,13 +68,14 @@ def _dependencies(state_inputs: tuple[str, ...], control: str, tracked: str) -> 
 class SdreController(UamsSlave):
     """Common FMI part: inputs, weights, mode, diagnostics, failure handling.
 
-    Subclasses define the plant's input names (``state_inputs``), the reference mapping
-    (:meth:`reference`, :meth:`reference_rate`), the coordinate change (:meth:`state`), the
-    error output ``e`` and the factorization (:meth:`factorization`).
+    Subclasses define the law of the catalog (``law_name``), the plant's input names
+    (``state_inputs``), the reference mapping (:meth:`reference`, :meth:`reference_rate`), the
+    coordinate change (:meth:`state`), the error output ``e`` and the controller's plant model
+    (:meth:`controller_model`).
     """
 
+    law_name: str
     state_inputs: tuple[str, str, str, str]
-    modes: tuple[str, ...] = MODES
     control_name: str
     control_unit: str
     default_q: tuple[float, float, float, float]
@@ -63,9 +84,9 @@ class SdreController(UamsSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.tracker: Tracker | None = None
-        self._provisional_tracker = None
-        self._cache: dict | None = None
+        self.law: Law | None = None
+        self._provisional_law: Law | None = None
+        self._cache: _Output | None = None
         self._last_u = 0.0
         self._warned = False
         self._diverged: ControllerFailure | None = None
@@ -83,7 +104,7 @@ class SdreController(UamsSlave):
         for i, q in enumerate(self.default_q, 1):
             self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}))", NON_NEGATIVE)
         self.real_parameter("R", self.default_r, None, "weight of the control input", POSITIVE)
-        self.integer_parameter("mode", 0, dict(enumerate(self.modes)), "how P and z are obtained")
+        self.integer_parameter("mode", 0, {m.value: m.label for m in self.entry().modes}, "how P and z are obtained")
         self.integer_parameter("on_failure", 0, ON_FAILURE,
                                "what to do when (A(x), B(x)) is uncontrollable or the Riccati state diverges")
         self.real_parameter("min_controllability", 1e-9, None,
@@ -105,7 +126,19 @@ class SdreController(UamsSlave):
                                     "when P0_given (symmetric, positive semi-definite)")
 
     # -- plant-specific parts -----------------------------------------------------------
-    def factorization(self):
+    @classmethod
+    def entry(cls) -> LawEntry:
+        """The law's entry in the catalog."""
+        return LAWS[cls.law_name]
+
+    def controller_model(self):
+        """The controller's plant model from its parameters (the model argument of the law).
+
+        Raises
+        ------
+        SlaveError
+            If the parameters make no model.
+        """
         raise NotImplementedError
 
     def reference(self) -> np.ndarray:
@@ -123,7 +156,7 @@ class SdreController(UamsSlave):
     def initial_riccati(self) -> np.ndarray | None:
         """P(0) from the P0_ij parameters, or None (the default) unless P0_given (online mode
         only: elsewhere P is not a state, and P0_given is ignored with a warning)."""
-        if not self.P0_given or MODES[self.mode] != "online":
+        if not self.P0_given or self.mode != Mode.ONLINE:
             return None
         n = self.riccati_order()
         p = np.empty((n, n))
@@ -146,83 +179,82 @@ class SdreController(UamsSlave):
         raise NotImplementedError
 
     def initialize(self) -> None:
-        if self.P0_given and MODES[self.mode] != "online":
+        if self.P0_given and self.mode != Mode.ONLINE:
             self.warn(f"P0_given ignored: P(0) is used by the online mode only, mode = {self.mode} "
-                      f"({MODES[self.mode]})")
+                      f"({Mode(self.mode).label})")
         try:
-            self.tracker = self.make_tracker()
+            self.law = self.make_law()
         except ControllerFailure as err:
             raise SlaveError(f"cannot design the controller at the operating point: {err}") from None
         self._cache = None
 
-    def make_tracker(self):
-        """The controller's state machine: evaluate(x, ref, ref_rate) and advance(x, ref, h, ev)."""
-        return Tracker(self.factorization(), self.design(), **self.tracker_options())
+    def make_law(self) -> Law:
+        """The law of the catalog in the current mode, with the current model and parameters."""
+        return self.entry().build(self.mode, self.controller_model(), self.design(), **self.law_options())
 
-    def tracker_options(self) -> dict:
-        """The parameters every SDRE-based law shares (keyword arguments of Tracker)."""
-        return dict(mode=MODES[self.mode], max_substep=self.max_substep,
-                    min_controllability=self.min_controllability, p_max=self.P_max,
-                    preview_omega=self.preview_omega, p_initial=self.initial_riccati(),
+    def law_options(self) -> dict:
+        """The parameters every SDRE-based law shares (keyword arguments of the Tracker)."""
+        return dict(max_substep=self.max_substep, min_controllability=self.min_controllability,
+                    p_max=self.P_max, preview_omega=self.preview_omega, p_initial=self.initial_riccati(),
                     online_speed=self.online_speed)
 
-    def _evaluate(self) -> dict:
+    def _evaluate(self) -> _Output:
         if self._cache is None:
-            tracker = self.tracker
-            if tracker is None:  # initialisation mode: the outputs at t = 0 (see _provisional)
-                tracker = self._provisional()
-                if tracker is None:
-                    return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
-            x, ref = self.state(), self.reference()
+            law = self.law
+            if law is None:  # initialisation mode: the outputs at t = 0 (see _provisional)
+                law = self._provisional()
+                if law is None:
+                    return _NO_LAW
             try:
                 if self._diverged is not None:
                     raise self._diverged
-                rate = self.reference_rate() if self.modes[self.mode] == "preview" else None
-                ev = tracker.evaluate(x, ref, rate)
-                ev["_x"], ev["_ref"] = x, ref
+                rate = self.reference_rate() if self.mode == Mode.PREVIEW else None
+                evaluation = law.evaluate(self.state(), self.reference(), rate)
+                u, measure = evaluation.u, evaluation.controllability
+                sigma = 0.0 if evaluation.sigma is None else evaluation.sigma
             except ControllerFailure as err:
-                if self.tracker is None:
-                    return {"u": 0.0, "controllability": 0.0, "stage_cost": 0.0}
-                ev = self._safe_mode(err)
-            u = ev["u"]
+                if self.law is None:
+                    return _NO_LAW
+                evaluation, u, measure, sigma = None, self._safe_mode(err), 0.0, 0.0
             if self.u_max > 0.0:
                 u = min(max(u, -self.u_max), self.u_max)
-            ev["u"] = u
-            if self.tracker is None:
-                return ev  # parameters may still change: nothing is kept
+            output = _Output(u, measure, sigma, evaluation)
+            if self.law is None:
+                return output  # parameters may still change: nothing is kept
             self._last_u = u
-            self._cache = ev
+            self._cache = output
         return self._cache
 
-    def _provisional(self):
+    def _provisional(self) -> Law | None:
         """In initialisation mode, the controller the current parameters make (so that the
         initial outputs are those at t = 0, as importers that propagate initial values through
         several FMUs need), or None while they do not make one: fmi2ExitInitializationMode
         then reports why. Built once per set of parameters."""
-        if self._provisional_tracker is None:
+        if self._provisional_law is None:
             try:
-                self._provisional_tracker = self.make_tracker()
+                self._provisional_law = self.make_law()
             except (SlaveError, ControllerFailure, ValueError):
                 return None
-        return self._provisional_tracker
+        return self._provisional_law
 
     def parameters_changed(self) -> None:
-        self._provisional_tracker = None
+        self._provisional_law = None
 
-    def _safe_mode(self, err: ControllerFailure) -> dict:
+    def _safe_mode(self, err: ControllerFailure) -> float:
+        """The safe mode's input after the law failed with ``err`` (warned once), or
+        fmi2Error (SlaveError) when on_failure = 0."""
         if self.on_failure == 0:
             raise SlaveError(str(err))
         if not self._warned:
             self._warned = True
             self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
-        u = self._last_u if self.on_failure == 1 else 0.0
-        return {"u": u, "controllability": 0.0, "stage_cost": 0.0, "failed": True}
+        return self._last_u if self.on_failure == 1 else 0.0
 
     def step(self, t: float, h: float) -> None:
-        ev = self._evaluate()
-        if self.tracker is not None and not ev.get("failed"):
+        evaluation = self._evaluate().evaluation
+        if self.law is not None and evaluation is not None:
             try:
-                self.tracker.advance(ev["_x"], ev["_ref"], h, ev)
+                self.law.advance(evaluation, h)
             except TooManySubsteps as err:  # the step and max_substep, not the law: no safe mode
                 raise SlaveError(str(err)) from None
             except ControllerFailure as err:
@@ -231,10 +263,10 @@ class SdreController(UamsSlave):
         self._cache = None
 
     def output_u(self) -> float:
-        return self._evaluate()["u"]
+        return self._evaluate().u
 
-    controllability = computed(lambda self: self._evaluate()["controllability"])
-    J = computed(lambda self: self.tracker.cost if self.tracker else 0.0)
+    controllability = computed(lambda self: self._evaluate().controllability)
+    J = computed(lambda self: self.law.cost if self.law else 0.0)
 
 
 class SdrePendubot(SdreController):
@@ -244,6 +276,7 @@ class SdrePendubot(SdreController):
     model defaults are the appendix F theta values."""
 
     description = __doc__
+    law_name = "pendubot_sdre"
     state_inputs = ("q1", "q2", "dq1", "dq2")
     control_name, control_unit = "tau", "N.m"
     default_q, default_r = designs.PENDUBOT.q, designs.PENDUBOT.r
@@ -265,9 +298,8 @@ class SdrePendubot(SdreController):
         except ValueError as err:
             raise SlaveError(str(err)) from None
 
-    def factorization(self):
-        params = self.plant_model()
-        return lambda x: sdc.pendubot(params, x)
+    def controller_model(self) -> pb.PendubotParameters:
+        return self.plant_model()
 
     def state(self) -> np.ndarray:
         return np.array(sdc.pendubot_to_sdc_state((self.q1, self.q2, self.dq1, self.dq2)))
@@ -285,6 +317,7 @@ class SdreRotaryPendulum(SdreController):
     vector (r, 0, dr, 0) of eq. 4.27; weights of eq. 4.28. mode = lqr is the LQR baseline."""
 
     description = __doc__
+    law_name = "rip_sdre"
     state_inputs = ("theta", "alpha", "dtheta", "dalpha")
     control_name, control_unit = "V", "V"
     default_q, default_r = designs.RIP.q, designs.RIP.r
@@ -302,14 +335,15 @@ class SdreRotaryPendulum(SdreController):
     V = computed(SdreController.output_u)
     e = computed(lambda self: self.r - self.theta)
 
-    def factorization(self):
+    def controller_model(self) -> tuple[rp.RotaryPendulumParameters, mg.MotorGearboxParameters]:
+        """The controller's rotary pendulum and SRV02 models from its parameters."""
         try:
             plant = rp.RotaryPendulumParameters(**{n: getattr(self, n) for n in rp.TABLE_4_3})
             motor = mg.MotorGearboxParameters(**{n: getattr(self, n) for n in _MOTOR_MODEL},
                                               limit_voltage=False)
         except ValueError as err:
             raise SlaveError(str(err)) from None
-        return lambda x: sdc.rotary_pendulum(plant, motor, x)
+        return plant, motor
 
     def state(self) -> np.ndarray:
         return np.array([self.theta, self.alpha, self.dtheta, self.dalpha])
@@ -329,6 +363,7 @@ class SdreIntegralPendubot(SdrePendubot):
     input -r enters z by its phasor, as the reference does)."""
 
     description = __doc__
+    law_name = "pendubot_sdre_integral"
 
     @classmethod
     def riccati_order(cls) -> int:
@@ -341,11 +376,10 @@ class SdreIntegralPendubot(SdrePendubot):
         self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38); "
                          "frozen once the controller is in its safe mode")
 
-    Phi = computed(lambda self: self.tracker.phi if self.tracker else self.Phi_0)
+    Phi = computed(lambda self: self.law.phi if self.law else self.Phi_0)
 
-    def make_tracker(self):
-        return IntegralAction(self.factorization(), self.design(), self.Qi, tracked=1, phi0=self.Phi_0,
-                              **self.tracker_options())
+    def law_options(self) -> dict:
+        return super().law_options() | dict(qi=self.Qi, phi0=self.Phi_0)
 
 
 class SmcPendubot(SdrePendubot):
@@ -356,8 +390,8 @@ class SmcPendubot(SdrePendubot):
     sigma = v* - q2' to zero. Output sigma is the sliding variable."""
 
     description = __doc__
-    modes = MODES[:3]  # no preview (SlidingModeTracker says why)
-    default_q, default_r = sm.DEFAULT_Q, sm.DEFAULT_R
+    law_name = "pendubot_sliding_mode"  # its modes: no preview (fmus.models.control.sliding_mode.MODES)
+    default_q, default_r = designs.PENDUBOT_FIRST_BLOCK.q, designs.PENDUBOT_FIRST_BLOCK.r
     output_dependencies = {**SdrePendubot.output_dependencies,
                            "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
 
@@ -367,9 +401,7 @@ class SmcPendubot(SdrePendubot):
         self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
         self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
 
-    sigma = computed(lambda self: self._evaluate().get("sigma", 0.0))
+    sigma = computed(lambda self: self._evaluate().sigma)
 
-    def make_tracker(self):
-        design = self.design()
-        return sm.SlidingModeTracker(sm.OptimalSlidingMode(
-            self.plant_model(), design.q, design.r, self.k1, self.k2, **self.tracker_options()))
+    def law_options(self) -> dict:
+        return super().law_options() | dict(k1=self.k1, k2=self.k2)

@@ -1,0 +1,279 @@
+"""Generic Riccati and integrator algebra of the SDRE laws (thesis sections 3.1-3.2); no plant.
+
+With weights Q = diag(q) on e = r - C x and a scalar R on the one input u:
+
+* the algebraic Riccati equation A^T P + P A - P B R^-1 B^T P + C^T Q C = 0 (its stabilising
+  solution, :func:`algebraic_riccati`);
+* z of eq. 3.9 (3.44 with a known input D): its steady state (:func:`steady_z`) and the
+  bounded solution for a reference of known frequency (:func:`preview_z`);
+* the online flow, the time-reversed eq. 3.8-3.9 integrated forward over a step
+  (:func:`integrate_online`);
+* u = -R^-1 B^T (P x - z) (eq. 3.7, :func:`control`);
+* integral action's augmentation of the state with an integrator (eq. 3.38-3.42:
+  :func:`with_integrator`, :func:`augmented_design`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import slycot
+from slycot.exceptions import SlycotError
+
+from ..integration import substeps
+
+#: Sub-steps of the online flow's RK4 in one step: more than this many for the given
+#: max_substep is refused (integration.TooManySubsteps), more for stability (the flow too
+#: stiff) counts as a divergence of the Riccati state (ControllerFailure).
+MAX_SUBSTEPS = 10_000
+
+
+class ControllerFailure(RuntimeError):
+    """The controller cannot produce a meaningful input (message says which condition)."""
+
+
+def state_text(x: np.ndarray) -> str:
+    """x for a message, to 7 significant digits (rounding with np.round would overflow a
+    huge entry to inf)."""
+    return "[" + ", ".join(f"{float(v):.7g}" for v in x) + "]"
+
+
+@dataclass(frozen=True)
+class Design:
+    """Weights Q = diag(q) [on e = r - C x], R [on u], output matrix C."""
+
+    q: tuple[float, ...]
+    r: float
+    c: np.ndarray
+
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """diag(Q) as an array."""
+        return np.array(self.q, dtype=float)
+
+    @cached_property
+    def ctqc(self) -> np.ndarray:
+        """C^T Q C."""
+        return self.c.T @ np.diag(self.q) @ self.c
+
+    @cached_property
+    def ctq(self) -> np.ndarray:
+        """C^T Q."""
+        return self.c.T @ np.diag(self.q)
+
+    def brb(self, b: np.ndarray) -> np.ndarray:
+        """B R^-1 B^T."""
+        return b @ b.T / self.r
+
+
+def controllability(a: np.ndarray, b: np.ndarray) -> float:
+    """Smallest singular value of the controllability matrix [B AB ... A^(n-1)B] with its
+    columns scaled to unit length: 0 for an uncontrollable pair, at most 1."""
+    cols = [b[:, 0]]
+    for _ in range(a.shape[0] - 1):
+        cols.append(a @ cols[-1])
+    m = np.column_stack([c / max(np.linalg.norm(c), 1e-300) for c in cols])
+    return float(np.linalg.svd(m, compute_uv=False)[-1])
+
+
+def algebraic_riccati(a: np.ndarray, b: np.ndarray, design: Design) -> np.ndarray:
+    """Stabilising solution P of A^T P + P A - P B R^-1 B^T P + C^T Q C = 0.
+
+    Solved by SLICOT's SB02MD (Hamiltonian Schur method, through slycot).
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray
+        A (n x n) and B (n x 1) of the pair, in the state's units per second.
+    design : Design
+        The weights Q, R and the output matrix C.
+
+    Returns
+    -------
+    numpy.ndarray
+        P (n x n, symmetric).
+
+    Raises
+    ------
+    ControllerFailure
+        If the Hamiltonian has fewer than n stable eigenvalues (no stabilising solution) or the
+        solution is not finite.
+    """
+    try:  # copies: SB02MD may overwrite its arguments
+        p = slycot.sb02md(a.shape[0], a.copy(), design.brb(b), design.ctqc.copy(), "C")[0]
+    except (SlycotError, ValueError) as err:
+        reason = " ".join(str(err).split())
+        raise ControllerFailure(f"the algebraic Riccati equation has no stabilising solution: {reason}") from None
+    if not np.all(np.isfinite(p)):
+        raise ControllerFailure("the algebraic Riccati solution is not finite")
+    return p
+
+
+def closed_loop(a: np.ndarray, b: np.ndarray, p: np.ndarray, design: Design) -> np.ndarray:
+    """A_cl = A - B R^-1 B^T P, the closed loop of the Riccati solution P."""
+    return a - design.brb(b) @ p
+
+
+def steady_z(closed: np.ndarray, p: np.ndarray, design: Design, ref: np.ndarray,
+             known: np.ndarray | None = None) -> np.ndarray:
+    """z with z' = 0 in eq. 3.9, or in eq. 3.44 with the known input D:
+    z = -(A - B R^-1 B^T P)^-T (C^T Q r - P D).
+
+    Parameters
+    ----------
+    closed, p : numpy.ndarray
+        The closed loop A - B R^-1 B^T P (:func:`closed_loop`) and the Riccati solution P.
+    design : Design
+        Q, R and C.
+    ref : numpy.ndarray
+        The reference r (units of C x).
+    known : numpy.ndarray, optional
+        The known input D of eq. 3.37 (state rate units), none by default.
+    """
+    forcing = design.ctq @ ref if known is None else design.ctq @ ref - p @ known
+    return -np.linalg.solve(closed.T, forcing)
+
+
+def preview_z(closed: np.ndarray, p: np.ndarray, design: Design, ref: np.ndarray,
+              ref_rate: np.ndarray, omega: float, known: np.ndarray | None = None,
+              known_rate: np.ndarray | None = None) -> np.ndarray:
+    """The bounded solution of the backward-time eq. 3.9 (3.44 with D) for a reference, and a
+    known input, generated by the exosystem (eq. 4.11-4.12) of frequency omega, A and B frozen:
+    z = Re(-(j omega I + A_cl^T)^-1 (C^T Q r_hat - P D_hat)), A_cl = A - B R^-1 B^T P, with the
+    phasors r_hat = r - j r'/omega and D_hat = D - j D'/omega read from the values now.
+
+    Parameters
+    ----------
+    closed, p : numpy.ndarray
+        The closed loop A - B R^-1 B^T P (:func:`closed_loop`) and the Riccati solution P.
+    design : Design
+        Q, R and C.
+    ref, ref_rate : numpy.ndarray
+        r and r' (units of C x and per second).
+    omega : float
+        The reference's frequency [rad/s]; 0 gives :func:`steady_z`.
+    known, known_rate : numpy.ndarray, optional
+        D and D' (none by default).
+    """
+    if omega == 0.0:
+        return steady_z(closed, p, design, ref, known)
+    forcing = design.ctq @ (ref - 1j * ref_rate / omega)
+    if known is not None:
+        forcing = forcing - p @ (known - 1j * known_rate / omega)
+    n = closed.shape[0]
+    return np.real(-np.linalg.solve(1j * omega * np.eye(n) + closed.T, forcing))
+
+
+def control(p: np.ndarray, z: np.ndarray, x: np.ndarray, b: np.ndarray, design: Design) -> float:
+    """u = -R^-1 B^T (P x - z), eq. 3.7."""
+    return float(-(b[:, 0] @ (p @ x - z)) / design.r)
+
+
+def _rates(p, z, a, brb, ctqc, forcing, known):
+    """Right-hand sides of the time-reversed (3.8)-(3.9); brb = B R^-1 B^T, forcing = C^T Q r."""
+    dp = ctqc - p @ brb @ p + a.T @ p + p @ a
+    dz = (a - brb @ p).T @ z + forcing
+    if known is not None:
+        dz = dz - p @ known
+    return dp, dz
+
+
+def integrate_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, design: Design,
+                     ref: np.ndarray, h: float, max_substep: float,
+                     known: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate the online flow, the time-reversed eq. 3.8-3.9 (3.44 with D)::
+
+        P' = C^T Q C - P B R^-1 B^T P + A^T P + P A
+        z' = (A - B R^-1 B^T P)^T z + C^T Q r - P D
+
+    over h with A, B, r and D held: classical RK4 on equal sub-steps.
+
+    The sub-step is at most ``max_substep`` and short enough for RK4 to stay stable: the
+    linearised (P, z) flow has the eigenvalues lambda_i + lambda_j (P) and lambda_i (z) of
+    the closed loop A - B R^-1 B^T P, so with rho its spectral radius the sub-step keeps
+    2 rho dt <= 2.5, inside RK4's stability interval (2.78 on the real axis). Far from the
+    Riccati solution (after a jump of the state, say) this takes more sub-steps instead of
+    diverging. At most :data:`MAX_SUBSTEPS` sub-steps are taken.
+
+    Parameters
+    ----------
+    p, z : numpy.ndarray
+        P and z at the start of the step.
+    a, b : numpy.ndarray
+        A, B held over the step.
+    design : Design
+        Q, R and C.
+    ref : numpy.ndarray
+        r held over the step.
+    h, max_substep : float
+        The step and the longest sub-step, in the flow's time [s].
+    known : numpy.ndarray, optional
+        D held over the step (none by default).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        P and z at the end of the step.
+
+    Raises
+    ------
+    ControllerFailure
+        If stability needs more than :data:`MAX_SUBSTEPS` sub-steps.
+    TooManySubsteps
+        If ``h / max_substep`` alone exceeds :data:`MAX_SUBSTEPS` (a step too long for the
+        chosen sub-step, not a failure of the controller).
+    """
+    brb = design.brb(b)  # held over the step, as A, B and r are
+    args = (a, brb, design.ctqc, design.ctq @ ref, known)
+    rho = float(np.max(np.abs(np.linalg.eigvals(a - brb @ p))))
+    stable = 2.0 * rho * h / 2.5  # sub-steps RK4's stability needs
+    if not stable <= MAX_SUBSTEPS:  # also NaN or inf
+        raise ControllerFailure(f"the Riccati state is too stiff to integrate: the closed loop's "
+                                f"spectral radius {rho:.3g} 1/s needs {stable:.3g} sub-steps in "
+                                f"{h:g} s, more than {MAX_SUBSTEPS}")
+    n = max(substeps(h, max_substep, MAX_SUBSTEPS), math.ceil(stable))
+    dt = h / n
+    for _ in range(n):
+        k1 = _rates(p, z, *args)
+        k2 = _rates(p + 0.5 * dt * k1[0], z + 0.5 * dt * k1[1], *args)
+        k3 = _rates(p + 0.5 * dt * k2[0], z + 0.5 * dt * k2[1], *args)
+        k4 = _rates(p + dt * k3[0], z + dt * k3[1], *args)
+        p = p + dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        z = z + dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        p = 0.5 * (p + p.T)  # keep P symmetric against round-off
+    return p, z
+
+
+def with_integrator(a: np.ndarray, b: np.ndarray, tracked: int) -> tuple[np.ndarray, np.ndarray]:
+    """A_a, B_a of eq. 3.41 for one integrator Phi' = x[tracked] - r on the state
+    x_a = (Phi, x) (thesis eq. 4.4 prints the integrator row as (0, q2, 0, 0, 0); it is the
+    output matrix, a 1 at x2).
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray
+        A (n x n) and B (n x 1) of the plant's factorization.
+    tracked : int
+        Index in x of the integrated component.
+    """
+    n = a.shape[0]
+    a_aug = np.zeros((n + 1, n + 1))
+    a_aug[0, 1 + tracked] = 1.0
+    a_aug[1:, 1:] = a
+    return a_aug, np.vstack([np.zeros((1, 1)), b])
+
+
+def augmented_design(design: Design, qi: float) -> Design:
+    """Q_a = diag(qi, Q), C_a = I on the augmented state x_a = (Phi, x) of Theorem 4 (eq. 3.42).
+
+    Raises
+    ------
+    ValueError
+        If the design's C is not the identity (integral action needs a full-state reference).
+    """
+    n = design.c.shape[1]
+    if design.c.shape != (n, n) or not np.array_equal(design.c, np.eye(n)):
+        raise ValueError("integral action expects C = I (the reference is a full state)")
+    return Design((qi, *design.q), design.r, np.eye(n + 1))
