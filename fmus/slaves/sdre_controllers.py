@@ -384,7 +384,7 @@ class SdreIntegralPendubot(SdrePendubot):
 
 class SmcPendubot(SdrePendubot):
     """Optimal sliding-mode tracking controller for the Pendubot (thesis section 3.3, 4.1.5;
-    model: fmus.models.sliding_mode): regular form, the SDRE law on the reduced first block
+    model: fmus.models.control.sliding_mode): regular form, the SDRE law on the reduced first block
     (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *, and
     super-twisting (gains k1, k2 on the normalised sigma' = nu + phi) drives
     sigma = v* - q2' to zero. Output sigma is the sliding variable."""
