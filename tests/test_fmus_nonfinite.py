@@ -10,7 +10,7 @@ from fmpy.fmi1 import FMICallException
 
 from builders.catalog import CATALOG
 from fmus.models.integration import MAX_SUBSTEPS
-from fmus.models.sdre import MAX_SUBSTEPS as RICCATI_MAX_SUBSTEPS
+from fmus.models.control.riccati import MAX_SUBSTEPS as RICCATI_MAX_SUBSTEPS
 from fmus.models.validation import MIN_SUBSTEP
 from tests.closed_loop import cosim
 from tests.fmi_harness import ERROR, Instance, instance

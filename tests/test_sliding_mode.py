@@ -21,7 +21,7 @@ from fmus.models.control import sliding_mode as sm
 from fmus.models.control.catalog import LAWS
 from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure, algebraic_riccati
-from fmus.models.integration import advance
+from fmus.models.integration import integrate
 
 P = pb.PendubotParameters.appendix_f()
 X0 = pb.X0_4_1_3  # (q1, q2, q1', q2'), section 4.1.6
@@ -167,7 +167,7 @@ def _simulate(controller: str, disturbance: str) -> Run:
             sig[i] = e.sigma
         q[i], u[i], ref[i] = state, e.u, chi
         tau = e.u + d_of_t(t[i])
-        state = advance(lambda s: pb.derivative(P, s, tau, 0.0), state, H, H)
+        state = integrate(lambda s: pb.derivative(P, s, tau, 0.0), state, H, H)
         c.advance(e, H)
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(u))
     return Run(t, q, u, sig, ref)

@@ -19,7 +19,7 @@ from . import rotary_pendulum as rp
 from . import sdc
 from .control.law import Law
 from .control.riccati import ControllerFailure
-from .integration import advance
+from .integration import integrate
 from .linear import state_feedback
 from .metrics import after as window_after, rms_error, upright_deviation
 from .references import sine
@@ -50,7 +50,7 @@ def run_rip_loop(loop: RipLoop, step: float, steps: int) -> np.ndarray:
     for k in range(steps):
         t = (k + 1) * step
         r, dr = sine(t, loop.amplitude, loop.omega)
-        x = advance(lambda s, tau=tau: rp.derivative(plant, s, tau, 0.0), x, step, loop.max_substep)
+        x = integrate(lambda s, tau=tau: rp.derivative(plant, s, tau, 0.0), x, step, loop.max_substep)
         u = state_feedback(loop.gains, x, (r, 0.0, dr, 0.0), 0.0, loop.u_max)
         tau = mg.load_torque(motor, u, x[2])
         rows[k + 1] = (t, r, x[0], x[1], u, tau)
@@ -105,7 +105,7 @@ def run_pendubot_law(law: Law, amplitude: float, stop_time: float, step: float =
             return rows[:k]
         u = evaluation.u
         rows[k] = (t, chi, q[0], q[1], u)
-        q = advance(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
+        q = integrate(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
         if not all(np.isfinite(q)):
             return rows[:k + 1]
     return rows

@@ -1,7 +1,7 @@
 """Fixed-step integration of a plant over one communication step.
 
 The plants hold their input constant over a communication step (zero-order hold, as an FMI
-co-simulation master delivers it) and advance with the classical fourth-order Runge-Kutta
+co-simulation master delivers it) and are integrated with the classical fourth-order Runge-Kutta
 method on a sub-step no longer than ``max_substep``. The sub-step count is
 ``ceil(h / max_substep)``, so the accuracy does not depend on the communication step chosen by
 the master.
@@ -66,8 +66,8 @@ def substeps(h: float, max_substep: float, limit: int = MAX_SUBSTEPS) -> int:
     return max(1, math.ceil(ratio - 1e-9))
 
 
-def advance(f: Derivative, x: Sequence[float], h: float, max_substep: float) -> State:
-    """Advance ``x`` by ``h`` seconds with RK4 on ``substeps(h, max_substep)`` equal sub-steps
+def integrate(f: Derivative, x: Sequence[float], h: float, max_substep: float) -> State:
+    """``x`` integrated over ``h`` seconds with RK4 on ``substeps(h, max_substep)`` equal sub-steps
     (raises :class:`TooManySubsteps` beyond :data:`MAX_SUBSTEPS`)."""
     n = substeps(h, max_substep)
     dt = h / n

@@ -7,11 +7,6 @@ from ..models import motor_gearbox as model
 
 from .base import UamsSlave, computed
 
-#: A view of the model table (name -> (unit, description)) read by
-#: fmus/slaves/sdre_controllers.py until it takes the units from model.PARAMETERS.
-PARAMETERS = {n: (p.unit, p.description) for n, p in model.PARAMETERS.items()}
-
-
 class MotorGearbox(UamsSlave):
     """SRV02 DC motor and gearbox without inductance (thesis eq. 2.46, appendix D): load-shaft
     torque from the commanded voltage and the load-shaft speed. Outputs follow the inputs

@@ -11,13 +11,6 @@ from .plant import PlantSlave
 #: parameter_set value -> set name, in the model's order (0: the default set).
 SET_NAMES: dict[int, str] = dict(enumerate(model.PARAMETER_SETS))
 
-#: Views of the model table (name -> (unit, description)) read by
-#: fmus/slaves/sdre_controllers.py until it takes the units from model.PARAMETERS.
-COMMON = {n: (model.PARAMETERS[n].unit, model.PARAMETERS[n].description) for n in ("mu1", "mu2", "g")}
-THETA = {n: (model.PARAMETERS[n].unit, model.PARAMETERS[n].description)
-         for n in model.APPENDIX_F_THETA if n not in COMMON}
-
-
 class Pendubot(PlantSlave):
     """Pendubot (thesis eq. 2.40-2.41). q1 from the horizontal, q2 relative; upright is
     q1 = pi/2, q2 = 0. The parameters come from the named set selected by parameter_set:

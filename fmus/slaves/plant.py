@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from typing import Callable, Sequence
 
-from ..models.integration import MAX_SUBSTEP, TooManySubsteps, advance
+from ..models.integration import MAX_SUBSTEP, TooManySubsteps, integrate
 from ..models.params import Param, StateVariable
 
 from .base import SlaveError, UamsSlave
@@ -67,7 +67,7 @@ class PlantSlave(UamsSlave):
         if not self.initialized:
             raise SlaveError("fmi2DoStep before fmi2ExitInitializationMode")
         try:
-            x = advance(self.derivative_at(self.params), self.x, h, self.max_substep)
+            x = integrate(self.derivative_at(self.params), self.x, h, self.max_substep)
         except TooManySubsteps as err:
             raise SlaveError(str(err)) from None
         except (ValueError, ArithmeticError) as err:  # e.g. math.cos of an overflowed angle

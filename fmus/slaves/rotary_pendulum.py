@@ -7,11 +7,6 @@ from ..models import rotary_pendulum as model
 
 from .plant import PlantSlave
 
-#: A view of the model table (name -> (unit, description)) read by
-#: fmus/slaves/sdre_controllers.py until it takes the units from model.PARAMETERS.
-PARAMETERS = {n: (p.unit, p.description) for n, p in model.PARAMETERS.items()}
-
-
 class RotaryPendulum(PlantSlave):
     """Rotary inverted pendulum, Quanser ROTPEN (thesis eq. 2.44-2.45, Table 4.3).
     theta is the arm angle, alpha the pendulum angle with alpha = 0 upright. The motor is a

@@ -37,9 +37,6 @@ from ..models.control.riccati import MAX_SUBSTEPS, ControllerFailure, Design
 from ..models.integration import TooManySubsteps
 from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
-from . import motor_gearbox as motor_slave
-from . import pendubot as pendubot_slave
-from . import rotary_pendulum as rip_slave
 from .base import SlaveError, UamsSlave, computed
 
 ON_FAILURE = {0: "fmi2Error", 1: "hold the last input", 2: "output zero"}
@@ -284,9 +281,9 @@ class SdrePendubot(SdreController):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        for name, value in pb.APPENDIX_F_THETA.items():
-            unit = (pendubot_slave.THETA | pendubot_slave.COMMON)[name][0]
-            self.real_parameter(name, value, unit, f"controller's plant model: {name}", pb.THETA_RULES[name])
+        for name, value in pb.PARAMETER_SETS["appendix F"].values.items():
+            p = pb.PARAMETERS[name]
+            self.real_parameter(name, value, p.unit, f"controller's plant model: {name}", p.rule)
 
     tau = computed(SdreController.output_u)
     e = computed(lambda self: self.r - self.q2)
@@ -294,7 +291,7 @@ class SdrePendubot(SdreController):
     def plant_model(self) -> pb.PendubotParameters:
         """The controller's Pendubot model from its theta parameters."""
         try:
-            return pb.PendubotParameters(**{n: getattr(self, n) for n in pb.APPENDIX_F_THETA})
+            return pb.from_set("appendix F", {n: getattr(self, n) for n in pb.PARAMETER_SETS["appendix F"].values})
         except ValueError as err:
             raise SlaveError(str(err)) from None
 
@@ -325,12 +322,13 @@ class SdreRotaryPendulum(SdreController):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        for name, value in rp.TABLE_4_3.items():
-            self.real_parameter(name, value, rip_slave.PARAMETERS[name][0], f"controller's plant model: {name}",
-                                rp.RULES[name])
+        for name, value in rp.PARAMETER_SETS["Table 4.3"].values.items():
+            p = rp.PARAMETERS[name]
+            self.real_parameter(name, value, p.unit, f"controller's plant model: {name}", p.rule)
         for name in _MOTOR_MODEL:
-            self.real_parameter(name, mg.TABLE_4_3_MOTOR[name], motor_slave.PARAMETERS[name][0],
-                                f"controller's motor model: {name}", mg.RULES[name])
+            p = mg.PARAMETERS[name]
+            self.real_parameter(name, mg.PARAMETER_SETS["Table 4.3"].values[name], p.unit,
+                                f"controller's motor model: {name}", p.rule)
 
     V = computed(SdreController.output_u)
     e = computed(lambda self: self.r - self.theta)
@@ -338,7 +336,7 @@ class SdreRotaryPendulum(SdreController):
     def controller_model(self) -> tuple[rp.RotaryPendulumParameters, mg.MotorGearboxParameters]:
         """The controller's rotary pendulum and SRV02 models from its parameters."""
         try:
-            plant = rp.RotaryPendulumParameters(**{n: getattr(self, n) for n in rp.TABLE_4_3})
+            plant = rp.RotaryPendulumParameters(**{n: getattr(self, n) for n in rp.PARAMETERS})
             motor = mg.MotorGearboxParameters(**{n: getattr(self, n) for n in _MOTOR_MODEL},
                                               limit_voltage=False)
         except ValueError as err:
