@@ -111,9 +111,15 @@ class RunningInstance:
                 scaled.append((in_values[target_type], j, src.out_values[src_type], pos, factor, offset))
         setters = [(t, calls.set[t], array(VR, self.inputs[t]), in_values[t], len(self.inputs[t]))
                    for t in MOVED_TYPES if self.inputs[t]]
-        getters = [(t, calls.get[t], array(VR, [self.info.variable(n).valueReference for n in self.outputs[t]]),
-                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES if self.outputs[t]]
-        do_step, real_names = calls.do_step, self.outputs["Real"]
+        real_names = self.outputs["Real"]
+        n_real = len(real_names)
+        get_real, real_refs = calls.get["Real"], array(VR, [self.info.variable(n).valueReference
+                                                            for n in real_names])
+        real_values = self.out_values["Real"]
+        others = [(t, calls.get[t], array(VR, [self.info.variable(n).valueReference for n in self.outputs[t]]),
+                   self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
+                  if t != "Real" and self.outputs[t]]
+        do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
 
         def set_inputs(t):
             for dst, j, src, pos in copies:
@@ -121,22 +127,26 @@ class RunningInstance:
             for dst, j, src, pos, factor, offset in scaled:
                 dst[j] = factor * src[pos] + offset
             for kind, fn, refs, values, n in setters:
-                if fn(c, refs, n, values) > fmi_calls.WARNING:
+                if fn(c, refs, n, values) > warning:
                     raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
 
         def step_fmu(t):
             status = do_step(c, t, step, 1)
-            if status > fmi_calls.WARNING:
-                if status == fmi_calls.DISCARD:
+            if status > warning:
+                if status == discard:
                     self._discarded(sink, t)
                 raise RunError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
 
         def get_outputs(t):
-            for kind, fn, refs, values, n in getters:
-                if fn(c, refs, n, values) > fmi_calls.WARNING:
+            if n_real:
+                if get_real(c, real_refs, n_real, real_values) > warning:
+                    raise RunError(_failure(sink, name, "fmi2GetReal", "Error", t))
+                total = sum(real_values)
+                if total - total != 0.0:  # some value is NaN or infinite (or the sum overflowed)
+                    _check_finite(name, real_names, real_values, n_real, t, "output")
+            for kind, fn, refs, values, n in others:
+                if fn(c, refs, n, values) > warning:
                     raise RunError(_failure(sink, name, f"fmi2Get{kind}", "Error", t))
-                if kind == "Real":
-                    _check_finite(name, real_names, values, n, t, "output")
 
         self.set_inputs, self.step_fmu, self.get_outputs = set_inputs, step_fmu, get_outputs
         self.calls = calls
