@@ -145,6 +145,20 @@ def cmd_export_ssp(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    import time
+
+    from . import sweep
+
+    clock = time.perf_counter()
+    loaded = sweep.load(sweep.require_sweep_file(args.sweep), Path(args.fmu_dir), args.out)
+    table = sweep.run(loaded, workers=args.workers, scheduler=args.scheduler,
+                      rerun_failed=args.rerun_failed, progress=True)
+    print(sweep.summary(table, time.perf_counter() - clock))
+    print(f"table: {loaded.out / 'results.parquet'}")
+    return 0
+
+
 def _fmu_dir_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fmu-dir", default=str(default_fmu_dir()),
                    help="where FMUs named without a path are (default %(default)s)")
@@ -205,6 +219,15 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--outputs", help="comma-separated outputs to record (default: all)")
     p.add_argument("--out", help="result folder (default results/<Name>)")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("sweep", help="run a sweep of a scenario on a Dask cluster (a Parquet table)")
+    p.add_argument("sweep", help="a sweep file (TOML), or the name of one in cosim/sweeps/")
+    p.add_argument("--workers", type=int, help="worker processes of the local cluster (default: the cores)")
+    p.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask scheduler, instead of a local cluster")
+    p.add_argument("--out", help="sweep folder (default: the file's out, else results/sweeps/<stem>)")
+    p.add_argument("--rerun-failed", action="store_true", help="run again the recorded runs that failed or hit the time limit")
+    _fmu_dir_argument(p)
+    p.set_defaults(func=cmd_sweep)
     return parser
 
 

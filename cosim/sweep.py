@@ -1,0 +1,236 @@
+"""``cosim sweep``: many runs of one scenario on a Dask cluster, one table of results.
+
+A sweep file (format: :mod:`cosim.sweep_file`) names a base scenario, the start values to vary
+(:mod:`cosim.sweep_design`), the metrics of each run (:mod:`cosim.metrics`) and the criterion
+of a good run. :func:`run` checks it all before any run starts, then submits one Dask task per
+run (:func:`cosim.sweep_worker.run_one`) to a local cluster or to a cluster by address
+(:mod:`cosim.sweep_cluster`; FMU files reach the workers as :mod:`cosim.sweep_worker` says),
+records each run's row in the sweep folder as its result arrives (:mod:`cosim.sweep_store`)
+and returns the table of every run of the design.
+
+* Resume: a run is known by :func:`run_key`, the SHA-256 of its full scenario (every FMU by
+  the SHA-256 of its file, every start value, the experiment and what is recorded) and of the
+  metrics and criterion; a run whose key is recorded is not run again, unless it failed or hit
+  its time limit and ``rerun_failed`` is set.
+* Lost workers: when a worker process dies, Dask's scheduler runs its task again on another
+  worker (up to ``distributed.scheduler.allowed-failures`` times, then the row says so); a
+  run is recorded once because its file is named by its key and the client writes it only
+  for the first result of that task.
+* Determinism: the design comes from the sweep file and its seed only; every row is computed
+  from its own run alone; the table is sorted by design index. The same sweep gives the same
+  rows (wall time and worker aside) whatever the number of workers or the order runs finish.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+
+from .errors import InputError, Interrupted
+from .results import scenario_dict
+from .sweep_file import Sweep, load
+from .sweep_store import SweepStore
+from .sweep_worker import FAILED, FINISHED, PLUGIN_NAME, TIME_LIMIT, FmuFiles, RunSpec, run_one
+
+#: The columns of the results table after the varied values and the metrics.
+STATUS_COLUMNS = ("ok", "status", "error", "wall_time_s", "worker")
+
+
+def run_key(scenario, fmu_sha256: dict[str, str], metrics: tuple, criterion: tuple) -> str:
+    """The SHA-256 (hex) naming one run: its scenario with FMUs by content and its metrics."""
+    by_content = replace(scenario, source="", instances=tuple(
+        replace(inst, fmu=Path(fmu_sha256[inst.name])) for inst in scenario.instances))
+    text = json.dumps({"scenario": scenario_dict(by_content),
+                       "metrics": [asdict(m) for m in metrics],
+                       "criterion": [asdict(b) for b in criterion]}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def plan(sweep: Sweep) -> tuple[list[RunSpec], dict[str, tuple[str, bytes]]]:
+    """Every run of the sweep as a :class:`RunSpec` (design order), and the FMU files they
+    need by SHA-256 (file name, bytes)."""
+    blobs: dict[str, tuple[str, bytes]] = {}
+    sha: dict[str, str] = {}
+    for inst in sweep.base.instances:
+        data = Path(inst.fmu).read_bytes()
+        digest = hashlib.sha256(data).hexdigest()
+        blobs[digest] = (Path(inst.fmu).name, data)
+        sha[inst.name] = digest
+    specs = []
+    for index, values in enumerate(sweep.runs):
+        s = sweep.base.with_overrides(parameters=values)
+        specs.append(RunSpec(index, run_key(s, sha, sweep.metrics, sweep.criterion), values, s, sha,
+                             sweep.metrics, sweep.criterion, sweep.time_limit, sweep.save_series))
+    return specs, blobs
+
+
+def columns(sweep: Sweep) -> list[str]:
+    """The results table's columns: index, key, the factors, the metrics, then the status."""
+    return (["index", "key"] + [f.name for f in sweep.factors] + [m.name for m in sweep.metrics]
+            + list(STATUS_COLUMNS))
+
+
+def _lost(spec: RunSpec, err: BaseException) -> dict[str, Any]:
+    """The row of a run whose task itself failed (its worker died too often, or a bug)."""
+    return {"index": spec.index, "key": spec.key, **spec.values,
+            **{m.name: float("nan") for m in spec.metrics}, "ok": False, "status": FAILED,
+            "error": f"the task failed: {type(err).__name__}: {err}", "wall_time_s": float("nan"),
+            "worker": ""}
+
+
+class _Progress:
+    """The progress bar (done, failed, running, ETA) on stderr, or nothing."""
+
+    def __init__(self, total: int, show: bool):
+        self.failed = 0
+        self.bar = None
+        if show:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
+
+    def update(self, row: dict[str, Any], running: int) -> None:
+        self.failed += row["status"] not in FINISHED
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, running=running, refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict,
+             workers: int | None, scheduler: str | None, show: bool) -> None:
+    """Run ``todo`` on the cluster, recording each row as it arrives."""
+    from distributed import as_completed
+
+    from .sweep_cluster import connect, dashboard
+
+    with connect(workers, scheduler) as client:
+        link = dashboard(client)
+        if link and show:
+            print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
+        client.register_plugin(FmuFiles(blobs), name=PLUGIN_NAME)
+        futures = {client.submit(run_one, spec, key=f"cosim-run-{spec.key}", pure=False): spec
+                   for spec in todo}
+        bar = _Progress(len(todo), show)
+        threads = sum(client.nthreads().values())
+        pending = len(futures)
+        try:
+            for future in as_completed(list(futures), loop=client.loop):
+                spec = futures[future]
+                try:
+                    row = future.result()
+                except Exception as err:  # the task, not the run, failed: still one row
+                    row = _lost(spec, err)
+                store.add(row)
+                recorded[row["key"]] = row
+                pending -= 1
+                bar.update(row, min(pending, threads))
+        finally:
+            bar.close()
+            client.cancel(list(futures))
+        client.unregister_worker_plugin(PLUGIN_NAME)
+
+
+def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int | None = None,
+        scheduler: str | None = None, rerun_failed: bool = False, progress: bool = False,
+        fmu_dir: Path | None = None) -> pa.Table:
+    """Run a sweep and return its table of results (one row per run of the design).
+
+    Parameters
+    ----------
+    sweep : str, Path or Sweep
+        A sweep file (:mod:`cosim.sweep_file`) or a loaded one.
+    out : str or Path, optional
+        The sweep folder (default: the file's ``out``, else ``results/sweeps/<stem>``).
+    workers : int, optional
+        Worker processes of the local cluster (default: the machine's cores).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running Dask scheduler, instead of a local cluster.
+    rerun_failed : bool
+        Run again the recorded runs that failed or hit their time limit.
+    progress : bool
+        Show a progress bar (and the dashboard's address) on stderr.
+    fmu_dir : Path, optional
+        Where FMUs named without a path are.
+
+    Returns
+    -------
+    pyarrow.Table
+        Columns (:func:`columns`): ``index`` (design order), ``key``, each varied
+        ``instance.variable``, each metric, ``ok``, ``status`` ("completed", "stopped by FMU",
+        "failed", "time limit"), ``error``, ``wall_time_s`` [s], ``worker``; sorted by index.
+        The same table is in ``<out>/results.parquet``.
+
+    Raises
+    ------
+    InputError
+        Anything wrong in the sweep file, the folder, the worker count or the scheduler
+        address, before any run starts.
+    Interrupted
+        SIGINT (Ctrl-C) during the sweep; the rows recorded so far are in the table on disk
+        and a new run of the same sweep resumes.
+    """
+    if not isinstance(sweep, Sweep):
+        sweep = load(sweep, fmu_dir, out)
+    elif out is not None:
+        sweep = replace(sweep, out=Path(out))
+    specs, blobs = plan(sweep)
+    with SweepStore(sweep.out) as store:
+        recorded = store.recorded()
+        todo = [s for s in specs if s.key not in recorded
+                or (rerun_failed and recorded[s.key]["status"] not in FINISHED)]
+        try:
+            if todo:
+                _execute(todo, blobs, store, recorded, workers, scheduler, progress)
+        except KeyboardInterrupt:
+            raise Interrupted(f"sweep {sweep.source} interrupted; {sum(s.key in recorded for s in specs)} "
+                              f"of {len(specs)} runs recorded in {sweep.out}; run it again to resume",
+                              "SIGINT") from None
+        finally:
+            rows = [{**recorded[s.key], "index": s.index, **s.values} for s in specs if s.key in recorded]
+            table = store.write_table(rows, columns(sweep))
+    return table
+
+
+def summary(table: pa.Table, seconds: float | None = None) -> str:
+    """A few lines on a sweep's table: runs, ok, failed, time-limited, wall time."""
+    rows = table.to_pylist()
+    status = [r["status"] for r in rows]
+    text = (f"{len(rows)} runs: {sum(bool(r['ok']) for r in rows)} ok, "
+            f"{status.count('completed') - sum(bool(r['ok']) for r in rows)} completed but not ok, "
+            f"{status.count(FAILED)} failed, {status.count(TIME_LIMIT)} time limit, "
+            f"{status.count('stopped by FMU')} stopped by FMU")
+    if seconds is not None:
+        text += f"; {seconds:.1f} s"
+    failures = [r for r in rows if r["status"] not in FINISHED]
+    for r in failures[:5]:
+        text += f"\n  run {r['index']} ({r['status']}): {r['error']}"
+    if len(failures) > 5:
+        text += f"\n  ... and {len(failures) - 5} more (see the error column)"
+    return text
+
+
+def require_sweep_file(text: str) -> Path:
+    """The sweep file ``text`` names: a path, or the name of one in ``cosim/sweeps/``.
+
+    Raises
+    ------
+    InputError
+        Neither exists.
+    """
+    path = Path(text)
+    if path.is_file():
+        return path
+    shipped = Path(__file__).parent / "sweeps" / f"{text}.toml"
+    if shipped.is_file():
+        return shipped
+    names = sorted(p.stem for p in shipped.parent.glob("*.toml"))
+    raise InputError(f"{text}: no such sweep file, and no shipped sweep of that name; "
+                     f"shipped: {', '.join(names) or 'none'}")

@@ -1,0 +1,75 @@
+"""The Dask cluster a sweep runs on: a local cluster of worker processes, or one by address.
+
+By default a ``distributed.LocalCluster`` of ``N`` worker processes (default: the machine's
+cores), one thread each, started with single-threaded BLAS (the variables of
+:mod:`cosim.blas_threads` set to 1). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
+cluster's scheduler and its workers as they are (Dask's nanny sets the same variables to 1 by
+default). The dashboard's address is returned when one is up (it needs ``bokeh``).
+"""
+from __future__ import annotations
+
+import importlib.util
+import logging
+import os
+from contextlib import contextmanager
+from typing import Iterator
+
+from distributed import Client, LocalCluster
+
+from .blas_threads import VARIABLES
+from .errors import InputError
+
+#: How long the client tries to reach a scheduler given by address [s].
+CONNECT_TIMEOUT = 10.0
+
+
+@contextmanager
+def connect(workers: int | None = None, scheduler: str | None = None) -> Iterator[Client]:
+    """A Dask client on a new local cluster, or on the scheduler at ``scheduler``.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes of the local cluster (default ``os.cpu_count()``); not used with
+        ``scheduler``.
+    scheduler : str, optional
+        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786``.
+
+    Raises
+    ------
+    InputError
+        ``workers`` is not a whole number >= 1, both are given, or the scheduler cannot be
+        reached within :data:`CONNECT_TIMEOUT`.
+    """
+    if scheduler is not None and workers is not None:
+        raise InputError(f"--workers {workers} and --scheduler {scheduler}: give one (the "
+                         "workers of a cluster given by address are its own)")
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise InputError(f"--scheduler {scheduler}: no Dask scheduler reachable there within "
+                             f"{CONNECT_TIMEOUT:g} s ({type(err).__name__}: {err}); expected "
+                             "tcp://HOST:PORT of a running scheduler") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = (os.cpu_count() or 1) if workers is None else workers
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise InputError(f"--workers {workers!r}: expected a whole number >= 1")
+    dashboard = ":0" if importlib.util.find_spec("bokeh") else None
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                      dashboard_address=dashboard, silence_logs=logging.ERROR,
+                      env={name: "1" for name in VARIABLES}) as cluster, \
+            Client(cluster, set_as_default=False) as client:
+        yield client
+
+
+def dashboard(client: Client) -> str | None:
+    """The dashboard's address, or None when the cluster serves none."""
+    try:
+        return client.dashboard_link if importlib.util.find_spec("bokeh") else None
+    except (KeyError, AttributeError):
+        return None

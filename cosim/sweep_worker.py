@@ -1,0 +1,162 @@
+"""What a Dask worker does for a sweep: receive the FMU files, run one scenario, measure it.
+
+FMU files reach the workers by a Dask worker plugin (:class:`FmuFiles`) that the client
+registers with the FMUs' bytes (the sweep's FMUs, read once on the client). Dask runs the
+plugin's ``setup`` on every worker of the cluster, including workers that join or are
+restarted later; it writes each FMU into a private temporary folder of that worker process
+(``$TMPDIR/uams-sweep-fmus-*``, mode 0700), one file per SHA-256, checked after writing, and
+removes the folder at teardown. A task carries the scenario with each instance's FMU given by
+its SHA-256 (:class:`RunSpec`); the worker swaps in its local copy. No worker reads the
+client's files or needs the project checkout: only the installed package.
+
+Time limit: the master calls ``progress`` every 1000 base steps; the callback given here
+raises :class:`TimeLimit` once the run's wall-clock limit has passed, so the master ends the
+run (FMUs freed, extracted folders removed) and the worker is free for the next run at once.
+The limit is thereby checked every 1000 base steps: a single FMU call that never returns is
+not interrupted (a ``deadline`` argument of :func:`cosim.master.run` checked between steps
+would make the check per step).
+
+BLAS: Dask's nanny starts workers with ``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS`` and
+``MKL_NUM_THREADS`` set to 1 (its ``distributed.nanny.pre-spawn-environ``), and the local
+cluster passes the same variables explicitly (:mod:`cosim.sweep_cluster`).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from distributed import WorkerPlugin
+
+from .errors import InputError, RunError
+from .metrics import Bound, Metric, passes
+from .scenario import Scenario
+
+#: Statuses of a sweep row.
+COMPLETED, STOPPED, FAILED, TIME_LIMIT = "completed", "stopped by FMU", "failed", "time limit"
+#: Statuses of runs that a resumed sweep keeps unless told ``--rerun-failed``.
+FINISHED = (COMPLETED, STOPPED)
+PLUGIN_NAME = "uams-cosim-fmu-files"
+
+_local_fmus: dict[str, Path] = {}
+
+
+class FmuFiles(WorkerPlugin):
+    """Worker plugin carrying FMU files: ``blobs`` maps SHA-256 to (file name, bytes)."""
+
+    name = PLUGIN_NAME
+
+    def __init__(self, blobs: dict[str, tuple[str, bytes]]):
+        self.blobs = blobs
+        self.folder: Path | None = None
+
+    def setup(self, worker: Any = None) -> None:
+        """Write every FMU into this worker's private folder, keyed by its SHA-256."""
+        self.folder = Path(tempfile.mkdtemp(prefix="uams-sweep-fmus-"))
+        for digest, (name, data) in self.blobs.items():
+            if hashlib.sha256(data).hexdigest() != digest:
+                raise RunError(f"FMU {name}: the bytes received by the worker do not have "
+                               f"SHA-256 {digest}")
+            target = self.folder / digest / name
+            target.parent.mkdir()
+            target.write_bytes(data)
+            _local_fmus[digest] = target
+
+    def teardown(self, worker: Any = None) -> None:
+        """Remove the private folder."""
+        for digest in self.blobs:
+            _local_fmus.pop(digest, None)
+        if self.folder is not None:
+            shutil.rmtree(self.folder, ignore_errors=True)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: its design position and key, varied values, the scenario (each
+    instance's ``fmu`` the path on the client), the SHA-256 of each instance's FMU file, the
+    metrics, criterion and wall-clock limit [s], and whether to return the series."""
+
+    index: int
+    key: str
+    values: dict[str, Any]
+    scenario: Scenario
+    fmu_sha256: dict[str, str]
+    metrics: tuple[Metric, ...]
+    criterion: tuple[Bound, ...]
+    time_limit: float
+    keep_series: bool
+
+
+class TimeLimit(Exception):
+    """Control flow: the run's wall-clock limit passed (raised through the master)."""
+
+
+def _localised(spec: RunSpec) -> Scenario:
+    """The scenario with every instance's FMU replaced by this worker's copy."""
+    instances = []
+    for inst in spec.scenario.instances:
+        digest = spec.fmu_sha256[inst.name]
+        local = _local_fmus.get(digest)
+        if local is None:  # a process that runs the task without the plugin: the client's file
+            local = inst.fmu
+        instances.append(replace(inst, fmu=local))
+    return replace(spec.scenario, instances=tuple(instances))
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except ValueError:  # not inside a Dask worker (a plain loop)
+        return f"pid {os.getpid()}"
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """Run ``spec`` and return its row: ``index``, ``key``, the varied values, one value per
+    metric, ``ok``, ``status`` (completed, stopped by FMU, failed, time limit), ``error``,
+    ``wall_time_s`` [s], ``worker``; plus ``series`` (the record array) when asked.
+
+    Every failure of the run is a row, not an exception: an FMU error or a non-finite value
+    (``failed``, with the master's message), the wall-clock limit (``time limit``), or a
+    non-finite metric (``ok`` false, the metric named in ``error``). ``ok`` is true only for
+    a completed run whose metrics are all finite and within the criterion.
+    """
+    from .master import run
+
+    clock = time.perf_counter()
+    deadline = clock + spec.time_limit
+    step, start = spec.scenario.step, spec.scenario.start_time
+
+    def watch(done: int, total: int) -> None:
+        if time.perf_counter() > deadline:
+            raise TimeLimit(f"wall-clock limit of {spec.time_limit:g} s reached at "
+                            f"t = {start + done * step:.6g} s of {spec.scenario.stop_time:g} s")
+
+    row: dict[str, Any] = {"index": spec.index, "key": spec.key, **spec.values}
+    values = {m.name: math.nan for m in spec.metrics}
+    status, error, series = FAILED, "", None
+    try:
+        result = run(_localised(spec), progress=watch)
+        status = COMPLETED if result.metadata["status"] == "completed" else STOPPED
+        error = result.metadata.get("reason", "")
+        series = result.data
+        values = {m.name: m(series) for m in spec.metrics}
+        bad = [f"{name} = {v!r}" for name, v in values.items() if not math.isfinite(v)]
+        if bad:
+            error = "; ".join(filter(None, [error, f"non-finite metric {', '.join(bad)}"]))
+    except TimeLimit as err:
+        status, error = TIME_LIMIT, str(err)
+    except (InputError, RunError) as err:
+        status, error = FAILED, str(err)
+    row.update(values)
+    row.update(ok=status == COMPLETED and passes(values, spec.criterion), status=status,
+               error=error, wall_time_s=time.perf_counter() - clock, worker=_worker_name())
+    if spec.keep_series and series is not None:
+        row["series"] = series
+    return row
