@@ -1,0 +1,148 @@
+"""Sweeps on Dask local clusters: two workers, determinism across worker counts, a worker
+killed mid-run, resume after an interrupted sweep, the per-run time limit and --rerun-failed.
+
+Each sweep runs short closed loops of the shipped ``rip_state_feedback`` scenario (four
+Python FMUs) built by the session's ``fmu_dir`` fixture.
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from cosim import master, scenario, sweep
+
+METRICS = """
+[metrics]
+track = { kind = "rms_error", signal = "plant.theta", reference = "reference.r", after = 0.5 }
+upright = { kind = "max_deviation", signal = "plant.alpha" }
+[criterion]
+track = { max = 0.2 }
+"""
+
+
+def sweep_file(tmp_path: Path, factors: str, top: str = "", stop_time: float = 1.0) -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(f'scenario = "rip_state_feedback"\n{top}\n[experiment]\nstop_time = {stop_time}\n'
+                    f"[factors]\n{factors}\n{METRICS}")
+    return path
+
+
+def comparable(table) -> list[dict]:
+    """Rows without wall time and worker, NaN written as a string so rows compare equal."""
+    return [{k: ("nan" if isinstance(v, float) and math.isnan(v) else v)
+             for k, v in row.items() if k not in ("wall_time_s", "worker")} for row in table.to_pylist()]
+
+
+def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
+    path = sweep_file(tmp_path, '"reference.A" = { values = [0.5, 1.0] }\n'
+                                '"plant.mp" = { values = [0.127, -1.0] }\n'
+                                '"plant.alpha_0" = { random = { low = -0.05, high = 0.05 } }',
+                      top="seed = 11\nsamples = 2")
+    two = sweep.run(path, out=tmp_path / "two", workers=2, fmu_dir=fmu_dir)
+    one = sweep.run(path, out=tmp_path / "one", workers=1, fmu_dir=fmu_dir)
+    rows = two.to_pylist()
+    assert [r["index"] for r in rows] == list(range(8))
+    assert len({r["worker"] for r in rows}) == 2
+    assert comparable(two) == comparable(one)
+    assert comparable(pq.read_table(tmp_path / "two" / "results.parquet")) == comparable(two)
+    # a negative pendulum mass is refused by the FMU: a failed row naming it, not a stopped sweep
+    for r in rows:
+        assert (r["status"] == "completed") == (r["plant.mp"] > 0), r
+        if r["plant.mp"] < 0:
+            assert "mp" in r["error"] and not r["ok"] and math.isnan(r["track"])
+    # a row's metric is its own run's: rerun one here and compute the rms with numpy
+    r = next(r for r in rows if r["status"] == "completed" and r["reference.A"] == 1.0)
+    base = scenario.load(scenario.find("rip_state_feedback"), fmu_dir).with_overrides(
+        stop_time=1.0, parameters={k: r[k] for k in ("reference.A", "plant.mp", "plant.alpha_0")})
+    data = master.run(base).data
+    late = data["time"] >= 0.5
+    assert r["track"] == pytest.approx(
+        np.sqrt(np.mean((data["reference.r"][late] - data["plant.theta"][late]) ** 2)), rel=1e-12)
+    assert r["upright"] == pytest.approx(np.max(np.abs(data["plant.alpha"])), rel=1e-12)
+    assert r["ok"] == (r["track"] <= 0.2)
+
+
+def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
+    from distributed import Client, LocalCluster
+
+    path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=3.0)
+    killed: dict[str, str] = {}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster, set_as_default=False) as watcher:
+
+        def kill_one_running() -> None:
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline and not killed:
+                for address, keys in watcher.processing().items():
+                    running = [k for k in keys if str(k).startswith("cosim-run-")]
+                    if running:
+                        time.sleep(0.2)  # well inside the run
+                        pid = watcher.run(os.getpid, workers=[address])[address]
+                        os.kill(pid, signal.SIGKILL)
+                        killed.update(address=address, key=str(running[0]).removeprefix("cosim-run-"))
+                        return
+                time.sleep(0.05)
+
+        killer = threading.Thread(target=kill_one_running)
+        killer.start()
+        table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir)
+        killer.join()
+    rows = table.to_pylist()
+    assert killed, "no run was seen running, so no worker was killed"
+    assert [r["index"] for r in rows] == list(range(6))
+    assert len({r["key"] for r in rows}) == 6
+    assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
+    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 6
+    again = next(r for r in rows if r["key"] == killed["key"])
+    assert again["worker"] != killed["address"]  # run again on another (or the restarted) worker
+
+
+def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
+    path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=2.0)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "sweep", str(path), "--workers", "1",
+                             "--out", str(out), "--fmu-dir", str(fmu_dir)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "runs").glob("*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "run it again to resume" in err
+    before = {r["key"]: r for r in pq.read_table(out / "results.parquet").to_pylist()}
+    assert 1 <= len(before) < 6
+    table = sweep.run(path, out=out, workers=1, fmu_dir=fmu_dir)
+    rows = table.to_pylist()
+    assert [r["index"] for r in rows] == list(range(6)) and len({r["key"] for r in rows}) == 6
+    assert all(r["status"] == "completed" for r in rows)
+    for key, old in before.items():  # recorded before the interruption: not run again
+        new = next(r for r in rows if r["key"] == key)
+        assert (new["wall_time_s"], new["worker"]) == (old["wall_time_s"], old["worker"])
+
+
+def test_time_limit_then_rerun_failed(tmp_path, fmu_dir):
+    factors = '"reference.A" = { values = [0.5, 1.0] }'
+    out = tmp_path / "out"
+    limited = sweep.run(sweep_file(tmp_path, factors, top="time_limit = 0.05", stop_time=3.0),
+                        out=out, workers=1, fmu_dir=fmu_dir)
+    for r in limited.to_pylist():
+        assert r["status"] == "time limit" and not r["ok"] and math.isnan(r["track"])
+        reached = float(re.fullmatch(r"wall-clock limit of 0.05 s reached at t = (\S+) s of 3 s", r["error"]).group(1))
+        assert reached < 3.0 and r["wall_time_s"] >= 0.05
+    relaxed = sweep_file(tmp_path, factors, top="time_limit = 120", stop_time=3.0)
+    kept = sweep.run(relaxed, out=out, workers=1, fmu_dir=fmu_dir)
+    assert comparable(kept) == comparable(limited)  # recorded runs are not run again ...
+    rerun = sweep.run(relaxed, out=out, workers=1, rerun_failed=True, fmu_dir=fmu_dir)
+    assert [r["status"] for r in rerun.to_pylist()] == ["completed", "completed"]  # ... unless asked
