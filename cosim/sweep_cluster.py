@@ -2,7 +2,9 @@
 
 By default a ``distributed.LocalCluster`` of ``N`` worker processes (default: the machine's
 cores), one thread each, started with single-threaded BLAS (the variables of
-:mod:`cosim.blas_threads` set to 1). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
+:mod:`cosim.blas_threads` set to 1) and without Dask's statistical profiler
+(:data:`QUIET_WORKERS`; a cluster given by address should set
+``distributed.worker.profile.enabled: false`` likewise). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
 cluster's scheduler and its workers as they are (Dask's nanny sets the same variables to 1 by
 default). The dashboard's address is returned when one is up (it needs ``bokeh``).
 """
@@ -14,11 +16,19 @@ import os
 from contextlib import contextmanager
 from typing import Iterator
 
+import dask
 from distributed import Client, LocalCluster
 
 from .blas_threads import VARIABLES
 from .errors import InputError
 
+#: Worker settings of the local cluster: no statistical profiler (it samples the running
+#: task's Python stack every few milliseconds, which slows a Python FMU's run), and the
+#: event loop's health tick and the system monitor less often (each takes the interpreter
+#: lock from the running simulation).
+QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
+                 "distributed.admin.tick.interval": "1s",
+                 "distributed.admin.system-monitor.interval": "5s"}
 #: How long the client tries to reach a scheduler given by address [s].
 CONNECT_TIMEOUT = 10.0
 
@@ -59,9 +69,8 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Iterato
     n = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers {workers!r}: expected a whole number >= 1")
-    dashboard = ":0" if importlib.util.find_spec("bokeh") else None
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=dashboard, silence_logs=logging.ERROR,
+    with dask.config.set(QUIET_WORKERS), LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                      dashboard_address=":0", silence_logs=logging.ERROR,
                       env={name: "1" for name in VARIABLES}) as cluster, \
             Client(cluster, set_as_default=False) as client:
         yield client

@@ -1,0 +1,105 @@
+"""Throughput of ``cosim sweep``: runs per second on 1 and 2 Dask workers, and Dask's cost per run.
+
+The sweep: 64 runs (8 amplitudes x 8 gains) of the shipped ``rip_state_feedback`` closed loop
+(four Python FMUs, 1 ms base step) over ``--stop-time`` seconds, with three metrics. For each
+worker count a local cluster is started (its start-up time is printed, not counted), warmed up
+by a sweep of one run per worker (each worker imports numpy, FMPy and loads the FMUs once),
+then the 64-run sweep is timed into a fresh folder: FMU shipping, task submission, runs,
+metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
+scenarios one after another in this process (after one warm-up run), with the same metrics;
+it is timed before and after the clusters and the mean taken, so a change of the machine's
+load during the benchmark weighs on both sides alike.
+
+Run: ``python benchmarks/sweep_throughput.py [--stop-time 2] [--fmu-dir build/fmus]`` (build
+the FMUs first with ``cosim build``). The last two lines are the two ratios: the speed-up of
+2 workers over 1 (the target on a 2-core machine: at least 1.8) and the cost of one run under
+Dask with 1 worker over one run of the plain loop (target: below 1.1).
+"""
+from __future__ import annotations
+
+from cosim.blas_threads import prefer_single_threaded_blas
+
+prefer_single_threaded_blas()  # before numpy loads
+
+import argparse  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from cosim import sweep  # noqa: E402
+from cosim.locations import default_fmu_dir  # noqa: E402
+from cosim.master import run  # noqa: E402
+from cosim.sweep_cluster import connect  # noqa: E402
+from cosim.sweep_file import load  # noqa: E402
+
+SWEEP = """
+scenario = "rip_state_feedback"
+[experiment]
+stop_time = {stop_time}
+[factors]
+"reference.A" = {{ grid = {{ start = 0.2, stop = 1.4, num = {n} }} }}
+"controller.k2" = {{ grid = {{ start = 24.0, stop = 32.0, num = {m} }} }}
+[metrics]
+track = {{ kind = "rms_error", signal = "plant.theta", reference = "reference.r", after = 1.0 }}
+upright = {{ kind = "max_deviation", signal = "plant.alpha" }}
+u_peak = {{ kind = "peak", signal = "controller.u" }}
+"""
+
+
+def sweep_file(folder: Path, name: str, stop_time: float, n: int, m: int) -> Path:
+    path = folder / f"{name}.toml"
+    path.write_text(SWEEP.format(stop_time=stop_time, n=n, m=m))
+    return path
+
+
+def on_cluster(workers: int, big: Path, warm: Path, folder: Path, fmu_dir: Path) -> float:
+    """Seconds of the 64-run sweep on a warmed-up local cluster of ``workers`` processes."""
+    clock = time.perf_counter()
+    with connect(workers=workers) as client:
+        address = client.scheduler.address
+        print(f"{workers} worker(s): cluster up in {time.perf_counter() - clock:.2f} s", flush=True)
+        sweep.run(warm, out=folder / f"warm{workers}", scheduler=address, fmu_dir=fmu_dir)
+        clock = time.perf_counter()
+        table = sweep.run(big, out=folder / f"big{workers}", scheduler=address, fmu_dir=fmu_dir)
+        seconds = time.perf_counter() - clock
+    failed = [r for r in table.to_pylist() if r["status"] != "completed"]
+    if failed:
+        raise SystemExit(f"{len(failed)} runs failed, e.g. {failed[0]['error']}")
+    inside = sum(table.column("wall_time_s").to_pylist()) / table.num_rows
+    print(f"{workers} worker(s): {table.num_rows} runs in {seconds:.2f} s, "
+          f"{table.num_rows / seconds:.2f} runs/s ({inside:.3f} s per run inside the task)", flush=True)
+    return seconds
+
+
+def plain_loop(big: Path, fmu_dir: Path) -> float:
+    """Seconds of the same runs with ``master.run`` one after another, metrics included."""
+    spec = load(big, fmu_dir)
+    runs = [spec.base.with_overrides(parameters=values) for values in spec.runs]
+    run(runs[0])  # warm-up
+    clock = time.perf_counter()
+    for s in runs:
+        data = run(s).data
+        [m(data) for m in spec.metrics]
+    seconds = time.perf_counter() - clock
+    print(f"plain loop: {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s", flush=True)
+    return seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--stop-time", type=float, default=2.0, help="simulated time per run [s]")
+    parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
+        folder = Path(tmp)
+        big = sweep_file(folder, "big", args.stop_time, 8, 8)
+        before = plain_loop(big, args.fmu_dir)
+        one = on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1), folder, args.fmu_dir)
+        two = on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2), folder, args.fmu_dir)
+        plain = 0.5 * (before + plain_loop(big, args.fmu_dir))
+    print(f"2 workers / 1 worker: {one / two:.2f}")
+    print(f"dask / plain loop per run: {one / plain:.2f}")
+
+
+if __name__ == "__main__":
+    main()
