@@ -48,7 +48,7 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
     path = sweep_file(tmp_path, '"reference.A" = { values = [0.5, 1.0] }\n'
                                 '"plant.mp" = { values = [0.127, -1.0] }\n'
                                 '"plant.alpha_0" = { random = { low = -0.05, high = 0.05 } }',
-                      top="seed = 11\nsamples = 2")
+                      top="seed = 11\nsamples = 2\nsave_series = true")
     two = sweep.run(path, out=tmp_path / "two", workers=2, fmu_dir=fmu_dir)
     one = sweep.run(path, out=tmp_path / "one", workers=1, fmu_dir=fmu_dir)
     rows = two.to_pylist()
@@ -71,6 +71,10 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
         np.sqrt(np.mean((data["reference.r"][late] - data["plant.theta"][late]) ** 2)), rel=1e-12)
     assert r["upright"] == pytest.approx(np.max(np.abs(data["plant.alpha"])), rel=1e-12)
     assert r["ok"] == (r["track"] <= 0.2)
+    series = pq.read_table(tmp_path / "two" / "series" / f"{r['key']}.parquet")
+    assert series.column_names == list(data.dtype.names)
+    for name in data.dtype.names:
+        np.testing.assert_allclose(series.column(name).to_numpy(), data[name], rtol=1e-12, atol=0)
 
 
 def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
