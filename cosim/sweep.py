@@ -35,7 +35,7 @@ from .errors import InputError, Interrupted
 from .results import scenario_dict
 from .sweep_file import Sweep, load
 from .sweep_store import SweepStore
-from .sweep_worker import FAILED, FINISHED, PLUGIN_NAME, TIME_LIMIT, FmuFiles, RunSpec, run_one
+from .sweep_worker import FAILED, FINISHED, TIME_LIMIT, FmuFiles, RunSpec, run_one
 
 #: The columns of the results table after the varied values and the metrics.
 STATUS_COLUMNS = ("ok", "status", "error", "wall_time_s", "worker")
@@ -115,7 +115,8 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
         link = dashboard(client)
         if link and show:
             print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
-        client.register_plugin(FmuFiles(blobs), name=PLUGIN_NAME)
+        plugin = FmuFiles(blobs)
+        client.register_plugin(plugin, name=plugin.name)
         futures = {client.submit(run_one, spec, key=f"cosim-run-{spec.key}", pure=False): spec
                    for spec in todo}
         bar = _Progress(len(todo), show)
@@ -135,7 +136,7 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
         finally:
             bar.close()
             client.cancel(list(futures))
-        client.unregister_worker_plugin(PLUGIN_NAME)
+        client.unregister_worker_plugin(plugin.name)
 
 
 def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int | None = None,

@@ -42,19 +42,22 @@ from .scenario import Scenario
 COMPLETED, STOPPED, FAILED, TIME_LIMIT = "completed", "stopped by FMU", "failed", "time limit"
 #: Statuses of runs that a resumed sweep keeps unless told ``--rerun-failed``.
 FINISHED = (COMPLETED, STOPPED)
-PLUGIN_NAME = "uams-cosim-fmu-files"
 
 _local_fmus: dict[str, Path] = {}
 
 
 class FmuFiles(WorkerPlugin):
-    """Worker plugin carrying FMU files: ``blobs`` maps SHA-256 to (file name, bytes)."""
+    """Worker plugin carrying FMU files: ``blobs`` maps SHA-256 to (file name, bytes).
 
-    name = PLUGIN_NAME
+    Its ``name`` is made of the files' SHA-256, so sweeps of other FMUs sharing a cluster
+    register plugins of their own and none removes another's files.
+    """
 
     def __init__(self, blobs: dict[str, tuple[str, bytes]]):
         self.blobs = blobs
         self.folder: Path | None = None
+        digests = "".join(sorted(blobs)).encode()
+        self.name = f"uams-cosim-fmus-{hashlib.sha256(digests).hexdigest()[:16]}"
 
     def setup(self, worker: Any = None) -> None:
         """Write every FMU into this worker's private folder, keyed by its SHA-256."""
@@ -69,9 +72,10 @@ class FmuFiles(WorkerPlugin):
             _local_fmus[digest] = target
 
     def teardown(self, worker: Any = None) -> None:
-        """Remove the private folder."""
-        for digest in self.blobs:
-            _local_fmus.pop(digest, None)
+        """Remove the private folder (and forget the copies in it)."""
+        for digest, path in list(_local_fmus.items()):
+            if self.folder is not None and self.folder in path.parents:
+                del _local_fmus[digest]
         if self.folder is not None:
             shutil.rmtree(self.folder, ignore_errors=True)
 
