@@ -84,7 +84,8 @@ def _lost(spec: RunSpec, err: BaseException) -> dict[str, Any]:
 
 
 class _Progress:
-    """The progress bar (done, failed, running, ETA) on stderr, or nothing."""
+    """The progress bar on stderr (done, failed, running, ETA), or nothing. "running" counts
+    the runs not yet finished, at most the cluster's worker threads."""
 
     def __init__(self, total: int, show: bool):
         self.failed = 0
