@@ -6,7 +6,8 @@ worker count a local cluster is started (its start-up time is printed, not count
 by a sweep of one run per worker (each worker imports numpy, FMPy and loads the FMUs once),
 then the 64-run sweep is timed into a fresh folder: FMU shipping, task submission, runs,
 metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
-scenarios one after another in this process (after one warm-up run), with the same metrics;
+scenarios one after another in this process (after one warm-up run), with the same metrics
+and ``sys.path`` restored after each run as the workers do;
 it is timed before and after the clusters and the mean taken, so a change of the machine's
 load during the benchmark weighs on both sides alike.
 
@@ -31,6 +32,7 @@ from cosim.locations import default_fmu_dir  # noqa: E402
 from cosim.master import run  # noqa: E402
 from cosim.sweep_cluster import connect  # noqa: E402
 from cosim.sweep_file import load  # noqa: E402
+from cosim.sweep_worker import sys_path_restored  # noqa: E402
 
 SWEEP = """
 scenario = "rip_state_feedback"
@@ -78,7 +80,8 @@ def plain_loop(big: Path, fmu_dir: Path) -> float:
     run(runs[0])  # warm-up
     clock = time.perf_counter()
     for s in runs:
-        data = run(s).data
+        with sys_path_restored():  # as run_one does (cosim.sweep_worker's docstring)
+            data = run(s).data
         [m(data) for m in spec.metrics]
     seconds = time.perf_counter() - clock
     print(f"plain loop: {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s", flush=True)

@@ -16,6 +16,12 @@ The limit is thereby checked every 1000 base steps: a single FMU call that never
 not interrupted (a ``deadline`` argument of :func:`cosim.master.run` checked between steps
 would make the check per step).
 
+Import path: each pythonfmu FMU instance puts its extracted resources folder on ``sys.path``
+and nothing takes it off, so in a long-lived worker ``sys.path`` grows by one entry per FMU
+instance per run and every later import scans more folders (runs of a four-FMU loop became
+50 % slower over 160 runs in one process). :func:`run_one` therefore restores ``sys.path``
+after each run (:func:`sys_path_restored`).
+
 BLAS: Dask's nanny starts workers with ``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS`` and
 ``MKL_NUM_THREADS`` set to 1 (its ``distributed.nanny.pre-spawn-environ``), and the local
 cluster passes the same variables explicitly (:mod:`cosim.sweep_cluster`).
@@ -28,9 +34,11 @@ import os
 import shutil
 import tempfile
 import time
+import sys
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 from distributed import WorkerPlugin
 
@@ -113,6 +121,16 @@ def _localised(spec: RunSpec) -> Scenario:
     return replace(spec.scenario, instances=tuple(instances))
 
 
+@contextmanager
+def sys_path_restored() -> Iterator[None]:
+    """Put ``sys.path`` back as it was on exit (see the module docstring)."""
+    saved = list(sys.path)
+    try:
+        yield
+    finally:
+        sys.path[:] = saved
+
+
 def _worker_name() -> str:
     try:
         from distributed import get_worker
@@ -146,7 +164,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     values = {m.name: math.nan for m in spec.metrics}
     status, error, series = FAILED, "", None
     try:
-        result = run(_localised(spec), progress=watch)
+        with sys_path_restored():
+            result = run(_localised(spec), progress=watch)
         status = COMPLETED if result.metadata["status"] == "completed" else STOPPED
         error = result.metadata.get("reason", "")
         series = result.data

@@ -150,3 +150,15 @@ def test_time_limit_then_rerun_failed(tmp_path, fmu_dir):
     assert comparable(kept) == comparable(limited)  # recorded runs are not run again ...
     rerun = sweep.run(relaxed, out=out, workers=1, rerun_failed=True, fmu_dir=fmu_dir)
     assert [r["status"] for r in rerun.to_pylist()] == ["completed", "completed"]  # ... unless asked
+
+
+def test_a_run_leaves_the_import_path_as_it_was(tmp_path, fmu_dir):
+    """pythonfmu puts each FMU instance's folder on sys.path; a worker must not keep them."""
+    from cosim.sweep_file import load
+    from cosim.sweep_worker import run_one
+
+    spec = sweep.plan(load(sweep_file(tmp_path, '"reference.A" = { values = [0.5] }', stop_time=0.1), fmu_dir))[0][0]
+    before = list(sys.path)
+    row = run_one(spec)
+    assert row["status"] == "completed", row["error"]
+    assert sys.path == before
