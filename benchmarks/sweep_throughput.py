@@ -32,7 +32,6 @@ from cosim.locations import default_fmu_dir  # noqa: E402
 from cosim.master import run  # noqa: E402
 from cosim.sweep_cluster import connect  # noqa: E402
 from cosim.sweep_file import load  # noqa: E402
-from cosim.sweep_worker import sys_path_restored  # noqa: E402
 
 SWEEP = """
 scenario = "rip_state_feedback"
@@ -80,8 +79,7 @@ def plain_loop(big: Path, fmu_dir: Path) -> float:
     run(runs[0])  # warm-up
     clock = time.perf_counter()
     for s in runs:
-        with sys_path_restored():  # as run_one does (cosim.sweep_worker's docstring)
-            data = run(s).data
+        data = run(s).data
         [m(data) for m in spec.metrics]
     seconds = time.perf_counter() - clock
     print(f"plain loop: {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s", flush=True)

@@ -26,6 +26,10 @@ class RunError(CosimError, RuntimeError):
     """A run failed; the message names the instance, the call or variable, and the time."""
 
 
+class TimeLimit(RunError):
+    """The run's wall-clock deadline passed (checked between two steps)."""
+
+
 class Interrupted(RunError):
     """The run was stopped by a signal (SIGINT or SIGTERM) between two steps."""
 

@@ -23,6 +23,8 @@ How a run ends (``run.json`` ``status``):
   FMPy, the run ends cleanly at the last communication point);
 * ``interrupted``: SIGINT or SIGTERM, acted on between two steps (:mod:`cosim.interrupts`);
   :class:`cosim.errors.Interrupted` is raised;
+* ``time limit``: the ``deadline`` given to :func:`run` passed (checked between steps);
+  :class:`cosim.errors.TimeLimit` is raised;
 * ``failed``: a failing FMI call, an FMU error message, or a non-finite value in any
   connected or recorded output: :class:`cosim.errors.RunError` names the instance, the call
   or variable and the time.
@@ -35,6 +37,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -48,7 +51,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from . import fmi_calls
 from .csv_recorder import CsvRecorder
-from .errors import InputError, Interrupted, RunError
+from .errors import InputError, Interrupted, RunError, TimeLimit
 from .fmi_calls import C_TYPES, VR, array
 from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
 from .fmu_info import FmuInfo, start_value
@@ -62,7 +65,8 @@ from .wiring import Link, check_links, gauss_seidel_order
 #: The variable types the master moves and records.
 MOVED_TYPES = tuple(C_TYPES)
 #: ``run.json`` statuses of a run that ended.
-COMPLETED, STOPPED, INTERRUPTED, FAILED = "completed", "stopped by FMU", "interrupted", "failed"
+COMPLETED, STOPPED, INTERRUPTED, TIME_LIMIT, FAILED = (
+    "completed", "stopped by FMU", "interrupted", "time limit", "failed")
 
 
 class _StoppedByFmu(Exception):
@@ -192,7 +196,8 @@ class Recorded:
 
 
 def run(scenario: Scenario, out_dir: str | Path | None = None,
-        progress: Callable[[int, int], None] | None = None, echo_log: bool = False) -> Result:
+        progress: Callable[[int, int], None] | None = None, echo_log: bool = False,
+        deadline: float | None = None) -> Result:
     """Run ``scenario``, recording to ``out_dir`` (results.csv, run.json) when given.
 
     Parameters
@@ -205,6 +210,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         ``progress(done, total)`` in base steps, called every 1000 base steps.
     echo_log : bool
         Print the FMUs' log messages as they come.
+    deadline : float, optional
+        A ``time.perf_counter()`` value: past it, the run ends between two steps with
+        :class:`cosim.errors.TimeLimit` (status "time limit").
 
     Returns
     -------
@@ -220,7 +228,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         raised before any FMU is instantiated.
     RunError
         The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
-        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM.
+        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM,
+        :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
     """
     timing = check_experiment(scenario)
@@ -270,7 +279,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 write_metadata(folder.staging / METADATA, meta | {"status": "running"})
                 recorder = CsvRecorder(folder.staging / RESULTS, columns, units, kinds)
             rows, stop = _execute(scenario, timing, instances, order, starts, record, recorder,
-                                  sink, progress, guard)
+                                  sink, progress, guard, deadline)
             for running in instances.values():
                 _call(sink, running.name, "fmi2Terminate", running.fmu.terminate)
             meta["status"] = COMPLETED if stop is None else STOPPED
@@ -281,6 +290,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             return Result(data, meta, folder.path / RESULTS if folder else None)
         except Interrupted as err:
             meta["status"], meta["reason"] = INTERRUPTED, str(err)
+            raise
+        except TimeLimit as err:
+            meta["status"], meta["reason"] = TIME_LIMIT, str(err)
             raise
         except InputError as err:  # refused before instantiation: the folder stays as it was
             meta["status"], meta["reason"] = FAILED, str(err)
@@ -340,6 +352,8 @@ def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuI
             pass
     for _, unzipdir in opened.values():
         remove_extracted(unzipdir)
+        # pythonfmu puts each instance's resources folder on sys.path and leaves it there
+        sys.path[:] = [p for p in sys.path if not p.startswith(str(unzipdir))]
 
 
 def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None = None):
@@ -476,7 +490,8 @@ def _schedule(order: list[RunningInstance], record: list[Recorded]):
 
 def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningInstance],
              order_names: list[str], starts: dict, record: list[Recorded],
-             recorder: CsvRecorder | None, sink: LogSink, progress, guard: Guard):
+             recorder: CsvRecorder | None, sink: LogSink, progress, guard: Guard,
+             deadline: float | None):
     """The stepping loop; returns (rows kept in memory, why an FMU stopped it or None).
 
     Outputs of an instance become visible to the others when the global time reaches the end
@@ -499,6 +514,9 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             t = t0 + k * h
             if guard.signal is not None:
                 _interrupted(guard, t)
+            if deadline is not None and time.perf_counter() > deadline:
+                raise TimeLimit(f"wall-clock deadline passed at t = {t:.9g} s of "
+                                f"{scenario.stop_time:.9g} s")
             due, fast, publish = schedule[k % cycle]
             if jacobi:
                 for s in due:

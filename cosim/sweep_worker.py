@@ -9,18 +9,9 @@ removes the folder at teardown. A task carries the scenario with each instance's
 its SHA-256 (:class:`RunSpec`); the worker swaps in its local copy. No worker reads the
 client's files or needs the project checkout: only the installed package.
 
-Time limit: the master calls ``progress`` every 1000 base steps; the callback given here
-raises :class:`TimeLimit` once the run's wall-clock limit has passed, so the master ends the
-run (FMUs freed, extracted folders removed) and the worker is free for the next run at once.
-The limit is thereby checked every 1000 base steps: a single FMU call that never returns is
-not interrupted (a ``deadline`` argument of :func:`cosim.master.run` checked between steps
-would make the check per step).
-
-Import path: each pythonfmu FMU instance puts its extracted resources folder on ``sys.path``
-and nothing takes it off, so in a long-lived worker ``sys.path`` grows by one entry per FMU
-instance per run and every later import scans more folders (runs of a four-FMU loop became
-50 % slower over 160 runs in one process). :func:`run_one` therefore restores ``sys.path``
-after each run (:func:`sys_path_restored`).
+Time limit: the run's wall-clock limit is the master's ``deadline``, checked between two
+steps, so the master ends the run (FMUs freed, extracted folders removed) and the worker is
+free for the next run at once; a single FMU call that never returns is not interrupted.
 
 BLAS: Dask's nanny starts workers with ``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS`` and
 ``MKL_NUM_THREADS`` set to 1 (its ``distributed.nanny.pre-spawn-environ``), and the local
@@ -34,15 +25,13 @@ import os
 import shutil
 import tempfile
 import time
-import sys
-from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 from distributed import WorkerPlugin
 
-from .errors import InputError, RunError
+from .errors import InputError, RunError, TimeLimit
 from .metrics import Bound, Metric, passes
 from .scenario import Scenario
 
@@ -105,10 +94,6 @@ class RunSpec:
     keep_series: bool
 
 
-class TimeLimit(Exception):
-    """Control flow: the run's wall-clock limit passed (raised through the master)."""
-
-
 def _localised(spec: RunSpec) -> Scenario:
     """The scenario with every instance's FMU replaced by this worker's copy."""
     instances = []
@@ -119,16 +104,6 @@ def _localised(spec: RunSpec) -> Scenario:
             local = inst.fmu
         instances.append(replace(inst, fmu=local))
     return replace(spec.scenario, instances=tuple(instances))
-
-
-@contextmanager
-def sys_path_restored() -> Iterator[None]:
-    """Put ``sys.path`` back as it was on exit (see the module docstring)."""
-    saved = list(sys.path)
-    try:
-        yield
-    finally:
-        sys.path[:] = saved
 
 
 def _worker_name() -> str:
@@ -152,20 +127,12 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     from .master import run
 
     clock = time.perf_counter()
-    deadline = clock + spec.time_limit
-    step, start = spec.scenario.step, spec.scenario.start_time
-
-    def watch(done: int, total: int) -> None:
-        if time.perf_counter() > deadline:
-            raise TimeLimit(f"wall-clock limit of {spec.time_limit:g} s reached at "
-                            f"t = {start + done * step:.6g} s of {spec.scenario.stop_time:g} s")
 
     row: dict[str, Any] = {"index": spec.index, "key": spec.key, **spec.values}
     values = {m.name: math.nan for m in spec.metrics}
     status, error, series = FAILED, "", None
     try:
-        with sys_path_restored():
-            result = run(_localised(spec), progress=watch)
+        result = run(_localised(spec), deadline=clock + spec.time_limit)
         status = COMPLETED if result.metadata["status"] == "completed" else STOPPED
         error = result.metadata.get("reason", "")
         series = result.data
@@ -174,7 +141,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         if bad:
             error = "; ".join(filter(None, [error, f"non-finite metric {', '.join(bad)}"]))
     except TimeLimit as err:
-        status, error = TIME_LIMIT, str(err)
+        status = TIME_LIMIT  # the master's "wall-clock deadline passed at t = ... s of ... s"
+        error = (f"wall-clock limit of {spec.time_limit:g} s reached at "
+                 f"{str(err).removeprefix('wall-clock deadline passed at ')}")
     except (InputError, RunError) as err:
         status, error = FAILED, str(err)
     row.update(values)

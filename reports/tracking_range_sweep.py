@@ -12,7 +12,7 @@ single pass/fail boundary).
 Each bisection round is one sweep per controller FMU whose runs are zipped pairs
 (``controller.mode``, ``reference.A``): the current midpoint of every (controller, mode)
 still open, so the modes of a controller run in parallel on the cluster. The runs are FMU
-co-simulations of the Pendubot (appendix F model, ``use_theta = true``), the controller FMU
+co-simulations of the Pendubot (the appendix F set, ``parameter_set = 1``), the controller FMU
 (its default weights: eq. 4.3, Qi = 80, the sliding mode's first block and super-twisting
 gains) and the Sine reference, at 1 ms, recorded every 1 ms. Every run is kept in
 ``results/sweeps/tracking_range/<FMU>/`` under its run key, so an interrupted study resumes
@@ -33,13 +33,17 @@ from pathlib import Path  # noqa: E402
 
 from cosim import sweep  # noqa: E402
 from cosim.sweep_file import from_dict  # noqa: E402
+from fmus.models.control.catalog import LAWS  # noqa: E402
+from fmus.models.control.modes import Mode  # noqa: E402
 
 #: One full period of 0.2 rad/s, rounded to the 1 ms base step [s].
 PERIOD = round(2 * math.pi / 0.2, 3)
-MODES = {"online": 0, "algebraic": 1, "lqr": 2, "preview": 3}
-CONTROLLERS = {"sdre": ("SdrePendubot", ("online", "algebraic", "lqr", "preview")),
-               "integral": ("SdreIntegralPendubot", ("online", "algebraic", "lqr", "preview")),
-               "smc": ("SmcPendubot", ("online", "algebraic", "lqr"))}
+MODES = [m.label for m in Mode]
+#: controller -> (its FMU, the modes its law offers in the catalog)
+CONTROLLERS = {key: (fmu, tuple(m.label for m in LAWS[law].modes))
+               for key, fmu, law in (("sdre", "SdrePendubot", "pendubot_sdre"),
+                                     ("integral", "SdreIntegralPendubot", "pendubot_sdre_integral"),
+                                     ("smc", "SmcPendubot", "pendubot_sliding_mode"))}
 UPRIGHT, RELATIVE_RMS, AFTER = 0.05, 0.25, 5.0
 
 SCENARIO = """
@@ -58,7 +62,7 @@ parameters = { online_speed = @SPEED@ }
 
 [instances.plant]
 fmu = "Pendubot"
-parameters = { use_theta = true, g = 9.8, q1_0 = 1.5607, q2_0 = 0.01, dq1_0 = 0.01, dq2_0 = 0.01 }
+parameters = { parameter_set = 1, q1_0 = 1.5607, q2_0 = 0.01, dq1_0 = 0.01, dq2_0 = 0.01 }
 
 [[connections]]
 from = "reference.r"
@@ -102,7 +106,7 @@ def round_of(fmu: str, points: list[tuple[str, float]], folder: Path, speed: flo
                              .replace("@SPEED@", repr(float(speed))))
     spec = from_dict({
         "scenario": str(scenario_file), "combine": "zip", "time_limit": 3600.0,
-        "factors": {"controller.mode": {"values": [MODES[m] for m, _ in points]},
+        "factors": {"controller.mode": {"values": [int(Mode.parse(m)) for m, _ in points]},
                     "reference.A": {"values": [a for _, a in points]}},
         "metrics": {"track": {"kind": "rms_error", "signal": "plant.q2", "reference": "reference.r",
                               "after": AFTER},
@@ -110,8 +114,7 @@ def round_of(fmu: str, points: list[tuple[str, float]], folder: Path, speed: flo
                                 "target": math.pi / 2, "after": AFTER}},
         "criterion": {"upright": {"max": UPRIGHT}},
     }, f"tracking range {fmu}", folder, out=folder)
-    names = {v: k for k, v in MODES.items()}
-    return {(names[r["controller.mode"]], r["reference.A"]): r
+    return {(Mode(r["controller.mode"]).label, r["reference.A"]): r
             for r in sweep.run(spec, workers=workers, progress=True).to_pylist()}
 
 

@@ -158,3 +158,21 @@ def test_second_run_into_a_held_folder_is_refused_naming_the_holder(fmu_paths, t
         holder.release()
     master.run(_sine(fmu_paths), tmp_path / "out")  # free again once released
     assert _meta(tmp_path / "out")["status"] == "completed"
+
+
+def test_a_run_leaves_the_import_path_as_it_was(fmu_paths):
+    """pythonfmu puts each instance's resources folder on sys.path; the master takes it off
+    when it frees the instance (a long-lived process would otherwise import ever slower)."""
+    import sys
+    before = list(sys.path)
+    master.run(_sine(fmu_paths))
+    assert sys.path == before
+
+
+def test_deadline_ends_the_run_as_time_limit(fmu_paths, tmp_path):
+    import time
+    from cosim.errors import TimeLimit
+    with pytest.raises(TimeLimit, match="wall-clock deadline passed at t = 0 s"):
+        master.run(_sine(fmu_paths, stop_time=10.0), tmp_path / "out", deadline=time.perf_counter())
+    meta = _meta(tmp_path / "out")
+    assert meta["status"] == "time limit" and meta["rows"] == len(_csv_rows(tmp_path / "out")) == 1
