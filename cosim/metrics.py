@@ -5,7 +5,9 @@ recorded ``instance.variable`` (what :func:`cosim.master.run` returns as ``Resul
 A metric names its signals by ``instance.variable``; a list of names stands for their sum
 (link 2's absolute angle of the Pendubot is ``["plant.q1", "plant.q2"]``). With ``x`` the
 signal, ``r`` the reference (a signal or a number), ``c`` a target value and ``W`` the
-samples with ``time >= after`` (``after`` [s], default 0, the end of the transient):
+samples with ``time > after`` (``after`` [s], the end of the transient; every sample when
+no ``after`` is given; the window, rms and largest value are those of
+:mod:`fmus.models.metrics`):
 
 ============== ===================================================== =====================
 kind           value                                                 keys
@@ -35,9 +37,12 @@ from typing import Any, Callable
 
 import numpy as np
 
+from fmus.models import metrics as elementary
+
 from .errors import InputError, did_you_mean
 
-#: The keys each kind takes; those not in :data:`REQUIRED` have defaults (target 0, after 0).
+#: The keys each kind takes; those not in :data:`REQUIRED` have defaults (target 0; no
+#: ``after``: every sample).
 KEYS: dict[str, tuple[str, ...]] = {
     "rms_error": ("signal", "reference", "after"),
     "max_error": ("signal", "reference", "after"),
@@ -67,7 +72,7 @@ class Metric:
     signal: tuple[str, ...]
     reference: tuple[str, ...] | float | None = None
     target: float = 0.0
-    after: float = 0.0
+    after: float | None = None
     band: float | None = None
 
     def signals(self) -> tuple[str, ...]:
@@ -88,7 +93,8 @@ def _sum(data: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
 
 
 def _window(data: np.ndarray, m: Metric) -> np.ndarray:
-    return np.asarray(data["time"], dtype=float) >= m.after
+    t = np.asarray(data["time"], dtype=float)
+    return np.ones(t.shape, dtype=bool) if m.after is None else elementary.after(t, m.after)
 
 
 def _error(m: Metric, data: np.ndarray) -> np.ndarray:
@@ -98,11 +104,11 @@ def _error(m: Metric, data: np.ndarray) -> np.ndarray:
 
 
 def _rms(values: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(values ** 2))) if values.size else math.nan
+    return elementary.rms(values) if values.size else math.nan
 
 
 def _max_abs(values: np.ndarray) -> float:
-    return float(np.max(np.abs(values))) if values.size else math.nan
+    return elementary.max_abs(values) if values.size else math.nan
 
 
 def _settling_time(m: Metric, data: np.ndarray) -> float:
@@ -184,7 +190,7 @@ def parse(name: str, spec: Any, where: str) -> Metric:
                      else _names(reference, where, "reference"))
     return Metric(name, kind, _names(spec["signal"], where, "signal"), reference,
                   _number(spec.get("target", 0.0), where, "target"),
-                  _number(spec.get("after", 0.0), where, "after"),
+                  None if "after" not in spec else _number(spec["after"], where, "after"),
                   None if "band" not in spec else _number(spec["band"], where, "band", positive=True))
 
 

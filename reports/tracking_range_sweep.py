@@ -4,7 +4,7 @@ The same question as ``reports/tracking_range.py`` (table: ``reports/tracking_ra
 the largest amplitude A of chi_ref = A sin(0.2 t) that a controller tracks with link 2
 upright. "Tracks" means: the run of one full period of the reference (31.416 s, a whole
 number of 1 ms steps) completes (an FMU error or a non-finite value fails it), link 2 stays
-within 0.05 rad of upright after 5 s (metric ``upright``: max |q1 + q2 - pi/2| over t >= 5 s,
+within 0.05 rad of upright after 5 s (metric ``upright``: max |q1 + q2 - pi/2| over t > 5 s,
 the sweep's criterion) and the rms of q2 - chi after 5 s (metric ``track``) is below 25 % of
 A. The largest such A is found by bisection between 0.05 and 3 rad to 0.01 rad (assuming a
 single pass/fail boundary).

@@ -66,7 +66,7 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
     base = scenario.load(scenario.find("rip_state_feedback"), fmu_dir).with_overrides(
         stop_time=1.0, parameters={k: r[k] for k in ("reference.A", "plant.mp", "plant.alpha_0")})
     data = master.run(base).data
-    late = data["time"] >= 0.5
+    late = data["time"] > 0.5
     assert r["track"] == pytest.approx(
         np.sqrt(np.mean((data["reference.r"][late] - data["plant.theta"][late]) ** 2)), rel=1e-12)
     assert r["upright"] == pytest.approx(np.max(np.abs(data["plant.alpha"])), rel=1e-12)

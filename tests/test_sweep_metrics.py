@@ -28,9 +28,9 @@ def metric(**spec):
 
 
 def test_rms_error_after_the_transient():
-    # samples t >= 1: errors r - x = 0, 3, 0.5
+    # samples t > 1: errors r - x = 3, 0.5
     m = metric(kind="rms_error", signal="p.x", reference="r.r", after=1.0)
-    assert m(DATA) == pytest.approx(math.sqrt((0 + 9 + 0.25) / 3))
+    assert m(DATA) == pytest.approx(math.sqrt((9 + 0.25) / 2))
 
 
 def test_max_error_against_a_number():
@@ -46,7 +46,7 @@ def test_a_list_of_signals_is_their_sum():
 
 def test_peak_rms_and_final():
     assert metric(kind="peak", signal="p.x")(DATA) == pytest.approx(3.0)
-    assert metric(kind="rms", signal="p.y", after=2.0)(DATA) == pytest.approx(math.sqrt(0.5))
+    assert metric(kind="rms", signal="p.y", after=1.0)(DATA) == pytest.approx(math.sqrt(0.5))  # t > 1: 1, 0
     assert metric(kind="final", signal="p.x")(DATA) == pytest.approx(0.5)
 
 
