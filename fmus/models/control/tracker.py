@@ -131,14 +131,20 @@ class Tracker:
         ValueError
             If the PREVIEW mode is not given the rates of the reference and of D.
         """
+        # one errstate for the whole evaluation (it costs microseconds): every non-finite
+        # value it lets through is reported below or by the finiteness checks
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._evaluate(x, ref, ref_rate, known, known_rate, factorize_at)
+
+    def _evaluate(self, x, ref, ref_rate, known, known_rate, factorize_at) -> Evaluation:
+        """:meth:`evaluate` under its errstate (same parameters, returns and raises)."""
         if self.mode is Mode.LQR:
             a, b, measure = self.a0, self.b0, self.measure0
         else:
             a, b = self.factorize(x if factorize_at is None else factorize_at)
             if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
                 raise ControllerFailure(f"the factorization A(x), B(x) is not finite at x = {state_text(x)}")
-            with np.errstate(over="ignore", invalid="ignore"):
-                measure = controllability(a, b)
+            measure = controllability(a, b)
         if not measure >= self.min_controllability:  # also a NaN measure (A(x) overflowing)
             raise ControllerFailure(f"(A(x), B(x)) is not controllable at x = {state_text(x)}: "
                                     f"controllability measure {measure:.3g} < {self.min_controllability:g}")
@@ -156,10 +162,9 @@ class Tracker:
         else:
             p = algebraic_riccati(a, b, self.design)
             z = steady_z(closed_loop(a, b, p, self.design), p, self.design, ref, known)
-        with np.errstate(over="ignore", invalid="ignore"):  # non-finite values are reported below
-            u = control(p, z, x, b, self.design)
-            e = ref - self.design.c @ x
-            stage_cost = 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u)
+        u = control(p, z, x, b, self.design)
+        e = ref - self.design.c @ x
+        stage_cost = 0.5 * float(e @ (self.design.weights * e) + self.design.r * u * u)
         if not np.isfinite(u):
             raise ControllerFailure(f"the control input is {u!r} at x = {state_text(x)}")
         if not np.isfinite(stage_cost):
