@@ -17,8 +17,8 @@ from tests.closed_loop import rms_after
 SCENARIOS = scenarios.SHIPPED
 
 
-def test_rip_gains_are_the_lqr_gains_of_eq_4_28():
-    s = scenarios.load(SCENARIOS / "rip_state_feedback.toml")
+def test_rip_gains_are_the_lqr_gains_of_eq_4_28(fmu_dir):
+    s = scenarios.load(SCENARIOS / "rip_state_feedback.toml", fmu_dir)
     gains = [s.instance("controller").parameters[f"k{i}"] for i in range(1, 5)]
     plant, motor = rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3()
     a, b = linearise(lambda x, v: rp.derivative(plant, x, mg.load_torque(motor, v, x[2])), rp.UPRIGHT)
