@@ -30,8 +30,10 @@ CONTROLLERS = {"sdre": LAWS["pendubot_sdre"], "integral": LAWS["pendubot_sdre_in
                "smc": LAWS["pendubot_sliding_mode"]}
 
 
-def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0) -> tuple[bool, float, float]:
-    rows = run_pendubot_law(CONTROLLERS[controller].build(mode, online_speed=speed), amplitude, PERIOD)
+def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0,
+           held: str = "start") -> tuple[bool, float, float]:
+    rows = run_pendubot_law(CONTROLLERS[controller].build(mode, online_speed=speed), amplitude, PERIOD,
+                            held=held)
     if len(rows) < round(PERIOD / 1e-3):
         return False, math.inf, math.inf
     rms, upright = tracking_metrics(rows)
@@ -39,14 +41,14 @@ def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0) ->
 
 
 def tracking_range(controller: str, mode: Mode, speed: float = 1.0, low: float = 0.05, high: float = 3.0,
-                   tol: float = 0.01) -> float:
-    if not tracks(controller, mode, low, speed)[0]:
+                   tol: float = 0.01, held: str = "start") -> float:
+    if not tracks(controller, mode, low, speed, held)[0]:
         return 0.0
-    if tracks(controller, mode, high, speed)[0]:
+    if tracks(controller, mode, high, speed, held)[0]:
         return high
     while high - low > tol:
         mid = 0.5 * (low + high)
-        low, high = (mid, high) if tracks(controller, mode, mid, speed)[0] else (low, mid)
+        low, high = (mid, high) if tracks(controller, mode, mid, speed, held)[0] else (low, mid)
     return low
 
 
@@ -56,11 +58,15 @@ def main() -> None:
     parser.add_argument("--modes", nargs="*", default=[m.label for m in Mode], choices=[m.label for m in Mode])
     parser.add_argument("--online-speed", type=float, default=1.0,
                         help="online mode's flow speed gamma (1: the thesis's form)")
+    parser.add_argument("--held", choices=("start", "end"), default="start",
+                        help="what the law's advance over a step holds: the state at its start "
+                             "(the sampled-data loop) or at its end (as a Gauss-Seidel "
+                             "co-simulation hands it to the controller FMU)")
     args = parser.parse_args()
     for controller in args.controllers:
         for mode in (m for m in CONTROLLERS[controller].modes if m.label in args.modes):
-            a = tracking_range(controller, mode, args.online_speed)
-            ok, upright, rms = tracks(controller, mode, a, args.online_speed)
+            a = tracking_range(controller, mode, args.online_speed, held=args.held)
+            ok, upright, rms = tracks(controller, mode, a, args.online_speed, args.held)
             print(f"{controller:<9} {mode.label:<10} range A = {a:.2f} rad ({math.degrees(a):.0f} deg): at that A "
                   f"upright deviation {upright:.4f} rad, rms error {rms:.4f} rad", flush=True)
 

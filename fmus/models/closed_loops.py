@@ -17,7 +17,7 @@ from . import motor_gearbox as mg
 from . import pendubot as pb
 from . import rotary_pendulum as rp
 from . import sdc
-from .control.law import Law
+from .control.law import Evaluation, Law
 from .control.riccati import ControllerFailure
 from .integration import integrate
 from .linear import state_feedback
@@ -60,7 +60,8 @@ def run_rip_loop(loop: RipLoop, step: float, steps: int) -> np.ndarray:
 def run_pendubot_law(law: Law, amplitude: float, stop_time: float, step: float = 1e-3,
                      omega: float = 0.2, plant: pb.PendubotParameters | None = None,
                      x0: tuple[float, float, float, float] = pb.X0_4_1_3,
-                     disturbance: Callable[[float], float] = lambda t: 0.0) -> np.ndarray:
+                     disturbance: Callable[[float], float] = lambda t: 0.0,
+                     held: str = "start") -> np.ndarray:
     """The Pendubot under a tracking law (a :class:`fmus.models.control.law.Law` on the
     Pendubot's state, e.g. one of :data:`fmus.models.control.catalog.LAWS`) with
     chi = A sin(omega t), as one plain loop.
@@ -81,6 +82,10 @@ def run_pendubot_law(law: Law, amplitude: float, stop_time: float, step: float =
         (q1, q2, q1', q2') at t = 0 [rad, rad/s].
     disturbance : callable
         d(t) [N m] added to tau.
+    held : str
+        What the law's ``advance`` over [t, t + h] holds: ``"start"``, the state and reference
+        at t (the sampled-data loop); ``"end"``, those at t + h, as a controller FMU stepped
+        after the plant in a Gauss-Seidel co-simulation receives them.
 
     Returns
     -------
@@ -88,26 +93,36 @@ def run_pendubot_law(law: Law, amplitude: float, stop_time: float, step: float =
         Rows (t, chi, q1, q2, u); fewer than stop_time / step when the state left the finite
         numbers or the law failed (the rows so far).
     """
+    if held not in ("start", "end"):
+        raise ValueError(f"held = {held!r}: expected 'start' or 'end'")
     plant = plant or pb.PendubotParameters.appendix_f()
     q = tuple(x0)
     steps = round(stop_time / step)
     rows = np.empty((steps, 5))
+
+    def evaluate(t: float, q) -> Evaluation:
+        chi, dchi = sine(t, amplitude, omega)
+        return law.evaluate(np.array(sdc.pendubot_to_sdc_state(q)), sdc.pendubot_reference(chi, dchi),
+                            sdc.pendubot_reference_rate(chi, dchi, omega))
+
+    try:
+        evaluation = evaluate(0.0, q)
+    except ControllerFailure:
+        return rows[:0]
     for k in range(steps):
         t = k * step
-        chi, dchi = sine(t, amplitude, omega)
-        ref = sdc.pendubot_reference(chi, dchi)
-        ref_rate = sdc.pendubot_reference_rate(chi, dchi, omega)
-        x = np.array(sdc.pendubot_to_sdc_state(q))
-        try:
-            evaluation = law.evaluate(x, ref, ref_rate)
-            law.advance(evaluation, step)
-        except ControllerFailure:
-            return rows[:k]
         u = evaluation.u
-        rows[k] = (t, chi, q[0], q[1], u)
-        q = integrate(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
-        if not all(np.isfinite(q)):
+        rows[k] = (t, sine(t, amplitude, omega)[0], q[0], q[1], u)
+        q_end = integrate(lambda s, u=u + disturbance(t): pb.derivative(plant, s, u, 0.0), q, step, step)
+        if not all(np.isfinite(q_end)):
             return rows[:k + 1]
+        t_end = (k + 1) * step
+        try:
+            law.advance(evaluation if held == "start" else evaluate(t_end, q_end), step)
+            evaluation = evaluate(t_end, q_end)
+        except ControllerFailure:
+            return rows[:k + 1]
+        q = q_end
     return rows
 
 
