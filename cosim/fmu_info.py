@@ -97,6 +97,17 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     return FmuInfo(path, md, {v.name: v for v in md.modelVariables})
 
 
+def finite_number(value: object) -> bool:
+    """Whether ``value`` is a number (not a bool) that is finite as a double (an integer too
+    large for a double is not)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 #: The range of fmi2Integer (a C int on every platform FMI 2.0 supports).
 INTEGER_RANGE = (-2**31, 2**31 - 1)
 
@@ -133,13 +144,12 @@ def start_value(info: FmuInfo, name: str, value: float | int | bool | str,
         raise InputError(f"{where}: {info.path}: FMU {info.name}: {name} is "
                          f"{var.causality}/{var.variability}; only parameters and inputs take values")
     refuse = f"{where}: {info.path}: FMU {info.name}: {name} is {var.type}; value {value!r}"
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if var.type == "Real":
-        if not number or not math.isfinite(value):
+        if not finite_number(value):
             raise InputError(f"{refuse}: expected a finite number")
         return var, float(value)
     if var.type == "Integer":
-        if not number or not math.isfinite(value) or value != int(value):
+        if not finite_number(value) or value != int(value):
             raise InputError(f"{refuse}: expected a whole number")
         if not INTEGER_RANGE[0] <= int(value) <= INTEGER_RANGE[1]:
             raise InputError(f"{refuse}: expected a whole number in {INTEGER_RANGE[0]}.."

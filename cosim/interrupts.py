@@ -36,6 +36,6 @@ class Guard:
         return self
 
     def __exit__(self, *exc) -> None:
-        for signum, handler in self._previous.items():
-            signal.signal(signum, handler)
+        for signum, handler in self._previous.items():  # None: not installed from Python
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
         self._previous.clear()

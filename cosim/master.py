@@ -309,6 +309,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         finally:
             meta["wall_time_s"] = time.perf_counter() - clock
             meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            unpublished = None
             try:
                 if recorder is not None:
                     recorder.close()
@@ -316,10 +317,16 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 if folder is not None and not folder_kept:
                     write_metadata(folder.staging / METADATA, meta)
                     folder.publish(completed=meta["status"] == COMPLETED)
+            except OSError as err:  # the results stay in the staging folder, which is kept
+                unpublished = err
             finally:
                 _release(instances, opened)
                 if folder is not None:
-                    folder.release()
+                    folder.release(keep_staging=unpublished is not None)
+            if unpublished is not None:
+                raise RunError(f"result folder {folder.path}: the run ended ({meta['status']}) but "
+                               f"its results could not be moved into place ({unpublished}); they "
+                               f"are kept in {folder.staging}") from unpublished
 
 
 def _interrupted(guard: Guard, t: float | None) -> None:
@@ -539,6 +546,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
                 progress(k + 1, n_steps)
     except _StoppedByFmu as stop:
         return rows, str(stop)
+    _interrupted(guard, t0 + n_steps * h)  # a signal during the last step is not lost
     return rows, None
 
 

@@ -40,6 +40,7 @@ import numpy as np
 from fmus.models import metrics as elementary
 
 from .errors import InputError, did_you_mean
+from .fmu_info import finite_number
 
 #: The keys each kind takes; those not in :data:`REQUIRED` have defaults (target 0; no
 #: ``after``: every sample).
@@ -143,8 +144,7 @@ def _names(value: Any, where: str, key: str) -> tuple[str, ...]:
 
 
 def _number(value: Any, where: str, key: str, positive: bool = False) -> float:
-    if (isinstance(value, bool) or not isinstance(value, (int, float))
-            or not math.isfinite(value) or (positive and value <= 0)):
+    if not finite_number(value) or (positive and value <= 0):
         expected = "a finite number > 0" if positive else "a finite number"
         raise InputError(f"{where}: {key} = {value!r}: expected {expected}")
     return float(value)

@@ -82,9 +82,9 @@ class RunFolder:
                                  "end or choose another --out") from None
             raise InputError(f"{where}: cannot lock {LOCK} ({err.strerror})") from None
         self._lock_fd = fd
-        os.ftruncate(fd, 0)
-        os.write(fd, json.dumps({"pid": os.getpid(), "started": started}).encode())
         try:
+            os.ftruncate(fd, 0)
+            os.write(fd, json.dumps({"pid": os.getpid(), "started": started}).encode())
             self._remove_dead_staging()
             shutil.rmtree(self.staging, ignore_errors=True)
             self.staging.mkdir()
@@ -106,13 +106,13 @@ class RunFolder:
         if old_meta.exists():
             if not completed and _status(old_meta) == "completed":
                 keep = self.path / PREVIOUS
-                shutil.rmtree(keep, ignore_errors=True)
+                _remove(keep)
                 keep.mkdir()
                 old_meta.replace(keep / METADATA)
                 if old_csv.exists():
                     old_csv.replace(keep / RESULTS)
             else:
-                old_meta.unlink()
+                old_meta.unlink()  # a folder of that name is not ours: an error, not removed
         if new_csv.exists():
             new_csv.replace(old_csv)
         else:
@@ -124,15 +124,25 @@ class RunFolder:
         """Remove the staging folder (the folder's results stay as they were)."""
         shutil.rmtree(self.staging, ignore_errors=True)
 
-    def release(self) -> None:
-        """Remove the staging folder and give up the lock."""
-        self.discard()
+    def release(self, keep_staging: bool = False) -> None:
+        """Remove the staging folder (unless ``keep_staging``: results that could not be
+        published) and give up the lock."""
+        if not keep_staging:
+            self.discard()
         if self._lock_fd is not None:
             try:
                 os.ftruncate(self._lock_fd, 0)
             finally:
                 os.close(self._lock_fd)  # closing releases the flock
                 self._lock_fd = None
+
+
+def _remove(path: Path) -> None:
+    """Remove a file, link or folder at ``path`` if there is one."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
 
 
 def _read_holder(fd: int) -> str:

@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InputError, did_you_mean
+from .fmu_info import finite_number
 from .locations import default_fmu_dir
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
@@ -208,10 +209,10 @@ def check_experiment(s: Scenario) -> Timing:
         instance names free of dots and unique.
     """
     for label, value in (("stop_time", s.stop_time), ("step", s.step)):
-        if not (_is_number(value) and math.isfinite(value) and value > 0):
+        if not (finite_number(value) and value > 0):
             raise InputError(f"{s.source}: experiment {label} = {value!r}: expected a "
                              "finite number > 0 s")
-    if not (_is_number(s.start_time) and math.isfinite(s.start_time)):
+    if not (finite_number(s.start_time)):
         raise InputError(f"{s.source}: experiment start_time = {s.start_time!r}: expected a finite number [s]")
     if not s.stop_time > s.start_time:
         raise InputError(f"{s.source}: experiment stop_time {s.stop_time!r} must exceed "
@@ -235,7 +236,7 @@ def check_experiment(s: Scenario) -> Timing:
             raise InputError(f"{s.source}: instance name {inst.name!r} is used twice")
         periods[inst.name] = 1
         if inst.step is not None:
-            if not (_is_number(inst.step) and math.isfinite(inst.step) and inst.step > 0):
+            if not (finite_number(inst.step) and inst.step > 0):
                 raise InputError(f"{s.source}: instance {inst.name}: step {inst.step!r}: "
                                  "expected a finite number > 0 s")
             periods[inst.name] = multiple(s.source, f"instance {inst.name}: step", inst.step, s.step)
@@ -243,7 +244,7 @@ def check_experiment(s: Scenario) -> Timing:
                      inst.step, f"instance {inst.name}'s step")
     every = 1
     if s.record_interval is not None:
-        if not (_is_number(s.record_interval) and math.isfinite(s.record_interval)
+        if not (finite_number(s.record_interval)
                 and s.record_interval > 0):
             raise InputError(f"{s.source}: record interval {s.record_interval!r}: expected a "
                              "finite number > 0 s")
@@ -316,18 +317,14 @@ def _table(value: Any, where: str, allowed: tuple[str, ...]) -> dict:
     return value
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
 def _time(value: Any, where: str, key: str) -> float:
-    if not _is_number(value) or not math.isfinite(value):
+    if not finite_number(value):
         raise InputError(f"{where}: {key} = {value!r}: expected a finite number [s]")
     return float(value)
 
 
 def _finite(value: Any, where: str, key: str) -> float:
-    if not _is_number(value) or not math.isfinite(value):
+    if not finite_number(value):
         raise InputError(f"{where}: {key} = {value!r}: expected a finite number")
     return float(value)
 

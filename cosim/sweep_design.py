@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .fmu_info import finite_number
 
 KINDS = ("values", "grid", "random", "lhs")
 COMBINE = ("product", "zip")
@@ -47,7 +48,7 @@ class Factor:
 
 
 def _finite(value: Any, where: str, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if not finite_number(value):
         raise InputError(f"{where}: {key} = {value!r}: expected a finite number")
     return float(value)
 

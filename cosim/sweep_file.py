@@ -36,7 +36,6 @@ metric that is not defined, and the time limit.
 """
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,7 +43,7 @@ from typing import Any
 
 from . import scenario as scenarios
 from .errors import InputError, did_you_mean
-from .fmu_info import read_fmu, start_value
+from .fmu_info import finite_number, read_fmu, start_value
 from .metrics import Bound, Metric, parse, parse_bound
 from .sweep_design import Factor, expand, parse_factor
 
@@ -151,7 +150,7 @@ def from_dict(data: dict, source: str, base_dir: Path, fmu_dir: Path | None = No
                              f"{did_you_mean(name, names)}; metrics are {', '.join(names) or 'none'}")
         criterion.append(parse_bound(name, spec, source))
     limit = data.get("time_limit", DEFAULT_TIME_LIMIT)
-    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit) or limit <= 0:
+    if not finite_number(limit) or limit <= 0:
         raise InputError(f"{source}: time_limit = {limit!r}: expected a finite number of seconds > 0")
     save = data.get("save_series", False)
     if not isinstance(save, bool):

@@ -37,6 +37,9 @@ def feedthrough_inputs(info: FmuInfo) -> tuple[set[str], bool]:
     """Names of the inputs on which some output depends directly, and whether that is
     assumed (an output without a dependency list depends on every input)."""
     inputs = {v.name for v in info.description.modelVariables if v.causality == "input"}
+    has_outputs = any(v.causality == "output" for v in info.description.modelVariables)
+    if has_outputs and not info.description.outputs:  # no ModelStructure/Outputs at all
+        return inputs, True
     direct: set[str] = set()
     for unknown in info.description.outputs:
         if unknown.dependencies is None:

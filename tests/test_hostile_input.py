@@ -190,3 +190,14 @@ def test_unknown_parameter_names_scenario_and_instance(fmu_paths):
         master.run(s)
     message = str(err.value)
     assert message.startswith("my.toml: instance plant: ") and "no variable 'q9_0'" in message
+
+
+def test_integer_too_large_for_a_double(fmu_paths, tmp_path):
+    """TOML and --set integers are arbitrary precision: one too large for a double is a bad
+    value like any other, refused before the folder is touched."""
+    huge = "1" + "0" * 400
+    _refused(cosim("simulate", str(fmu_paths["Sine"]), "--set", f"A={huge}", "--out",
+                   str(tmp_path / "s")), "A is Real", "expected a finite number")
+    path = _scenario_file(tmp_path, fmu_paths, "stop_time = 0.01", f"stop_time = {huge}")
+    _refused(cosim("run", str(path), "--out", str(tmp_path / "o")), "stop_time", "finite number")
+    assert not (tmp_path / "s" / "run.json").exists()

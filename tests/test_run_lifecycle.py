@@ -176,3 +176,16 @@ def test_deadline_ends_the_run_as_time_limit(fmu_paths, tmp_path):
         master.run(_sine(fmu_paths, stop_time=10.0), tmp_path / "out", deadline=time.perf_counter())
     meta = _meta(tmp_path / "out")
     assert meta["status"] == "time limit" and meta["rows"] == len(_csv_rows(tmp_path / "out")) == 1
+
+
+def test_results_that_cannot_be_published_are_kept_and_named(fmu_paths, tmp_path):
+    """A folder named run.json where the run must put its metadata: the run's results stay in
+    its staging folder and the error says where (no traceback, nothing lost)."""
+    out = tmp_path / "out"
+    (out / "run.json").mkdir(parents=True)
+    (out / "run.json" / "x").write_text("in the way")
+    with pytest.raises(RunError) as err:
+        master.run(_sine(fmu_paths), out)
+    staging = out / f".run-{os.getpid()}"
+    assert f"they are kept in {staging}" in str(err.value)
+    assert len(_csv_rows(staging)) == 101 and _meta(staging)["status"] == "completed"

@@ -62,3 +62,28 @@ def test_master_jacobi_equals_libcosim_on_the_four_fmu_loop(fmu_dir):
     theirs = run_in_libcosim(s)
     assert ours.shape == theirs.shape
     assert np.max(np.abs(ours - theirs)) < 1e-12
+
+
+def test_cosimulation_schedule_is_the_plain_loop_holding_the_step_end(fmu_dir):
+    """pendubot_sdre (online mode, Gauss-Seidel) steps the controller FMU after the plant: its
+    P and z advance over [t, t + h] on the state at t + h. The FMI-free loop with that
+    schedule equals the co-simulation to rounding (the controller's tau to the Riccati
+    solve's conditioning); the loop holding the state at t does not."""
+    from dataclasses import replace
+
+    from cosim.master import run
+    from fmus.models.closed_loops import run_pendubot_law
+    from fmus.models.control.catalog import LAWS
+    from fmus.models.control.modes import Mode
+
+    s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(stop_time=5.0)
+    d = run(replace(s, record_interval=None, record=("plant.q1", "plant.q2", "controller.tau"))).data
+    for held, close in (("end", True), ("start", False)):
+        rows = run_pendubot_law(LAWS["pendubot_sdre"].build(Mode.ONLINE), 1.2, 5.0, held=held)
+        q_err = max(np.max(np.abs(rows[:, 2] - d["plant.q1"][:-1])),
+                    np.max(np.abs(rows[:, 3] - d["plant.q2"][:-1])))
+        tau_err = np.max(np.abs(rows[:, 4] - d["controller.tau"][:-1]))
+        if close:
+            assert q_err < 1e-10 and tau_err < 1e-7, (q_err, tau_err)
+        else:
+            assert q_err > 1e-4, q_err
