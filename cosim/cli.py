@@ -78,7 +78,7 @@ def _run_and_report(s, out: Path) -> int:
         result = run(s, out, progress=lambda done, _: bar.update(done - bar.n))
     meta = result.metadata
     wall, rows = meta["wall_time_s"], meta["rows"]
-    reached = s.stop_time if meta["status"] == "completed" else float(result.data.time[-1])
+    reached = meta["time_reached"]
     print(f"{out}/results.csv: {rows} rows, t = {s.start_time:g}..{reached:g} s, "
           f"{s.algorithm}, {wall:.2f} s wall ({(reached - s.start_time) / wall:.1f}x real time)")
     if meta["status"] != "completed":

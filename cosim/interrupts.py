@@ -4,8 +4,9 @@ Python's default SIGINT handler raises KeyboardInterrupt at whatever bytecode ru
 which may be inside a Python FMU's ``do_step`` (pythonfmu runs in our interpreter), so the
 FMU reports a fault the user did not cause; SIGTERM (what ``timeout``, schedulers and
 container stops send) kills the process before any ``finally`` runs. While a run is in
-:class:`Guard`, both signals only set :attr:`Guard.signal`; the master checks it between
-steps and ends the run as ``interrupted`` with everything cleaned up. Outside the main thread
+:class:`Guard`, the first of these signals only sets :attr:`Guard.signal`; the master checks it
+between steps and ends the run as ``interrupted`` with everything cleaned up. A second signal
+has its usual effect at once (for a run stuck inside an FMU call). Outside the main thread
 signals cannot be handled, and the guard does nothing.
 """
 from __future__ import annotations
@@ -26,8 +27,11 @@ class Guard:
         self._previous: dict[int, object] = {}
 
     def _note(self, signum: int, frame: FrameType | None) -> None:
+        """Note the first signal; give every signal its previous action back, so that a
+        second one (a second Ctrl-C, a stuck FMU call) acts at once as it would have."""
         if self.signal is None:
             self.signal = signal.Signals(signum).name
+        self._restore()
 
     def __enter__(self) -> "Guard":
         if threading.current_thread() is threading.main_thread():
@@ -36,6 +40,9 @@ class Guard:
         return self
 
     def __exit__(self, *exc) -> None:
+        self._restore()
+
+    def _restore(self) -> None:
         for signum, handler in self._previous.items():  # None: not installed from Python
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
         self._previous.clear()

@@ -283,8 +283,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             for running in instances.values():
                 _call(sink, running.name, "fmi2Terminate", running.fmu.terminate)
             meta["status"] = COMPLETED if stop is None else STOPPED
+            meta["time_reached"] = scenario.stop_time if stop is None else stop[1]
             if stop is not None:
-                meta["reason"] = stop
+                meta["reason"] = stop[0]
             meta["rows"] = recorder.rows if recorder else len(rows)
             data = None if recorder else _as_records(rows, columns)
             return Result(data, meta, folder.path / RESULTS if folder else None)
@@ -506,7 +507,8 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
     next communication point on (Jacobi). An instance with a longer step (period m > 1) is
     therefore published at the start (Gauss-Seidel) or the end (Jacobi) of the (m-1)-th base
     step after the one it stepped in; until then the others, and the recorder, see its
-    previous values. With a recorder, rows go to disk only."""
+    previous values. With a recorder, rows go to disk only. An FMU ending the simulation
+    stops the loop: the second value is then (its message, the communication point reached)."""
     order = [instances[n] for n in order_names]
     _initialise(scenario, instances, order, starts, sink)
     h, t0, n_steps, every = scenario.step, scenario.start_time, timing.n_steps, timing.record_every
@@ -545,7 +547,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             if progress and (k + 1) % 1000 == 0:
                 progress(k + 1, n_steps)
     except _StoppedByFmu as stop:
-        return rows, str(stop)
+        return rows, (str(stop), t)
     _interrupted(guard, t0 + n_steps * h)  # a signal during the last step is not lost
     return rows, None
 

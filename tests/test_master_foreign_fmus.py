@@ -91,6 +91,7 @@ def test_fmu_ending_the_simulation_with_discard(foreign, tmp_path):
     assert result.returncode == 0, result.stderr
     assert "stopped by FMU: instance fmu ended the simulation at t = 8.7 s" in result.stdout
     assert "last successful time is 8.8 s" in result.stdout
+    assert "rows, t = 0..8.7 s" in result.stdout  # the time reached, not the stop time
     lines = (tmp_path / "stair" / "results.csv").read_text().splitlines()
     assert lines[0] == "time [s],fmu.counter" and len(lines) == 1 + 88
     t, counter = lines[-1].split(",")

@@ -189,3 +189,18 @@ def test_results_that_cannot_be_published_are_kept_and_named(fmu_paths, tmp_path
     staging = out / f".run-{os.getpid()}"
     assert f"they are kept in {staging}" in str(err.value)
     assert len(_csv_rows(staging)) == 101 and _meta(staging)["status"] == "completed"
+
+
+def test_a_second_signal_has_its_usual_effect():
+    """The guard notes the first SIGINT and gives the signal its action back: a second one
+    raises KeyboardInterrupt at once (a run stuck inside an FMU call can still be stopped)."""
+    from cosim.interrupts import Guard
+
+    with Guard() as guard:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)  # let the handler run
+        assert guard.signal == "SIGINT"
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
