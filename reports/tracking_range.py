@@ -28,6 +28,9 @@ from fmus.models.control.modes import Mode  # noqa: E402
 PERIOD = 2 * math.pi / 0.2
 CONTROLLERS = {"sdre": LAWS["pendubot_sdre"], "integral": LAWS["pendubot_sdre_integral"],
                "smc": LAWS["pendubot_sliding_mode"]}
+#: "Tracks": |q1 + q2 - pi/2| below UPRIGHT [rad] and rms(q2 - chi) below RELATIVE_RMS x A,
+#: both over t > AFTER [s] (also the criterion of reports/tracking_range_sweep.py).
+UPRIGHT, RELATIVE_RMS, AFTER = 0.05, 0.25, 5.0
 
 
 def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0,
@@ -36,8 +39,8 @@ def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0,
                             held=held)
     if len(rows) < round(PERIOD / 1e-3):
         return False, math.inf, math.inf
-    rms, upright = tracking_metrics(rows)
-    return upright < 0.05 and rms < 0.25 * amplitude, upright, rms
+    rms, upright = tracking_metrics(rows, AFTER)
+    return upright < UPRIGHT and rms < RELATIVE_RMS * amplitude, upright, rms
 
 
 def tracking_range(controller: str, mode: Mode, speed: float = 1.0, low: float = 0.05, high: float = 3.0,

@@ -35,6 +35,7 @@ from cosim import sweep  # noqa: E402
 from cosim.sweep_file import from_dict  # noqa: E402
 from fmus.models.control.catalog import LAWS  # noqa: E402
 from fmus.models.control.modes import Mode  # noqa: E402
+from tracking_range import AFTER, RELATIVE_RMS, UPRIGHT  # noqa: E402  (reports/, beside this file)
 
 #: One full period of 0.2 rad/s, rounded to the 1 ms base step [s].
 PERIOD = round(2 * math.pi / 0.2, 3)
@@ -44,7 +45,6 @@ CONTROLLERS = {key: (fmu, tuple(m.label for m in LAWS[law].modes))
                for key, fmu, law in (("sdre", "SdrePendubot", "pendubot_sdre"),
                                      ("integral", "SdreIntegralPendubot", "pendubot_sdre_integral"),
                                      ("smc", "SmcPendubot", "pendubot_sliding_mode"))}
-UPRIGHT, RELATIVE_RMS, AFTER = 0.05, 0.25, 5.0
 
 SCENARIO = """
 [experiment]
