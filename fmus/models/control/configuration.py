@@ -6,10 +6,10 @@ the configuration it belongs to.
 """
 from __future__ import annotations
 
-from enum import IntEnum
+from .labelled import LabelledEnum
 
 
-class Configuration(IntEnum):
+class Configuration(LabelledEnum):
     """The set of design choices a controller is built with.
 
     THESIS
@@ -24,26 +24,3 @@ class Configuration(IntEnum):
 
     THESIS = 0
     IMPROVED = 1
-
-    @property
-    def label(self) -> str:
-        """The configuration's name in lower case, as the FMUs and the reports print it."""
-        return self.name.lower()
-
-    @classmethod
-    def parse(cls, value: int | str) -> Configuration:
-        """The configuration named by an integer (0, 1) or a label (``"thesis"``, ``"improved"``).
-
-        Raises
-        ------
-        ValueError
-            If ``value`` names no configuration; the message lists them.
-        """
-        if isinstance(value, str):
-            for configuration in cls:
-                if configuration.label == value:
-                    return configuration
-        elif isinstance(value, int) and not isinstance(value, bool) and value in cls._value2member_map_:
-            return cls(value)
-        choices = ", ".join(f"{c.value} ({c.label})" for c in cls)
-        raise ValueError(f"configuration {value!r}: expected one of {choices}")
