@@ -1,5 +1,7 @@
-"""SDC factorizations: A(x) x + B(x) u = f(x) + g(x) u at 10 000 random states, with the
-right-hand side from the plant models (themselves checked against a Lagrangian derivation)."""
+"""SDC factorizations, the project's and the thesis's: A(x) x + B(x) u = f(x) + g(x) u at
+10 000 random states, with the right-hand side from the plant models (themselves checked
+against a Lagrangian derivation); the two differ as SDRE designs (controllability along the
+tracking path)."""
 from __future__ import annotations
 
 import math
@@ -14,7 +16,7 @@ from fmus.models import rotary_pendulum as rp
 from fmus.models import sdc
 from fmus.models.control.catalog import LAWS
 from fmus.models.control.modes import Mode
-from fmus.models.control.riccati import algebraic_riccati
+from fmus.models.control.riccati import algebraic_riccati, controllability
 
 
 def _states(rng, n):
@@ -33,23 +35,82 @@ def _check(a, b, x, u, want):
     assert np.max(np.abs(got - want)) <= 1e-12 * scale, (x, got, want)
 
 
+@pytest.mark.parametrize("factorize", [sdc.pendubot, sdc.pendubot_thesis], ids=["improved", "thesis"])
 @pytest.mark.parametrize("params", [pb.PendubotParameters.table_4_1(), pb.PendubotParameters.appendix_f()],
                          ids=["table", "theta"])
-def test_pendubot_factorization_is_exact(params):
+def test_pendubot_factorization_is_exact(factorize, params):
     rng = np.random.default_rng(7)
     for x, u in zip(_states(rng, 10_000), rng.uniform(-3, 3, 10_000)):
         q = sdc.sdc_state_to_pendubot(x)
-        a, b = sdc.pendubot(params, x)
+        a, b = factorize(params, x)
         _check(a, b, x, u, np.array(pb.derivative(params, q, u, 0.0)))
 
 
-def test_rotary_pendulum_with_motor_factorization_is_exact():
-    p, m = rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters(
-        **{**mg.TABLE_4_3_MOTOR, "limit_voltage": False})
+@pytest.mark.parametrize("factorize", [sdc.rotary_pendulum, sdc.rotary_pendulum_thesis],
+                         ids=["improved", "thesis"])
+@pytest.mark.parametrize("set_name", ["Table 4.3", "appendix F.3"])
+def test_rotary_pendulum_with_motor_factorization_is_exact(factorize, set_name):
+    p = rp.RotaryPendulumParameters(**rp.PARAMETER_SETS[set_name].values)
+    m = mg.MotorGearboxParameters(**{**mg.PARAMETER_SETS[set_name].values, "limit_voltage": False})
     rng = np.random.default_rng(8)
     for x, v in zip(_states(rng, 10_000), rng.uniform(-12, 12, 10_000)):
-        a, b = sdc.rotary_pendulum(p, m, x)
+        a, b = factorize(p, m, x)
         _check(a, b, x, v, np.array(rp.derivative(p, x, mg.load_torque(m, v, x[2]))))
+
+
+def test_the_thesis_rip_factorization_is_the_f3_code_on_its_constants():
+    """On the F.3 constants, the entries the F.3 code computes (typed from its listing here:
+    det, a32, a42, the friction entries, b; then A(3,3), A(4,3) less Kg^2 kt km / Rm B and
+    B scaled by Kg kt / Rm) equal rotary_pendulum_thesis's."""
+    th1, th2, th3, th4, th5 = 0.00692521, 0.00360582, 0.00462229, 0.00480772, 0.0213995
+    mu1, mu2, g, kg, kt, km, rm = 0.5, 0.0005, 9.81, 70.0, 0.0077, 0.0077, 2.6
+    p = rp.RotaryPendulumParameters(**rp.PARAMETER_SETS["appendix F.3"].values)
+    m = mg.MotorGearboxParameters(**mg.PARAMETER_SETS["appendix F.3"].values)
+    rng = np.random.default_rng(9)
+    for x1, x2, x3, x4 in _states(rng, 1000):
+        c = math.cos(x2)
+        det = 1 / ((th1 + th2) * th4 - (th3 ** 2 + th2 * th4) * c ** 2)
+        s = sdc.sinc(x2)
+        a = np.zeros((4, 4))
+        a[0, 2] = a[1, 3] = 1
+        a[2, 1] = det * s * (-th3 * th4 * x4 ** 2 + g * th3 * th5 * c - 2 * th2 * th4 * x3 * x4 * c
+                             + th2 * th3 * x3 ** 2 * c ** 2)
+        a[2, 2], a[2, 3] = det * (-mu1 * th4), det * (-mu2 * th3 * c)
+        a[3, 1] = det * s * (g * th1 * th5 + g * th2 * th5 + th1 * th2 * x3 ** 2 * c + th2 ** 2 * x3 ** 2 * c
+                             - th3 ** 2 * x4 ** 2 * c - g * th2 * th5 * c ** 2
+                             - 2 * th2 * th3 * x3 * x4 * c ** 2 - th2 ** 2 * x3 ** 2 * c ** 3)
+        a[3, 2], a[3, 3] = det * (-mu1 * th3 * c), det * (-mu2 * th1 - mu2 * th2 + mu2 * th2 * c ** 2)
+        b = np.array([0, 0, th4 * det, th3 * c * det])
+        a[2, 2] -= kg ** 2 * kt * km / rm * b[2]
+        a[3, 2] -= kg ** 2 * kt * km / rm * b[3]
+        b = kg * kt * b / rm
+        got_a, got_b = sdc.rotary_pendulum_thesis(p, m, (x1, x2, x3, x4))
+        assert np.allclose(got_a, a, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
+        assert np.allclose(got_b[:, 0], b, rtol=1e-12, atol=0)
+
+
+def _along_the_tracking_path(factorize, chi):
+    """Controllability of (A, B) at x = (-chi, chi, 0, 0) (link 2 upright, at rest), appendix F."""
+    return controllability(*factorize(pb.PendubotParameters.appendix_f(), np.array([-chi, chi, 0.0, 0.0])))
+
+
+@pytest.mark.parametrize("chi, issue_value", [(0.0, 5.4e-2), (1.2, 3.2e-2), (1.4, 8.9e-3)])
+def test_the_thesis_pendubot_factorization_loses_controllability_along_the_path(chi, issue_value):
+    """Issue 12's figures for the thesis's A(x), to their two digits."""
+    assert _along_the_tracking_path(sdc.pendubot_thesis, chi) == pytest.approx(issue_value, abs=0.051 * issue_value)
+
+
+def test_the_project_factorization_keeps_more_controllability_along_the_path():
+    """Ours equals the thesis's at chi = 0 (both are the Jacobian there), is above it on the
+    whole path to 1.4 rad and ends at 6.6e-2 (issue 12: "ours stays above 6.6e-2", which the
+    measure reaches only from chi = 0.53 rad on)."""
+    chis = np.linspace(0.0, 1.4, 141)
+    ours = np.array([_along_the_tracking_path(sdc.pendubot, c) for c in chis])
+    theirs = np.array([_along_the_tracking_path(sdc.pendubot_thesis, c) for c in chis])
+    assert ours[0] == pytest.approx(theirs[0], rel=1e-12)
+    assert np.all(ours[1:] > theirs[1:])
+    assert ours[-1] == pytest.approx(6.6e-2, abs=0.051 * 6.6e-2)
+    assert np.min(ours) == pytest.approx(ours[0], rel=1e-12)
 
 
 def test_sinc_is_accurate_near_zero():

@@ -13,8 +13,9 @@ from fmus.models import rotary_pendulum as rp
 from fmus.models.control.catalog import LAWS
 from fmus.models.control.integral_action import IntegralAction
 from fmus.models.control.modes import Mode
-from fmus.models.control.riccati import (ControllerFailure, Design, algebraic_riccati, closed_loop,
-                                         integrate_online, preview_z, steady_z, with_integrator)
+from fmus.models.control.riccati import (ControllerFailure, Design, OnlineUpdate, algebraic_riccati,
+                                         closed_loop, euler_online, integrate_online, preview_z,
+                                         steady_z, with_integrator)
 from fmus.models.control.tracker import Tracker
 
 PENDUBOT = pb.PendubotParameters.appendix_f()
@@ -168,3 +169,53 @@ def test_integral_action_preview_uses_the_rates_of_its_augmented_signals():
 def test_integral_action_needs_a_full_state_reference():
     with pytest.raises(ValueError, match="C = I"):
         IntegralAction(_pendubot, Design((1.0,), 1.0, np.array([[0.0, 1.0, 0.0, 0.0]])), 80.0, tracked=1)
+
+
+def test_one_euler_step_of_the_online_flow_by_hand():
+    """A = [[0, 1], [2, -1]], B = [0, 1]^T, Q = diag(3, 1), R = 2, C = I, P = [[1, .5], [.5, 2]],
+    z = (0.1, -0.2), r = (1, 0), h = 0.01, worked by hand: B R^-1 B^T = diag(0, 0.5),
+    P B R^-1 B^T P = [[.125, .5], [.5, 2]], A^T P = [[1, 4], [.5, -1.5]], so
+    P' = [[4.875, 4], [4, -4]]; A - B R^-1 B^T P = [[0, 1], [1.75, -2]], its transpose times z
+    is (-0.35, 0.5), plus C^T Q r = (3, 0): z' = (2.65, 0.5); with D = (0.4, 0), -P D = (-0.4, -0.2)."""
+    a, b = np.array([[0.0, 1.0], [2.0, -1.0]]), np.array([[0.0], [1.0]])
+    design = Design((3.0, 1.0), 2.0, np.eye(2))
+    p, z, ref = np.array([[1.0, 0.5], [0.5, 2.0]]), np.array([0.1, -0.2]), np.array([1.0, 0.0])
+    p1, z1 = euler_online(p, z, a, b, design, ref, 0.01)
+    assert np.allclose(p1, [[1.04875, 0.54], [0.54, 1.96]], rtol=0, atol=1e-15)
+    assert np.allclose(z1, [0.1265, -0.195], rtol=0, atol=1e-15)
+    _, z2 = euler_online(p, z, a, b, design, ref, 0.01, known=np.array([0.4, 0.0]))
+    assert np.allclose(z2, [0.1225, -0.197], rtol=0, atol=1e-15)
+
+
+def test_the_trackers_euler_update_is_one_euler_step_at_the_held_problem():
+    """online_update = euler: one advance is euler_online over gamma h with the evaluation's
+    A, B and r (the Pendubot, thesis factorization); RK4 from the same start differs."""
+    factorize = lambda x: sdc.pendubot_thesis(PENDUBOT, x)  # noqa: E731
+    x, ref = np.array([0.1, -0.2, 0.3, 0.1]), sdc.pendubot_reference(0.4, 0.05)
+    euler = Tracker(factorize, designs.PENDUBOT_THESIS, online_update=OnlineUpdate.EULER, online_speed=2.0)
+    rk4 = Tracker(factorize, designs.PENDUBOT_THESIS, online_update="rk4", online_speed=2.0)
+    a, b = factorize(x)
+    want_p, want_z = euler_online(euler.p, euler.z, a, b, designs.PENDUBOT_THESIS, ref, 2.0 * 1e-3)
+    euler.advance(euler.evaluate(x, ref), 1e-3)
+    rk4.advance(rk4.evaluate(x, ref), 1e-3)
+    assert np.array_equal(euler.p, want_p) and np.array_equal(euler.z, want_z)
+    assert not np.allclose(rk4.p, euler.p, rtol=1e-9, atol=0)
+
+
+def test_the_euler_update_converges_to_the_algebraic_solution_at_a_held_state():
+    """For frozen A, B (a state held), the forward Euler iteration of the flow at 1 ms reaches
+    the stabilising Riccati solution and the steady z, as RK4 does."""
+    x, ref = np.array([-0.3, 0.35, 0.0, 0.0]), sdc.pendubot_reference(0.35, 0.0)
+    tracker = LAWS["pendubot_sdre"].build(Mode.ONLINE, configuration="thesis")
+    for _ in range(20_000):
+        tracker.advance(tracker.evaluate(x, ref), 1e-3)
+    a, b = sdc.pendubot_thesis(PENDUBOT, x)
+    p = algebraic_riccati(a, b, designs.PENDUBOT_THESIS)
+    assert np.allclose(tracker.p, p, rtol=1e-6, atol=1e-6 * np.max(np.abs(p)))
+    z = steady_z(closed_loop(a, b, p, designs.PENDUBOT_THESIS), p, designs.PENDUBOT_THESIS, ref)
+    assert np.allclose(tracker.z, z, rtol=1e-6, atol=1e-6 * np.max(np.abs(z)))
+
+
+def test_a_bad_online_update_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"online update 'euler2': expected one of 0 \(rk4\), 1 \(euler\)"):
+        Tracker(_pendubot, PENDUBOT_DESIGN, online_update="euler2")

@@ -1,5 +1,13 @@
-"""The thesis's controller weights, one definition for the controller FMUs, the reports, the
-benchmarks and the tests (state error weights Q = diag(q) with C = I, input weight R)."""
+"""The controller weights, one definition for the controller FMUs, the reports, the benchmarks
+and the tests (state error weights Q = diag(q) on e = r - C x, input weight R).
+
+Two sets, one per :class:`~fmus.models.control.configuration.Configuration`:
+
+* improved (the project's choice, with its own factorization): ``PENDUBOT`` (eq. 4.3),
+  ``PENDUBOT_INTEGRAL``, ``PENDUBOT_FIRST_BLOCK``, ``RIP`` (eq. 4.28 with C = I);
+* thesis (the appendix F code's): ``PENDUBOT_THESIS`` (F.1.2), ``RIP_THESIS`` (F.3); integral
+  action augments ``PENDUBOT_THESIS`` with ``PENDUBOT_QI`` (the thesis prints no weight of Phi).
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -12,3 +20,9 @@ PENDUBOT_INTEGRAL = augmented_design(PENDUBOT, PENDUBOT_QI)  # on (Phi, x), eq. 
 #: The sliding mode's first block, on e = r - (x1, x2, x3') and v (reports/sliding_mode_design.md)
 PENDUBOT_FIRST_BLOCK = Design((2000.0, 1.0, 10.0), 1.0, np.eye(3))
 RIP = Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.eye(4))  # eq. 4.28
+
+#: Appendix F.1.2: q1..q4 = 2000, 1, 1, 10, r1 = 1, C = I (eq. 4.3 prints q3 = 10, q4 = 1).
+PENDUBOT_THESIS = Design((2000.0, 1.0, 1.0, 10.0), 1.0, np.eye(4))
+#: Appendix F.3: q1..q4 = 500, 1000, 10, 10 (eq. 4.28), r1 = 30 and C = diag(1, 1, 0, 0): the
+#: velocities are not weighted (C^T Q C = diag(500, 1000, 0, 0)).
+RIP_THESIS = Design((500.0, 1000.0, 10.0, 10.0), 30.0, np.diag([1.0, 1.0, 0.0, 0.0]))

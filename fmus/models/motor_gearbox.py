@@ -23,9 +23,17 @@ TABLE_4_3_MOTOR: dict[str, float] = dict(
     eta_g=0.90, eta_m=0.69, Kg=70.0, kt=7.68e-3, km=7.68e-3, Rm=2.6, V_max=10.0,
 )
 
+#: The motor-gearbox constants of the thesis's appendix F.3 code: Kg, kt, km, Rm; it has no
+#: efficiencies (its B = Kg kt B / Rm and back-emf Kg^2 kt km / Rm: eta_g = eta_m = 1).
+APPENDIX_F3_MOTOR: dict[str, float] = dict(eta_g=1.0, eta_m=1.0, Kg=70.0, kt=0.0077, km=0.0077, Rm=2.6)
+
+#: The named sets, selected as a whole; the first is the default.
 PARAMETER_SETS: dict[str, ParameterSet] = sets(
     ParameterSet("Table 4.3", "motor-gearbox parameters of thesis Table 4.3 and the "
                  "amplifier's +-10 V range", TABLE_4_3_MOTOR),
+    ParameterSet("appendix F.3", "motor-gearbox constants of the thesis's appendix F.3 code "
+                 "(Kg = 70, kt = km = 0.0077, Rm = 2.6; no efficiencies: eta_g = eta_m = 1); "
+                 "V_max as Table 4.3's", APPENDIX_F3_MOTOR),
 )
 
 PARAMETERS: dict[str, Param] = table(

@@ -40,13 +40,40 @@ TABLE_4_3: dict[str, float] = dict(
     mp=0.1270, Lr=0.2159, Lp=0.3365, Jr=9.9829e-4, Jp=0.0012, Br=0.0024, Bp=0.0024, g=9.81,
 )
 
-#: The named sets. The appendix F.3 code names the same Mp, Lr, Lp, Jr, Jp, Dr, Dp and
-#: g = 9.81 (its first g = 9.8 is overwritten) but computes with its own grouped th1..th5
-#: (0.1 to 0.3 % above De1..De5 of these values) and friction mu1 = 0.5, mu2 = 0.0005 N m s/rad,
-#: a form this model does not have: it is not a set of these parameters.
+#: The constants the appendix F.3 code computes with: its grouped th1..th5 (= Delta1..Delta5
+#: of section 2.4.4) [kg m^2 (th1..th4), kg m (th5)], its friction mu1 (arm, the B_r of eq.
+#: 2.49's B_eq) and mu2 (pendulum, B_p) [N m s/rad], and g = 9.81 m/s^2 (its first g = 9.8 is
+#: overwritten before use). The code also names Mp, Lr, Lp, Jr, Jp, Dr, Dp of Table 4.3 but
+#: does not use them; its th1..th5 are 0.1 to 0.3 % above Delta1..Delta5 of those values.
+APPENDIX_F3_CODE: dict[str, float] = dict(
+    th1=0.00692521, th2=0.00360582, th3=0.00462229, th4=0.00480772, th5=0.0213995,
+    mu1=0.5, mu2=0.0005, g=9.81,
+)
+
+
+def physical_from_grouped(d1: float, d2: float, d3: float, d4: float, d5: float) -> dict[str, float]:
+    """mp [kg], Lr, Lp [m], Jr, Jp [kg m^2] whose Delta1..Delta5 (section 2.4.4) are d1..d5:
+    the inverse of Delta2 = mp Lp^2 / 4, Delta5 = mp Lp / 2, Delta3 = Delta5 Lr,
+    Delta4 = Delta2 + Jp, Delta1 = mp Lr^2 + Jr (one solution for positive values)."""
+    mp, lr = d5 * d5 / d2, d3 / d5
+    return dict(mp=mp, Lr=lr, Lp=2.0 * d2 / d5, Jr=d1 - mp * lr * lr, Jp=d4 - d2)
+
+
+#: The appendix F.3 code's model as a set of this model's parameters: the physical values its
+#: th1..th5 imply (mp = 0.1270 kg, Lr = 0.2160 m, Lp = 0.3370 m, Jr = 1.000e-3 kg m^2,
+#: Jp = 1.202e-3 kg m^2, to round-off), Br = mu1, Bp = mu2 and g.
+APPENDIX_F3: dict[str, float] = dict(
+    **physical_from_grouped(*(APPENDIX_F3_CODE[f"th{i}"] for i in range(1, 6))),
+    Br=APPENDIX_F3_CODE["mu1"], Bp=APPENDIX_F3_CODE["mu2"], g=APPENDIX_F3_CODE["g"],
+)
+
+#: The named sets, selected as a whole; the first is the default.
 PARAMETER_SETS: dict[str, ParameterSet] = sets(
     ParameterSet("Table 4.3", "mechanical parameters of thesis Table 4.3 (g = 9.81 m/s2)",
                  TABLE_4_3),
+    ParameterSet("appendix F.3", "the constants of the thesis's appendix F.3 code: the mp, Lr, "
+                 "Lp, Jr, Jp its grouped th1..th5 imply, friction Br = 0.5 and Bp = 0.0005 "
+                 "N.m.s/rad (its mu1, mu2), g = 9.81 m/s2", APPENDIX_F3),
 )
 
 PARAMETERS: dict[str, Param] = table(

@@ -1,7 +1,15 @@
 """State-dependent coefficient factorizations f(x) = A(x) x, g(x) = B(x) (thesis eq. 2.7).
 
-Our own derivations (the thesis's printed matrices, eq. 2.42 and 2.49, have errata: see
-reports/errata.md). Both plants are written D(q) q'' + H(x) x = [u_1, 0]^T with the bias
+Two factorizations of each plant, both exact, giving different SDRE controllers:
+
+* the project's own (``pendubot``, ``rotary_pendulum``; the *improved* configuration),
+  described below;
+* the thesis's (``pendubot_thesis``: eq. 2.42 with the corrected alpha, the same as the
+  appendix F.1.2 code; ``rotary_pendulum_thesis``: eq. 2.49 / the appendix F.3 code with the
+  typos of errata entry 4 fixed; the *thesis* configuration), written entry by entry as the
+  thesis prints them, in their docstrings.
+
+The project's own: both plants are written D(q) q'' + H(x) x = [u_1, 0]^T with the bias
 torques h = C + G + F = H(x) x factored term by term; then rows 3-4 of A are -D^-1 H and
 B = D^-1 [b, 0]^T. ``sinc(v) = sin(v)/v`` (1 at v = 0) keeps every entry bounded.
 
@@ -92,3 +100,124 @@ def rotary_pendulum(p: RotaryPendulumParameters, m: MotorGearboxParameters, x) -
     h1 = [0.0, 0.0, 2.0 * d2 * s * c * dal + p.Br + m.back_emf_damping, d3 * s * dal]
     h2 = [0.0, -d5 * p.g * sinc(alpha), -d2 * s * c * dth, p.Bp]
     return _assemble(*rip_mass(p, alpha), h1, h2, m.voltage_gain)
+
+
+def pendubot_thesis(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
+    """A(x), B(x) of the Pendubot as the thesis factors it: eq. 2.42, alpha corrected (errata 3),
+    in the form of the appendix F.1.2 code (its ``det`` is the corrected alpha).
+
+    With c = cos x2, s1 = sin(x1)/x1, s2 = sin(x2)/x2 (1 at 0), th1..th5, mu1, mu2 and g of
+    ``p``, x = (q1 - pi/2, q2, q1', q2') (errata 2)::
+
+        alpha = 1 / (th2 (th1 + th2 + 2 th3 c) - (th2 + th3 c)^2) = 1 / (th1 th2 - th3^2 c^2)
+        a31 = alpha s1 (g th2 th4 - g th3 th5 c^2)
+        a32 = alpha s2 (th2 th3 x3^2 + 2 th2 th3 x3 x4 + th2 th3 x4^2 + th3^2 x3^2 c
+                        - g th3 th5 cos(x1) c)
+        a33 = -alpha mu1 th2                  a34 = alpha (mu2 th2 + mu2 th3 c)
+        a41 = alpha s1 (-g th2 th4 - g th3 th4 c + g th1 th5 c + g th3 th5 c^2)
+        a42 = alpha s2 (-th1 th3 x3^2 - th2 th3 x3^2 - 2 th2 th3 x3 x4 - th2 th3 x4^2
+                        + g th1 th5 cos(x1) - 2 th3^2 x3^2 c - 2 th3^2 x3 x4 c - th3^2 x4^2 c
+                        + g th3 th5 cos(x1) c)
+        a43 = alpha (mu1 th2 + mu1 th3 c)     a44 = alpha (-mu2 th1 - mu2 th2 - 2 mu2 th3 c)
+        b3 = th2 / (th1 th2 - th3^2 c^2)      b4 = -(th2 + th3 c) / (th1 th2 - th3^2 c^2)
+
+    Gravity sin(x1 + x2) is split as sin x1 cos x2 (column 1) + cos x1 sin x2 (column 2), and
+    every Coriolis term is put in column 2 by sin(x2)/x2: A differs from :func:`pendubot`,
+    f(x) = A(x) x does not.
+
+    Parameters
+    ----------
+    p : PendubotParameters
+        The controller's model.
+    x : sequence of 4 floats
+        The state (rad, rad, rad/s, rad/s).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        A (4 x 4) [1/s, 1/s^2] and B (4 x 1) [rad/(s^2 N m)].
+    """
+    x1, x2, x3, x4 = x
+    th1, th2, th3, th4, th5 = p.theta1, p.theta2, p.theta3, p.theta4, p.theta5
+    g, mu1, mu2 = p.g, p.mu1, p.mu2
+    c, c1 = math.cos(x2), math.cos(x1)
+    s1, s2 = sinc(x1), sinc(x2)
+    alpha = 1.0 / (-(th2 + th3 * c) ** 2 + th2 * (th1 + th2 + 2.0 * th3 * c))
+    a = np.zeros((4, 4))
+    a[0, 2] = a[1, 3] = 1.0
+    a[2, 0] = alpha * s1 * (g * th2 * th4 - g * th3 * th5 * c ** 2)
+    a[2, 1] = alpha * s2 * (th2 * th3 * x3 ** 2 + 2.0 * th2 * th3 * x3 * x4 + th2 * th3 * x4 ** 2
+                            + th3 ** 2 * x3 ** 2 * c - g * th3 * th5 * c1 * c)
+    a[2, 2] = alpha * (-mu1 * th2)
+    a[2, 3] = alpha * (mu2 * th2 + mu2 * th3 * c)
+    a[3, 0] = s1 * alpha * (-g * th2 * th4 - g * th3 * th4 * c + g * th1 * th5 * c
+                            + g * th3 * th5 * c ** 2)
+    a[3, 1] = s2 * alpha * (-th1 * th3 * x3 ** 2 - th2 * th3 * x3 ** 2 - 2.0 * th2 * th3 * x3 * x4
+                            - th2 * th3 * x4 ** 2 + g * th1 * th5 * c1
+                            - 2.0 * th3 ** 2 * x3 ** 2 * c - 2.0 * th3 ** 2 * x3 * x4 * c
+                            - th3 ** 2 * x4 ** 2 * c + g * th3 * th5 * c1 * c)
+    a[3, 2] = alpha * (mu1 * th2 + mu1 * th3 * c)
+    a[3, 3] = alpha * (-mu2 * th1 - mu2 * th2 - 2.0 * mu2 * th3 * c)
+    den = th1 * th2 - th3 ** 2 * c ** 2
+    return a, np.array([[0.0], [0.0], [th2 / den], [-(th2 + th3 * c) / den]])
+
+
+def rotary_pendulum_thesis(p: RotaryPendulumParameters, m: MotorGearboxParameters,
+                           x) -> tuple[np.ndarray, np.ndarray]:
+    """A(x), B(x) of the rotary pendulum driven by the voltage as the thesis factors it:
+    eq. 2.49, in the form of the appendix F.3 code, with the typos of errata entry 4 fixed.
+
+    With c = cos x2, s2 = sin(x2)/x2 (1 at 0), th1..th5 = Delta1..Delta5 of ``p`` (section
+    2.4.4), B_eq = B_r + eta_g eta_m Kg^2 kt km / Rm, Lambda = eta_g Kg eta_m kt / Rm
+    (eq. 2.48) of ``m`` and B_p of ``p``::
+
+        Gamma = 1 / ((th1 + th2) th4 - (th3^2 + th2 th4) c^2)
+        a31 = 0     a32 = Gamma s2 (-th3 th4 x4^2 + g th3 th5 c - 2 th2 th4 x3 x4 c
+                                    + th2 th3 x3^2 c^2)
+        a33 = -Gamma B_eq th4                 a34 = -Gamma B_p th3 c
+        a41 = 0     a42 = Gamma s2 (g th1 th5 + g th2 th5 + th1 th2 x3^2 c + th2^2 x3^2 c
+                                    - th3^2 x4^2 c - g th2 th5 c^2 - 2 th2 th3 x3 x4 c^2
+                                    - th2^2 x3^2 c^3)
+        a43 = -Gamma B_eq th3 c               a44 = Gamma (-B_p th1 - B_p th2 + B_p th2 c^2)
+        b3 = Lambda Gamma th4                 b4 = Lambda Gamma th3 c
+
+    Errata 4 fixed as the F.3 code has it: a42 without the printed trailing
+    ``- th3^2 x4^2 cos(x2) + g th3 th5 cos(x1) cos(x2))`` (a repeated term and an x1 the
+    dynamics do not contain), and a44 with B_p where eq. 2.49 prints B_eq in two of its terms.
+    The F.3 code adds the back-emf part of B_eq and Lambda after building A and B
+    (``A(3,3) -= Kg^2 kt km / Rm B(3)``, ``B = Kg kt B / Rm``): the same entries with
+    eta_g = eta_m = 1 and B_r = its mu1.
+
+    Parameters
+    ----------
+    p : RotaryPendulumParameters
+        The controller's mechanical model.
+    m : MotorGearboxParameters
+        The controller's motor-gearbox model.
+    x : sequence of 4 floats
+        The state (theta, alpha, theta', alpha') [rad, rad, rad/s, rad/s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        A (4 x 4) [1/s, 1/s^2] and B (4 x 1) [rad/(s^2 V)].
+    """
+    _, x2, x3, x4 = x
+    th1, th2, th3, th4, th5 = p.deltas
+    g, b_p = p.g, p.Bp
+    b_eq = p.Br + m.back_emf_damping
+    c, s2 = math.cos(x2), sinc(x2)
+    gamma = 1.0 / ((th1 + th2) * th4 - (th3 ** 2 + th2 * th4) * c ** 2)
+    a = np.zeros((4, 4))
+    a[0, 2] = a[1, 3] = 1.0
+    a[2, 1] = gamma * s2 * (-th3 * th4 * x4 ** 2 + g * th3 * th5 * c - 2.0 * th2 * th4 * x3 * x4 * c
+                            + th2 * th3 * x3 ** 2 * c ** 2)
+    a[2, 2] = -gamma * b_eq * th4
+    a[2, 3] = -gamma * b_p * th3 * c
+    a[3, 1] = gamma * s2 * (g * th1 * th5 + g * th2 * th5 + th1 * th2 * x3 ** 2 * c
+                            + th2 ** 2 * x3 ** 2 * c - th3 ** 2 * x4 ** 2 * c - g * th2 * th5 * c ** 2
+                            - 2.0 * th2 * th3 * x3 * x4 * c ** 2 - th2 ** 2 * x3 ** 2 * c ** 3)
+    a[3, 2] = -gamma * b_eq * th3 * c
+    a[3, 3] = gamma * (-b_p * th1 - b_p * th2 + b_p * th2 * c ** 2)
+    lam = m.voltage_gain
+    return a, np.array([[0.0], [0.0], [lam * gamma * th4], [lam * gamma * th3 * c]])

@@ -6,8 +6,9 @@ With weights Q = diag(q) on e = r - C x and a scalar R on the one input u:
   solution, :func:`algebraic_riccati`);
 * z of eq. 3.9 (3.44 with a known input D): its steady state (:func:`steady_z`) and the
   bounded solution for a reference of known frequency (:func:`preview_z`);
-* the online flow, the time-reversed eq. 3.8-3.9 integrated forward over a step
-  (:func:`integrate_online`);
+* the online flow, the time-reversed eq. 3.8-3.9 integrated forward over a step, by RK4 on
+  sub-steps (:func:`integrate_online`, the project's) or by one explicit Euler step
+  (:func:`euler_online`, appendix F's); :class:`OnlineUpdate` names the two;
 * u = -R^-1 B^T (P x - z) (eq. 3.7, :func:`control`);
 * integral action's augmentation of the state with an integrator (eq. 3.38-3.42:
   :func:`with_integrator`, :func:`augmented_design`).
@@ -23,11 +24,32 @@ import slycot
 from slycot.exceptions import SlycotError
 
 from ..integration import substeps
+from .labelled import LabelledEnum
 
 #: Sub-steps of the online flow's RK4 in one step: more than this many for the given
 #: max_substep is refused (integration.TooManySubsteps), more for stability (the flow too
 #: stiff) counts as a divergence of the Riccati state (ControllerFailure).
 MAX_SUBSTEPS = 10_000
+
+
+class OnlineUpdate(LabelledEnum):
+    """How the online mode advances P and z over one step (the FMUs' Integer ``online_update``).
+
+    RK4
+        Classical RK4 on sub-steps short enough for stability (:func:`integrate_online`; the
+        project's choice, the improved configuration).
+    EULER
+        One explicit Euler step of the length of the step (:func:`euler_online`; as the
+        appendix F code, the thesis configuration).
+    """
+
+    RK4 = 0
+    EULER = 1
+
+    @classmethod
+    def what(cls) -> str:
+        """The word for a member in messages."""
+        return "online update"
 
 
 class ControllerFailure(RuntimeError):
@@ -244,6 +266,44 @@ def integrate_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray,
         z = z + dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         p = 0.5 * (p + p.T)  # keep P symmetric against round-off
     return p, z
+
+
+def euler_online(p: np.ndarray, z: np.ndarray, a: np.ndarray, b: np.ndarray, design: Design,
+                 ref: np.ndarray, h: float,
+                 known: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One explicit Euler step of the online flow (the time-reversed eq. 3.8-3.9, 3.44 with D),
+    as the appendix F code's P and z are advanced once per sample::
+
+        P(t + h) = P + h (C^T Q C - P B R^-1 B^T P + A^T P + P A)
+        z(t + h) = z + h ((A - B R^-1 B^T P)^T z + C^T Q r - P D)
+
+    with A, B, r and D those of the start of the step. No sub-steps and no stability
+    safeguard: a step too long for the closed loop's spectral radius (h rho > 2) makes the
+    Riccati state grow, as it would in the thesis's code; the caller's bound on |P| reports it.
+
+    Parameters
+    ----------
+    p, z : numpy.ndarray
+        P and z at the start of the step.
+    a, b : numpy.ndarray
+        A, B at the start of the step.
+    design : Design
+        Q, R and C.
+    ref : numpy.ndarray
+        r at the start of the step.
+    h : float
+        The step, in the flow's time [s].
+    known : numpy.ndarray, optional
+        D at the start of the step (none by default).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        P and z at the end of the step.
+    """
+    dp, dz = _rates(p, z, a, design.brb(b), design.ctqc, design.ctq @ ref, known)
+    p = p + h * dp
+    return 0.5 * (p + p.T), z + h * dz
 
 
 def with_integrator(a: np.ndarray, b: np.ndarray, tracked: int) -> tuple[np.ndarray, np.ndarray]:

@@ -5,8 +5,10 @@
 P and z come from the :class:`~fmus.models.control.modes.Mode`:
 
 * ONLINE (the thesis's way, appendix F): P and z are states integrated forward in time, at
-  the measured state held over the step, with the time-reversed eq. 3.8-3.9
-  (:func:`~fmus.models.control.riccati.integrate_online`). For frozen A, B these converge to
+  the measured state held over the step, with the time-reversed eq. 3.8-3.9: by RK4 on
+  sub-steps (:func:`~fmus.models.control.riccati.integrate_online`, the project's) or by one
+  explicit Euler step per step (:func:`~fmus.models.control.riccati.euler_online`, the
+  appendix F code's), chosen by ``online_update``. For frozen A, B these converge to
   the stabilising Riccati solution and to the steady-state z. ``online_speed`` (gamma, 1 in
   the thesis) runs this flow gamma times faster than the plant's time (P' = gamma (...),
   z' = gamma (...)): the same fixed points, reached gamma times sooner (gamma -> infinity is
@@ -31,8 +33,9 @@ import numpy as np
 from ..integration import TooManySubsteps
 from .law import Evaluation, HeldProblem
 from .modes import Mode
-from .riccati import (ControllerFailure, Design, algebraic_riccati, closed_loop, control,
-                      controllability, integrate_online, preview_z, state_text, steady_z)
+from .riccati import (ControllerFailure, Design, OnlineUpdate, algebraic_riccati, closed_loop,
+                      control, controllability, euler_online, integrate_online, preview_z,
+                      state_text, steady_z)
 
 Factorization = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -63,6 +66,9 @@ class Tracker:
         point. z(0) = 0.
     online_speed : float
         The time scale gamma of the online flow (1: the thesis's form).
+    online_update : OnlineUpdate, int or str
+        How the ONLINE mode advances P and z over a step: RK4 on sub-steps of at most
+        ``max_substep`` (default) or one explicit Euler step (appendix F).
     operating_point : numpy.ndarray, optional
         The point s0 where A, B are frozen for the LQR mode and P(0) is designed; default: the
         origin of the n-dimensional state.
@@ -70,8 +76,8 @@ class Tracker:
     Raises
     ------
     ValueError
-        If ``mode`` is not a mode, ``online_speed`` is not positive or ``p_initial`` is not
-        n x n.
+        If ``mode`` or ``online_update`` names none, ``online_speed`` is not positive or
+        ``p_initial`` is not n x n.
     ControllerFailure
         If the algebraic Riccati equation has no stabilising solution at the operating point.
     """
@@ -79,8 +85,10 @@ class Tracker:
     def __init__(self, factorize: Factorization, design: Design, mode: Mode = Mode.ONLINE,
                  max_substep: float = 1e-3, min_controllability: float = 1e-9,
                  p_max: float = 1e9, preview_omega: float = 0.2, p_initial: np.ndarray | None = None,
-                 online_speed: float = 1.0, operating_point: np.ndarray | None = None):
+                 online_speed: float = 1.0, online_update: OnlineUpdate | int | str = OnlineUpdate.RK4,
+                 operating_point: np.ndarray | None = None):
         self.mode = Mode.parse(mode)
+        self.online_update = OnlineUpdate.parse(online_update)
         if not online_speed > 0:
             raise ValueError(f"online_speed {online_speed!r}: expected a positive number")
         self.online_speed = float(online_speed)
@@ -173,7 +181,8 @@ class Tracker:
 
     def advance(self, evaluation: Evaluation, h: float) -> None:
         """Accumulate the cost J (eq. 3.4) over the step and, in the ONLINE mode, integrate P
-        and z over it (eq. 3.8-3.9) with the evaluation's A, B, r and D held.
+        and z over it (eq. 3.8-3.9) with the evaluation's A, B, r and D held (by RK4 on
+        sub-steps, or by one Euler step: ``online_update``).
 
         Parameters
         ----------
@@ -196,12 +205,26 @@ class Tracker:
         held = evaluation.held
         gamma = self.online_speed  # h of plant time is gamma h of the flow's time
         with np.errstate(over="ignore", invalid="ignore"):  # a divergence is reported below
-            try:
-                p, z = integrate_online(self.p, self.z, held.a, held.b, self.design, held.ref,
-                                        gamma * h, gamma * self.max_substep, held.known)
-            except TooManySubsteps as err:  # named in the plant's time, as the caller gave it
-                raise TooManySubsteps(h, self.max_substep, err.limit) from None
+            if self.online_update is OnlineUpdate.EULER:
+                p, z = euler_online(self.p, self.z, held.a, held.b, self.design, held.ref,
+                                    gamma * h, held.known)
+            else:
+                p, z = self._integrate(held, gamma * h)
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(z))) or np.max(np.abs(p)) > self.p_max:
             raise ControllerFailure(f"the Riccati state diverged (max |P| = {np.max(np.abs(p)):.3g} "
                                     f"> {self.p_max:g}) at x = {state_text(held.x)}")
         self.p, self.z = p, z
+
+    def _integrate(self, held: HeldProblem, h_flow: float) -> tuple[np.ndarray, np.ndarray]:
+        """P and z after RK4 over ``h_flow`` of the flow's time (:func:`integrate_online`).
+
+        Raises
+        ------
+        TooManySubsteps
+            Named in the plant's time, as the caller gave the step.
+        """
+        try:
+            return integrate_online(self.p, self.z, held.a, held.b, self.design, held.ref,
+                                    h_flow, self.online_speed * self.max_substep, held.known)
+        except TooManySubsteps as err:
+            raise TooManySubsteps(h_flow / self.online_speed, self.max_substep, err.limit) from None
