@@ -1,5 +1,6 @@
 """Each parameter is declared once, in a model table, and the FMUs declare theirs from it; the
-Pendubot's named parameter sets are selected whole, and explicitly set values win."""
+plants' and the motor's named parameter sets are selected whole, and explicitly set values
+win; the sets hold the thesis's numbers (typed here from its text)."""
 from __future__ import annotations
 
 import pytest
@@ -28,7 +29,9 @@ FMU_TABLES: dict[str, tuple[dict[str, Param], ...]] = {
     "FirstOrderLag": (lag.PARAMETERS,),
 }
 # Selectors of named sets: FMU -> (variable, the model's sets in the order of their values).
-SELECTORS = {"Pendubot": ("parameter_set", pb.PARAMETER_SETS)}
+SELECTORS = {"Pendubot": ("parameter_set", pb.PARAMETER_SETS),
+             "RotaryPendulum": ("parameter_set", rp.PARAMETER_SETS),
+             "MotorGearbox": ("parameter_set", mg.PARAMETER_SETS)}
 # The controllers carry a model of their plant: FMU -> (its tables, the named set of its defaults).
 CONTROLLER_MODELS = {
     "SdrePendubot": ((pb.PARAMETERS,), pb.PARAMETER_SETS["appendix F"].values),
@@ -75,11 +78,14 @@ def test_every_fmi_parameter_comes_from_a_model_table(fmu_paths, name):
         assert var.type == ("Boolean" if isinstance(param.default, bool) else "Real"), pname
 
 
-def test_parameter_set_selector_lists_the_model_sets(fmu_paths):
-    var = _parameters(fmu_paths["Pendubot"])["parameter_set"]
+@pytest.mark.parametrize("name, listing", [("Pendubot", "(0 = Table 4.1, 1 = appendix F)"),
+                                           ("RotaryPendulum", "(0 = Table 4.3, 1 = appendix F.3)"),
+                                           ("MotorGearbox", "(0 = Table 4.3, 1 = appendix F.3)")])
+def test_parameter_set_selector_lists_the_model_sets(fmu_paths, name, listing):
+    var = _parameters(fmu_paths[name])["parameter_set"]
     assert (var.type, var.start) == ("Integer", "0")
-    assert var.description.endswith("(0 = Table 4.1, 1 = appendix F)")
-    for s in pb.PARAMETER_SETS.values():
+    assert var.description.endswith(listing)
+    for s in SELECTORS[name][1].values():
         assert f"{s.name}: {s.source}" in var.description
 
 
@@ -100,6 +106,33 @@ def test_appendix_f_set_has_the_appendix_gravity():
     """Thesis appendix F.1 code: g = 9.8 (Table 4.1: 9.81)."""
     assert pb.PARAMETER_SETS["appendix F"].values["g"] == 9.8
     assert pb.PARAMETER_SETS["Table 4.1"].values["g"] == 9.81
+
+
+def test_the_f3_sets_are_the_appendix_f3_code_constants():
+    """Appendix F.3's listing: th1..th5 = 0.00692521, 0.00360582, 0.00462229, 0.00480772,
+    0.0213995; mu1 = .5, mu2 = 0.0005 (the arm's and the pendulum's friction); g = 9.8100 (the
+    value in force when A is computed); Kg = 70, kt = km = 0.0077, Rm = 2.6 and no
+    efficiencies. Table 4.3: mp = 0.1270, Lr = 0.2159, Lp = 0.3365, Jr = 9.9829e-4,
+    Jp = 0.0012, Br = Bp = 0.0024, eta_g = 0.90, eta_m = 0.69, kt = km = 7.68e-3."""
+    f3 = rp.RotaryPendulumParameters(**rp.PARAMETER_SETS["appendix F.3"].values)
+    assert f3.deltas == pytest.approx((0.00692521, 0.00360582, 0.00462229, 0.00480772, 0.0213995),
+                                      rel=1e-14, abs=0)
+    assert (f3.Br, f3.Bp, f3.g) == (0.5, 0.0005, 9.81)
+    motor = mg.PARAMETER_SETS["appendix F.3"].values
+    assert {k: motor[k] for k in ("Kg", "kt", "km", "Rm", "eta_g", "eta_m")} == dict(
+        Kg=70.0, kt=0.0077, km=0.0077, Rm=2.6, eta_g=1.0, eta_m=1.0)
+    assert "V_max" not in motor  # not in the F.3 code: the table's default
+    assert rp.PARAMETER_SETS["Table 4.3"].values == dict(
+        mp=0.1270, Lr=0.2159, Lp=0.3365, Jr=9.9829e-4, Jp=0.0012, Br=0.0024, Bp=0.0024, g=9.81)
+    table = mg.PARAMETER_SETS["Table 4.3"].values
+    assert {k: table[k] for k in ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")} == dict(
+        eta_g=0.90, eta_m=0.69, Kg=70.0, kt=7.68e-3, km=7.68e-3, Rm=2.6)
+
+
+def test_physical_from_grouped_inverts_the_grouping():
+    p = rp.RotaryPendulumParameters.table_4_3()
+    values = rp.physical_from_grouped(*p.deltas)
+    assert values == pytest.approx({k: rp.TABLE_4_3[k] for k in ("mp", "Lr", "Lp", "Jr", "Jp")}, rel=1e-12)
 
 
 @pytest.mark.parametrize("set_name,expected", [("Table 4.1", pb.PendubotParameters.table_4_1()),
@@ -172,3 +205,44 @@ def test_explicit_value_overrides_the_set_in_either_order(fmu_paths, order):
     assert values == {**{n: pb.APPENDIX_F_THETA[n] for n in _SET_NAMES}, "g": 9.7, "theta5": 0.05}
     model = pb.PendubotParameters(**{**pb.APPENDIX_F_THETA, "g": 9.7, "theta5": 0.05})
     assert energy == pb.energy(model, x0)
+
+
+# -- the rotary pendulum and motor-gearbox FMUs: the same rule -------------------------------
+_RIP_NAMES = tuple(rp.PARAMETERS)
+_MOTOR_NAMES = tuple(n for n in mg.PARAMETERS if n != "limit_voltage")
+
+
+def _initialised_values(path, names, steps):
+    with instance(path) as inst:
+        inst.slave.enterInitializationMode()
+        for values in steps:
+            inst.set(**values)
+        inst.slave.exitInitializationMode()
+        assert inst.sink.errors() == []
+        return dict(zip(names, inst.get(*names)))
+
+
+@pytest.mark.parametrize("fmu, names, sets", [("RotaryPendulum", _RIP_NAMES, rp.PARAMETER_SETS),
+                                              ("MotorGearbox", _MOTOR_NAMES, mg.PARAMETER_SETS)])
+@pytest.mark.parametrize("order", ["set first", "set last"])
+def test_f3_is_selected_whole_and_an_explicit_value_wins_in_either_order(fmu_paths, fmu, names, sets, order):
+    explicit = {names[0]: 0.25}
+    steps = [dict(parameter_set=1), explicit]
+    got = _initialised_values(fmu_paths[fmu], names, steps if order == "set first" else steps[::-1])
+    f3 = resolve({n: (rp.PARAMETERS | mg.PARAMETERS)[n] for n in names}, sets["appendix F.3"], {})
+    assert got == pytest.approx({**f3, **explicit}, rel=1e-15, abs=0)
+    back = _initialised_values(fmu_paths[fmu], names, [dict(parameter_set=1), dict(parameter_set=0)])
+    assert back == pytest.approx(dict(sets["Table 4.3"].values), rel=1e-15, abs=0)
+
+
+def test_the_f3_plant_integrates_the_f3_model(fmu_paths):
+    """One step of the RotaryPendulum FMU on parameter_set = 1 gives the F.3 model's energy
+    at its initial state (and not Table 4.3's)."""
+    with instance(fmu_paths["RotaryPendulum"]) as inst:
+        inst.slave.enterInitializationMode()
+        inst.set(parameter_set=1, alpha_0=0.3)
+        inst.slave.exitInitializationMode()
+        energy = inst.get("energy")[0]
+    x0 = (rp.X0_4_2_1[0], 0.3, *rp.X0_4_2_1[2:])
+    assert energy == rp.energy(rp.RotaryPendulumParameters(**rp.APPENDIX_F3), x0)
+    assert energy != rp.energy(rp.RotaryPendulumParameters.table_4_3(), x0)

@@ -1,8 +1,10 @@
-"""Shared FMI behaviour of the two-degree-of-freedom plants (Pendubot, rotary pendulum)."""
+"""Shared FMI behaviour of the two-degree-of-freedom plants (Pendubot, rotary pendulum), and
+of every FMU whose parameters follow a selector (:class:`Followers`: the plants' and the
+motor's ``parameter_set``, the controllers' ``configuration``)."""
 from __future__ import annotations
 
 import math
-from typing import Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from ..models.integration import MAX_SUBSTEP, TooManySubsteps, integrate
 from ..models.params import Param, StateVariable
@@ -10,6 +12,38 @@ from ..models.params import Param, StateVariable
 from .base import SlaveError, UamsSlave
 
 Derivative = Callable[[Sequence[float]], tuple[float, ...]]
+
+
+class Followers:
+    """Parameters of a slave whose values follow its selectors (Integer parameters such as
+    ``parameter_set`` or ``configuration``) unless they are set explicitly: a parameter given
+    a value explicitly keeps it, whether it is given before or after a selector.
+
+    Parameters
+    ----------
+    slave : UamsSlave
+        The slave whose attributes are the parameters.
+    values : callable
+        ``values()`` -> {name: value} the followers take at the selectors' present values.
+    """
+
+    def __init__(self, slave: UamsSlave, values: Callable[[], Mapping[str, Any]]):
+        self.slave, self.values = slave, values
+        self.explicit: set[str] = set()
+
+    def on_set(self, name: str) -> Callable[[Any], None]:
+        """The ``on_set`` of parameter ``name``: it is set explicitly from now on (and, for a
+        selector, the others follow its new value)."""
+        def record(value) -> None:
+            self.explicit.add(name)
+            self.follow()
+        return record
+
+    def follow(self) -> None:
+        """Give every follower not set explicitly its value at the present selectors."""
+        for name, value in self.values().items():
+            if name not in self.explicit:
+                setattr(self.slave, name, value)
 
 
 class PlantSlave(UamsSlave):

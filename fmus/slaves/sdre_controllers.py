@@ -5,6 +5,13 @@ Model: the laws of :data:`fmus.models.control.catalog.LAWS` (modes:
 output follows its inputs directly (the law's evaluate: u = -R^-1 B(x)^T (P x - z));
 fmi2DoStep advances the law over the step (the cost, and in the online mode P and z).
 
+Configuration. The Integer parameter ``configuration``
+(:class:`fmus.models.control.configuration.Configuration`: 0 thesis, 1 improved, the
+default) chooses the law's SDC factorization and the defaults of what the configuration
+fixes: the weights Q1.., R, the online update (``online_update``) and the controller's model
+constants (the catalog's :class:`~fmus.models.control.catalog.Choices`). A parameter set
+explicitly keeps its value, whether it is set before or after ``configuration``.
+
 Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
 Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
 that holds the last input or outputs zero, with one warning. Non-finite diagnostics are not
@@ -29,18 +36,28 @@ from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models import designs
+from ..models.params import resolve
 from ..models.control import sliding_mode as sm
 from ..models.control.catalog import LAWS, LawEntry
+from ..models.control.configuration import Configuration
 from ..models.control.law import Evaluation, Law
 from ..models.control.modes import Mode
-from ..models.control.riccati import MAX_SUBSTEPS, ControllerFailure, Design
+from ..models.control.riccati import MAX_SUBSTEPS, ControllerFailure, Design, OnlineUpdate
 from ..models.integration import TooManySubsteps
 from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
 
 from .base import SlaveError, UamsSlave, computed
+from .plant import Followers
 
 ON_FAILURE = {0: "fmi2Error", 1: "hold the last input", 2: "output zero"}
 _MOTOR_MODEL = ("eta_g", "eta_m", "Kg", "kt", "km", "Rm")  # the motor parameters the controller uses
+CONFIGURATIONS = {c.value: c.label for c in Configuration}
+ONLINE_UPDATES = {u.value: u.label for u in OnlineUpdate}
+#: parameter_set of the rotary pendulum controller: value -> the name of the rotary pendulum's
+#: and the motor-gearbox's set of its model constants.
+RIP_SET_NAMES: dict[int, str] = dict(enumerate(rp.PARAMETER_SETS))
+#: The set of the rotary pendulum controller's model constants each configuration chooses.
+RIP_CONFIGURATION_SETS = {Configuration.THESIS: "appendix F.3", Configuration.IMPROVED: "Table 4.3"}
 
 
 class _Output(NamedTuple):
@@ -68,7 +85,8 @@ class SdreController(UamsSlave):
     Subclasses define the law of the catalog (``law_name``), the plant's input names
     (``state_inputs``), the reference mapping (:meth:`reference`, :meth:`reference_rate`), the
     coordinate change (:meth:`state`), the error output ``e`` and the controller's plant model
-    (:meth:`controller_model`).
+    (:meth:`controller_model`, its parameters declared by :meth:`model_parameter` and their
+    values per configuration by :meth:`model_values`).
     """
 
     law_name: str
@@ -88,6 +106,7 @@ class SdreController(UamsSlave):
         self._warned = False
         self._diverged: ControllerFailure | None = None
         invalidate = lambda value: setattr(self, "_cache", None)  # noqa: E731
+        self.followers = Followers(self, self.configured_values)
         for name, unit in zip(self.state_inputs, ("rad", "rad", "rad/s", "rad/s")):
             self.real_input(name, unit, f"measured {name} of the plant", on_set=invalidate)
         self.real_input("r", "rad", "reference of the tracked output", on_set=invalidate)
@@ -97,18 +116,29 @@ class SdreController(UamsSlave):
         self.real_output("controllability", None,
                          "smallest singular value of the column-normalised controllability matrix of (A(x), B(x))")
         self.real_output("J", None, "accumulated cost 1/2 int (e^T Q e + R u^2) dt, eq. 3.4")
+        self.integer_parameter("configuration", Configuration.IMPROVED.value, CONFIGURATIONS,
+                               "whose design: the thesis's (its SDC factorization, appendix F weights, "
+                               "model constants and Euler update of P and z) or the project's; it sets "
+                               "the parameters it fixes that are not set explicitly",
+                               on_set=lambda value: self.followers.follow())
         n = len(self.default_q)
         for i, q in enumerate(self.default_q, 1):
-            self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}))", NON_NEGATIVE)
-        self.real_parameter("R", self.default_r, None, "weight of the control input", POSITIVE)
+            self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}); "
+                                "default: the configuration's)", NON_NEGATIVE, self.followers.on_set(f"Q{i}"))
+        self.real_parameter("R", self.default_r, None, "weight of the control input (default: the "
+                            "configuration's)", POSITIVE, self.followers.on_set("R"))
         self.integer_parameter("mode", 0, {m.value: m.label for m in self.entry().modes}, "how P and z are obtained")
+        self.integer_parameter("online_update", OnlineUpdate.RK4.value, ONLINE_UPDATES,
+                               "online mode: how P and z advance over a step, RK4 on sub-steps of at most "
+                               "max_substep or one explicit Euler step as appendix F (default: the "
+                               "configuration's)", on_set=self.followers.on_set("online_update"))
         self.integer_parameter("on_failure", 0, ON_FAILURE,
                                "what to do when (A(x), B(x)) is uncontrollable or the Riccati state diverges")
         self.real_parameter("min_controllability", 1e-9, None,
                             "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
-        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode; one "
-                            f"step may take at most {MAX_SUBSTEPS} of them)", SUBSTEP)
+        self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode with "
+                            f"online_update = rk4; one step may take at most {MAX_SUBSTEPS} of them)", SUBSTEP)
         self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
                             "faster than real time (1: the thesis's form)", POSITIVE)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
@@ -127,6 +157,25 @@ class SdreController(UamsSlave):
     def entry(cls) -> LawEntry:
         """The law's entry in the catalog."""
         return LAWS[cls.law_name]
+
+    def configured_values(self) -> dict:
+        """The value each parameter the configuration fixes takes in the present configuration
+        (those set explicitly keep theirs: :class:`~fmus.slaves.plant.Followers`)."""
+        choices = self.entry().choices[Configuration(self.configuration)]
+        values: dict = {"online_update": choices.online_update.value}
+        if choices.design is not None:
+            values |= {f"Q{i}": q for i, q in enumerate(choices.design.q, 1)} | {"R": choices.design.r}
+        return values | self.model_values()
+
+    def model_parameter(self, param, value: float, description: str) -> None:
+        """Declare a parameter of the controller's model from its model table entry ``param``,
+        start ``value``, following the configuration unless set explicitly."""
+        self.real_parameter(param.name, value, param.unit, description, param.rule,
+                            self.followers.on_set(param.name))
+
+    def model_values(self) -> dict:
+        """The controller's model constants in the present configuration (name -> value)."""
+        raise NotImplementedError
 
     def controller_model(self):
         """The controller's plant model from its parameters (the model argument of the law).
@@ -166,9 +215,20 @@ class SdreController(UamsSlave):
                              f"its smallest eigenvalue is {smallest:.6g}")
         return p
 
-    def design(self) -> Design:
+    def design(self) -> Design | None:
+        """The weights Q1.., R, with the configuration's C (the identity, or the thesis RIP's
+        diag(1, 1, 0, 0)); None (the law's own, state-dependent weights) where the configuration
+        has no fixed weights and none is set explicitly."""
+        configured = self.entry().design(self.configuration)
         n = len(self.default_q)
-        return Design(tuple(getattr(self, f"Q{i}") for i in range(1, n + 1)), self.R, np.eye(n))
+        weights = {f"Q{i}" for i in range(1, n + 1)} | {"R"}
+        if configured is None:
+            if not weights & self.followers.explicit:
+                return None
+            c = np.eye(n)
+        else:
+            c = configured.c
+        return Design(tuple(getattr(self, f"Q{i}") for i in range(1, n + 1)), self.R, c)
 
     def reference_rate(self) -> np.ndarray:
         """The reference vector's derivative for a reference from the exosystem (eq. 4.11-4.12)
@@ -187,13 +247,14 @@ class SdreController(UamsSlave):
 
     def make_law(self) -> Law:
         """The law of the catalog in the current mode, with the current model and parameters."""
-        return self.entry().build(self.mode, self.controller_model(), self.design(), **self.law_options())
+        return self.entry().build(self.mode, self.controller_model(), self.design(),
+                                  configuration=self.configuration, **self.law_options())
 
     def law_options(self) -> dict:
         """The parameters every SDRE-based law shares (keyword arguments of the Tracker)."""
         return dict(max_substep=self.max_substep, min_controllability=self.min_controllability,
                     p_max=self.P_max, preview_omega=self.preview_omega, p_initial=self.initial_riccati(),
-                    online_speed=self.online_speed)
+                    online_speed=self.online_speed, online_update=self.online_update)
 
     def _evaluate(self) -> _Output:
         if self._cache is None:
@@ -270,7 +331,9 @@ class SdrePendubot(SdreController):
     """SDRE tracking controller for the Pendubot (Theorem 3, section 4.1.2): link 2 angle q2
     tracks r while q1 + q2 = pi/2 (link 2 upright), reference vector (-r, r, -dr, dr) of eq.
     4.2 in x = (q1 - pi/2, q2, q1', q2'). mode = lqr is the LQR baseline about upright. The
-    model defaults are the appendix F theta values."""
+    model defaults are the appendix F theta values (in both configurations). configuration:
+    0 = thesis (A(x) of eq. 2.42, Q = diag(2000, 1, 1, 10) of appendix F.1.2, Euler update),
+    1 = improved (the default: the project's A(x), eq. 4.3's Q, RK4)."""
 
     description = __doc__
     law_name = "pendubot_sdre"
@@ -282,8 +345,7 @@ class SdrePendubot(SdreController):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         for name, value in pb.PARAMETER_SETS["appendix F"].values.items():
-            p = pb.PARAMETERS[name]
-            self.real_parameter(name, value, p.unit, f"controller's plant model: {name}", p.rule)
+            self.model_parameter(pb.PARAMETERS[name], value, f"controller's plant model: {name}")
 
     tau = computed(SdreController.output_u)
     e = computed(lambda self: self.r - self.q2)
@@ -298,6 +360,9 @@ class SdrePendubot(SdreController):
     def controller_model(self) -> pb.PendubotParameters:
         return self.plant_model()
 
+    def model_values(self) -> dict:
+        return dict(pb.PARAMETER_SETS["appendix F"].values)  # the model of both configurations
+
     def state(self) -> np.ndarray:
         return np.array(sdc.pendubot_to_sdc_state((self.q1, self.q2, self.dq1, self.dq2)))
 
@@ -311,7 +376,12 @@ class SdrePendubot(SdreController):
 class SdreRotaryPendulum(SdreController):
     """SDRE tracking controller for the rotary pendulum on the SRV02, output: the motor
     voltage (section 4.2): the arm angle theta tracks r with the pendulum upright, reference
-    vector (r, 0, dr, 0) of eq. 4.27; weights of eq. 4.28. mode = lqr is the LQR baseline."""
+    vector (r, 0, dr, 0) of eq. 4.27; weights of eq. 4.28. mode = lqr is the LQR baseline.
+    configuration: 0 = thesis (A(x) of eq. 2.49 / F.3, C = diag(1, 1, 0, 0), the F.3 model
+    constants (parameter_set = 1), Euler update), 1 = improved (the default: the project's
+    A(x), C = I, Table 4.3's constants, RK4). parameter_set chooses the model constants (0 =
+    Table 4.3, 1 = appendix F.3; default: the configuration's); a constant set explicitly
+    keeps its value."""
 
     description = __doc__
     law_name = "rip_sdre"
@@ -322,13 +392,16 @@ class SdreRotaryPendulum(SdreController):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self.integer_parameter(
+            "parameter_set", 0, RIP_SET_NAMES,
+            "named set of the controller's model constants not set explicitly (the rotary "
+            "pendulum's and the motor-gearbox's sets of that name; default: the configuration's)",
+            on_set=self.followers.on_set("parameter_set"))
         for name, value in rp.PARAMETER_SETS["Table 4.3"].values.items():
-            p = rp.PARAMETERS[name]
-            self.real_parameter(name, value, p.unit, f"controller's plant model: {name}", p.rule)
+            self.model_parameter(rp.PARAMETERS[name], value, f"controller's plant model: {name}")
         for name in _MOTOR_MODEL:
-            p = mg.PARAMETERS[name]
-            self.real_parameter(name, mg.PARAMETER_SETS["Table 4.3"].values[name], p.unit,
-                                f"controller's motor model: {name}", p.rule)
+            self.model_parameter(mg.PARAMETERS[name], mg.PARAMETER_SETS["Table 4.3"].values[name],
+                                 f"controller's motor model: {name}")
 
     V = computed(SdreController.output_u)
     e = computed(lambda self: self.r - self.theta)
@@ -342,6 +415,18 @@ class SdreRotaryPendulum(SdreController):
         except ValueError as err:
             raise SlaveError(str(err)) from None
         return plant, motor
+
+    def model_values(self) -> dict:
+        """parameter_set (the configuration's, unless set explicitly) and the constants of the
+        set it names."""
+        if "parameter_set" in self.followers.explicit:
+            name = RIP_SET_NAMES[self.parameter_set]
+        else:
+            name = RIP_CONFIGURATION_SETS[Configuration(self.configuration)]
+        motor = resolve(mg.PARAMETERS, mg.PARAMETER_SETS[name], {})
+        return ({"parameter_set": list(RIP_SET_NAMES.values()).index(name)}
+                | resolve(rp.PARAMETERS, rp.PARAMETER_SETS[name], {})
+                | {n: motor[n] for n in _MOTOR_MODEL})
 
     def state(self) -> np.ndarray:
         return np.array([self.theta, self.alpha, self.dtheta, self.dalpha])
