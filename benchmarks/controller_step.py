@@ -1,10 +1,15 @@
-"""Benchmark: cost of one controller step per mode (online, algebraic, lqr, preview), every law.
+"""Benchmark: cost of one controller step per mode (online, algebraic, lqr, preview), every law,
+and per configuration the online form's two updates against the algebraic step.
 
 A controller step is one evaluation of u (and its diagnostics) plus the advance of its state
 over the 1 ms sample, measured on the FMI-free model (the FMU adds its FMI call cost, see
 benchmarks/cosim_loop.py) at states along a tracking run. The thesis claims the online form
-is cheaper than solving the Riccati equation at every step; the ratio below measures it, and
-the last line the Riccati solver alone (SLICOT, which we use, against scipy's).
+is cheaper than solving the Riccati equation at every step: the first table (the improved
+configuration, every mode) and the second (the SDRE laws in both configurations: online with
+one Euler step of P and z as appendix F, online with RK4 on sub-steps, and the algebraic
+step with SLICOT) measure it; the last line the Riccati solver alone (SLICOT, which we use,
+against scipy's). Costs are the process's CPU time (time.process_time; the FMUs run in this
+process too), so that other load on a shared machine does not count in them.
 Usage: python benchmarks/controller_step.py [--steps 2000] [--fmus build/fmus]
 (needs scipy: pip install -e ".[test]"; --fmus also times the controller FMUs in FMPy)
 """
@@ -24,9 +29,10 @@ import numpy as np
 from fmus.models import pendubot as pb
 from fmus.models import sdc
 from fmus.models import designs
-from fmus.models.control.catalog import LAWS
+from fmus.models.control.catalog import LAWS, LawEntry
+from fmus.models.control.configuration import Configuration
 from fmus.models.control.modes import Mode
-from fmus.models.control.riccati import algebraic_riccati
+from fmus.models.control.riccati import OnlineUpdate, algebraic_riccati
 
 _PENDUBOT = pb.PendubotParameters.appendix_f()
 
@@ -37,19 +43,78 @@ def states(n: int) -> np.ndarray:
     return np.column_stack([-chi + 0.01, chi, -0.24 * np.cos(0.2 * t), 0.24 * np.cos(0.2 * t)])
 
 
+#: The laws timed in both configurations (the thesis's sliding mode is its helper's to add).
+CONFIGURED_LAWS = ("pendubot_sdre", "pendubot_sdre_integral", "rip_sdre")
+
+
+def step_cost(entry: LawEntry, xs: np.ndarray, mode: Mode, **build) -> float:
+    """CPU seconds per evaluate + advance of ``entry``'s law built with ``build`` over the
+    Pendubot states xs (the reference: chi = x2, link 2 upright)."""
+    law = entry.build(mode, **build)
+    start = time.process_time()
+    for x in xs:
+        ref = sdc.pendubot_reference(x[1], x[3])
+        rate = sdc.pendubot_reference_rate(x[1], x[3], 0.2)
+        law.advance(law.evaluate(x, ref, rate), 1e-3)
+    return (time.process_time() - start) / len(xs)
+
+
+def tracking_path(plant: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """States and references along the Fig. 4.2 (Pendubot) or 1.1 sin(0.2 t) (rotary pendulum)
+    reference from rest at t = 0, 1 ms apart: (x, r) with the tracked output on the
+    reference and the other link upright. The online form starts at P(0) of the origin and
+    follows; one explicit Euler step of 1 ms is unstable after a jump to a far state (the
+    closed loop's spectral radius there exceeds 2 / h), which the RK4 update's sub-steps
+    absorb, so a path from rest is what both updates can be timed on."""
+    t = np.arange(n) * 1e-3
+    a = 1.2 if plant == "Pendubot" else 1.1
+    chi, dchi = a * np.sin(0.2 * t), 0.2 * a * np.cos(0.2 * t)
+    if plant == "Pendubot":
+        xs = np.column_stack([-chi, chi, -dchi, dchi])
+        return xs, np.array([sdc.pendubot_reference(c, d) for c, d in zip(chi, dchi)])
+    xs = np.column_stack([chi, np.full(n, 0.01), dchi, np.zeros(n)])
+    return xs, np.column_stack([chi, np.zeros(n), dchi, np.zeros(n)])
+
+
+def path_cost(entry: LawEntry, path: tuple[np.ndarray, np.ndarray], mode: Mode, **build) -> float:
+    """CPU seconds per evaluate + advance along ``path`` (:func:`tracking_path`)."""
+    law = entry.build(mode, **build)
+    xs, refs = path
+    start = time.process_time()
+    for x, ref in zip(xs, refs):
+        law.advance(law.evaluate(x, ref), 1e-3)
+    return (time.process_time() - start) / len(xs)
+
+
+def online_forms(n: int) -> None:
+    """The online step with Euler and with RK4 against the algebraic step, per configuration."""
+    print("| law | configuration | online, Euler (us) | online, RK4 (us) | algebraic, SLICOT (us) "
+          "| algebraic / Euler | algebraic / RK4 |")
+    print("|---|---|---|---|---|---|---|")
+    for name in CONFIGURED_LAWS:
+        path = tracking_path("Pendubot" if LAWS[name].plant == "Pendubot" else "rotary pendulum", n)
+        for configuration in Configuration:
+            cost = {update: path_cost(LAWS[name], path, Mode.ONLINE, configuration=configuration,
+                                      online_update=update) for update in OnlineUpdate}
+            algebraic = path_cost(LAWS[name], path, Mode.ALGEBRAIC, configuration=configuration)
+            euler, rk4 = cost[OnlineUpdate.EULER], cost[OnlineUpdate.RK4]
+            print(f"| {name} | {configuration.label} | {1e6 * euler:.0f} | {1e6 * rk4:.0f} | "
+                  f"{1e6 * algebraic:.0f} | {algebraic / euler:.2f} | {algebraic / rk4:.2f} |", flush=True)
+
+
 def riccati_solvers(xs: np.ndarray) -> str:
     """The Riccati solve alone on the Pendubot's A(x), B(x): SLICOT (ours) against scipy's."""
     import scipy.linalg as sl
     pairs = [sdc.pendubot(_PENDUBOT, x) for x in xs]
     r = np.array([[designs.PENDUBOT.r]])
-    start = time.perf_counter()
+    start = time.process_time()
     for a, b in pairs:
         algebraic_riccati(a, b, designs.PENDUBOT)
-    ours = (time.perf_counter() - start) / len(pairs)
-    start = time.perf_counter()
+    ours = (time.process_time() - start) / len(pairs)
+    start = time.process_time()
     for a, b in pairs:
         sl.solve_continuous_are(a, b, designs.PENDUBOT.ctqc, r)
-    scipys = (time.perf_counter() - start) / len(pairs)
+    scipys = (time.process_time() - start) / len(pairs)
     return (f"Riccati solve (Pendubot, 4x4): SLICOT SB02MD {1e6 * ours:.0f} us, scipy "
             f"solve_continuous_are {1e6 * scipys:.0f} us; scipy / SLICOT = {scipys / ours:.1f}")
 
@@ -87,12 +152,12 @@ def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
             slave.enterInitializationMode()
             slave.setInteger([mode_ref], [int(mode)])
             slave.exitInitializationMode()
-            start = time.perf_counter()
+            start = time.process_time()
             for k, x in enumerate(xs):
                 slave.setReal(refs, list(values(x)))
                 slave.getReal(out)
                 slave.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
-            cost[mode] = (time.perf_counter() - start) / len(xs)
+            cost[mode] = (time.process_time() - start) / len(xs)
             slave.terminate()
             slave.freeInstance()
             shutil.rmtree(unzipped, ignore_errors=True)
@@ -106,18 +171,13 @@ def main() -> None:
                         help="folder of built FMUs (cosim build): also time the controller FMUs")
     args = parser.parse_args()
     xs = states(args.steps)
+    print("improved configuration, every mode:")
     for name, entry in LAWS.items():
-        cost = {}
-        for mode in entry.modes:
-            law = entry.build(mode)
-            start = time.perf_counter()
-            for x in xs:
-                ref = sdc.pendubot_reference(x[1], x[3])
-                rate = sdc.pendubot_reference_rate(x[1], x[3], 0.2)
-                law.advance(law.evaluate(x, ref, rate), 1e-3)
-            cost[mode] = (time.perf_counter() - start) / len(xs)
+        cost = {mode: step_cost(entry, xs, mode) for mode in entry.modes}
         print(f"{name} ({entry.plant}): " + ", ".join(f"{m.label} {1e6 * c:.0f} us/step" for m, c in cost.items())
               + f"; algebraic / online = {cost[Mode.ALGEBRAIC] / cost[Mode.ONLINE]:.2f}", flush=True)
+    print("the online form's updates against the algebraic step, both configurations:")
+    online_forms(args.steps)
     print(riccati_solvers(xs))
     if args.fmus is not None:
         fmu_steps(args.fmus, xs)
