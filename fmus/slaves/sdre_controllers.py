@@ -36,7 +36,7 @@ from ..models import pendubot as pb
 from ..models import rotary_pendulum as rp
 from ..models import sdc
 from ..models import designs
-from ..models.params import resolve
+from ..models.params import Param, resolve
 from ..models.control import sliding_mode as sm
 from ..models.control.catalog import LAWS, LawEntry
 from ..models.control.configuration import Configuration
@@ -56,6 +56,7 @@ ONLINE_UPDATES = {u.value: u.label for u in OnlineUpdate}
 #: parameter_set of the rotary pendulum controller: value -> the name of the rotary pendulum's
 #: and the motor-gearbox's set of its model constants.
 RIP_SET_NAMES: dict[int, str] = dict(enumerate(rp.PARAMETER_SETS))
+RIP_SET_VALUES: dict[str, int] = {name: value for value, name in RIP_SET_NAMES.items()}
 #: The set of the rotary pendulum controller's model constants each configuration chooses.
 RIP_CONFIGURATION_SETS = {Configuration.THESIS: "appendix F.3", Configuration.IMPROVED: "Table 4.3"}
 
@@ -167,7 +168,7 @@ class SdreController(UamsSlave):
             values |= {f"Q{i}": q for i, q in enumerate(choices.design.q, 1)} | {"R": choices.design.r}
         return values | self.model_values()
 
-    def model_parameter(self, param, value: float, description: str) -> None:
+    def model_parameter(self, param: Param, value: float, description: str) -> None:
         """Declare a parameter of the controller's model from its model table entry ``param``,
         start ``value``, following the configuration unless set explicitly."""
         self.real_parameter(param.name, value, param.unit, description, param.rule,
@@ -424,7 +425,7 @@ class SdreRotaryPendulum(SdreController):
         else:
             name = RIP_CONFIGURATION_SETS[Configuration(self.configuration)]
         motor = resolve(mg.PARAMETERS, mg.PARAMETER_SETS[name], {})
-        return ({"parameter_set": list(RIP_SET_NAMES.values()).index(name)}
+        return ({"parameter_set": RIP_SET_VALUES[name]}
                 | resolve(rp.PARAMETERS, rp.PARAMETER_SETS[name], {})
                 | {n: motor[n] for n in _MOTOR_MODEL})
 
