@@ -31,7 +31,7 @@ class TimeLimit(RunError):
 
 
 class Interrupted(RunError):
-    """The run was stopped by a signal (SIGINT or SIGTERM) between two steps."""
+    """The run was stopped by a signal (SIGINT, SIGTERM or SIGHUP) between two steps."""
 
     def __init__(self, message: str, signal_name: str):
         super().__init__(message)

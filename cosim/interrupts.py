@@ -1,9 +1,10 @@
-"""SIGINT and SIGTERM during a run: noted by a handler, acted on between two steps.
+"""SIGINT, SIGTERM and SIGHUP during a run: noted by a handler, acted on between two steps.
 
 Python's default SIGINT handler raises KeyboardInterrupt at whatever bytecode runs next --
 which may be inside a Python FMU's ``do_step`` (pythonfmu runs in our interpreter), so the
 FMU reports a fault the user did not cause; SIGTERM (what ``timeout``, schedulers and
-container stops send) kills the process before any ``finally`` runs. While a run is in
+container stops send) and SIGHUP (the terminal closing) kill the process before any
+``finally`` runs. While a run is in
 :class:`Guard`, the first of these signals only sets :attr:`Guard.signal`; the master checks it
 between steps and ends the run as ``interrupted`` with everything cleaned up. A second signal
 has its usual effect at once (for a run stuck inside an FMU call). Outside the main thread
@@ -15,11 +16,11 @@ import signal
 import threading
 from types import FrameType
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 class Guard:
-    """Context manager: while inside, SIGINT and SIGTERM set ``signal`` (the first one's
+    """Context manager: while inside, SIGINT, SIGTERM and SIGHUP set ``signal`` (the first one's
     name) instead of their default action; the previous handlers come back on exit."""
 
     def __init__(self) -> None:

@@ -21,7 +21,7 @@ How a run ends (``run.json`` ``status``):
 * ``completed``;
 * ``stopped by FMU``: an FMU's fmi2DoStep returned fmi2Discard and reports fmi2Terminated (as
   FMPy, the run ends cleanly at the last communication point);
-* ``interrupted``: SIGINT or SIGTERM, acted on between two steps (:mod:`cosim.interrupts`);
+* ``interrupted``: SIGINT, SIGTERM or SIGHUP, acted on between two steps (:mod:`cosim.interrupts`);
   :class:`cosim.errors.Interrupted` is raised;
 * ``time limit``: the ``deadline`` given to :func:`run` passed (checked between steps);
   :class:`cosim.errors.TimeLimit` is raised;
@@ -228,7 +228,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         raised before any FMU is instantiated.
     RunError
         The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
-        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM,
+        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
         :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
     """
@@ -436,12 +436,12 @@ def _initialise(scenario: Scenario, instances: dict[str, RunningInstance], order
         s = instances[inst.name]
         _call(sink, s.name, "fmi2SetupExperiment", lambda: s.fmu.setupExperiment(
             startTime=scenario.start_time, stopTime=scenario.stop_time))
-        _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
-        for var, name, typed in starts[inst.name]:
+        for var, name, typed in starts[inst.name]:  # before initialisation: initial="approx" too
             setter = {"Real": s.fmu.setReal, "Boolean": s.fmu.setBoolean,
                       "Integer": s.fmu.setInteger, "String": s.fmu.setString}[var.type]
             _call(sink, s.name, f"setting {name} = {typed!r}",
                   lambda: setter([var.valueReference], [typed]))
+        _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
     _propagate(order, None)  # initial unknowns, in initialisation mode
     for s in order:
         _call(sink, s.name, "fmi2ExitInitializationMode", s.fmu.exitInitializationMode)

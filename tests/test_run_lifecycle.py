@@ -93,9 +93,9 @@ def _wait_for_rows(folder: Path, proc: subprocess.Popen, rows: int, timeout: flo
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_long_run_interrupted_by_a_signal(fmu_dir, tmp_path, signum):
-    """A 600 s closed loop (four FMUs) stopped by SIGTERM or SIGINT: exit 128 + signal,
+    """A 600 s closed loop (four FMUs) stopped by SIGTERM, SIGINT or SIGHUP: exit 128 + signal,
     run.json says interrupted (not an FMU fault), the CSV holds every row run.json counts,
     nothing is left in the temporary folder; a second run meanwhile is refused."""
     out, private_tmp = tmp_path / "out", tmp_path / "tmp"
