@@ -480,20 +480,43 @@ def _publish(publish: list[tuple[RunningInstance, list[Recorded]]], sink: LogSin
             _read_record(r, sink, t)
 
 
-def _schedule(order: list[RunningInstance], record: list[Recorded]):
-    """Per phase k mod L of the base steps (L: lcm of the periods): the instances due (in
-    ``order``), those of them with the base step (their outputs are read right after the
-    step) and the slower instances whose step ends with this base step, each with its
-    recorded variables (read when its outputs are published): an instance with period m
-    steps at the base steps k with k % m == 0 and publishes at those with (k + 1) % m == 0."""
-    cycle = math.lcm(*(s.period for s in order))
-    phases = []
-    for k in range(cycle):
-        due = [s for s in order if k % s.period == 0]
-        phases.append((due, [s for s in due if s.period == 1],
-                       [(s, [r for r in record if r.instance is s]) for s in order
-                        if s.period > 1 and (k + 1) % s.period == 0]))
-    return phases
+#: Up to this many phases (the lcm of the periods) the schedule is computed before the run;
+#: beyond it (coprime periods), each phase pattern is computed when first met.
+MAX_PRECOMPUTED_PHASES = 4096
+
+
+class _Schedule:
+    """Per base step k: the instances due (in ``order``), those of them with the base step
+    (their outputs are read right after the step) and the slower instances whose step ends
+    with this base step, each with its recorded variables (read when its outputs are
+    published): an instance with period m steps at the base steps k with k % m == 0 and
+    publishes at those with (k + 1) % m == 0. The pattern repeats with the lcm L of the
+    periods; for L <= :data:`MAX_PRECOMPUTED_PHASES` every phase is computed at once, else
+    each distinct pattern (at most 3 per distinct period, combined) when first met, so that
+    memory does not grow with L."""
+
+    def __init__(self, order: list[RunningInstance], record: list[Recorded]) -> None:
+        self._order, self._record = order, record
+        self._periods = sorted({s.period for s in order if s.period > 1})
+        self.cycle = math.lcm(*(s.period for s in order))
+        self._phases = ([self._phase(k) for k in range(self.cycle)]
+                        if self.cycle <= MAX_PRECOMPUTED_PHASES else None)
+        self._patterns: dict[tuple[int, ...], tuple] = {}
+
+    def _phase(self, k: int) -> tuple:
+        due = [s for s in self._order if k % s.period == 0]
+        return (due, [s for s in due if s.period == 1],
+                [(s, [r for r in self._record if r.instance is s]) for s in self._order
+                 if s.period > 1 and (k + 1) % s.period == 0])
+
+    def __getitem__(self, k: int) -> tuple:
+        if self._phases is not None:
+            return self._phases[k % self.cycle]
+        key = tuple((k % m == 0) + 2 * ((k + 1) % m == 0) for m in self._periods)
+        phase = self._patterns.get(key)
+        if phase is None:
+            phase = self._patterns[key] = self._phase(k)
+        return phase
 
 
 def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningInstance],
@@ -516,8 +539,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
     keep = rows.append if recorder is None else recorder.write
     keep(_sample(t0, record, sink, fresh=True))
     jacobi = scenario.algorithm == "jacobi"
-    schedule = _schedule(order, record)
-    cycle = len(schedule)
+    schedule = _Schedule(order, record)
     try:
         for k in range(n_steps):
             t = t0 + k * h
@@ -526,7 +548,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             if deadline is not None and time.perf_counter() > deadline:
                 raise TimeLimit(f"wall-clock deadline passed at t = {t:.9g} s of "
                                 f"{scenario.stop_time:.9g} s")
-            due, fast, publish = schedule[k % cycle]
+            due, fast, publish = schedule[k]
             if jacobi:
                 for s in due:
                     s.set_inputs(t)
