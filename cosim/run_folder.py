@@ -15,8 +15,9 @@ stopped by an FMU -- moves its results into place: first the old ``run.json`` go
 otherwise), then the new ``results.csv``, then the new ``run.json``. A reader who finds a
 ``run.json`` therefore finds the CSV of that run beside it; ``run.json`` records its row count,
 which :func:`cosim.results.load_results` checks. A run that fails before its first step
-(bad input) leaves the folder as it was. ``.run-<pid>`` folders of processes that are gone
-(killed with SIGKILL) are removed by the next run that takes the lock.
+(bad input) leaves the folder as it was (a folder it created for the run is removed again).
+Any other ``.run-*`` folder found by the run that holds the lock belongs to a run that no
+longer holds it (one killed with SIGKILL, whatever its pid is now used for): it is removed.
 """
 from __future__ import annotations
 
@@ -36,17 +37,6 @@ LOCK = ".lock"
 STAGING_PREFIX = ".run-"
 
 
-def process_alive(pid: int) -> bool:
-    """Whether a process with this pid exists (ours or another user's)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 class RunFolder:
     """The result folder of one run: lock, staging folder and the final move (module doc)."""
 
@@ -54,6 +44,7 @@ class RunFolder:
         self.path = Path(path)
         self.staging = self.path / f"{STAGING_PREFIX}{os.getpid()}"
         self._lock_fd: int | None = None
+        self._created = False  # the folder did not exist before acquire
 
     def acquire(self, started: str) -> None:
         """Create the folder if needed, take its lock and make a fresh staging folder.
@@ -67,6 +58,7 @@ class RunFolder:
         if self.path.exists() and not self.path.is_dir():
             raise InputError(f"{where}: exists and is not a folder; expected a folder (or a new name)")
         try:
+            self._created = not self.path.exists()
             self.path.mkdir(parents=True, exist_ok=True)
             fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as err:
@@ -85,7 +77,7 @@ class RunFolder:
         try:
             os.ftruncate(fd, 0)
             os.write(fd, json.dumps({"pid": os.getpid(), "started": started}).encode())
-            self._remove_dead_staging()
+            self._remove_other_staging()
             shutil.rmtree(self.staging, ignore_errors=True)
             self.staging.mkdir()
         except OSError as err:
@@ -93,10 +85,10 @@ class RunFolder:
             raise InputError(f"{where}: cannot write in it ({err.strerror}); expected a "
                              "writable folder") from None
 
-    def _remove_dead_staging(self) -> None:
+    def _remove_other_staging(self) -> None:
+        """Remove the staging folders of runs that no longer hold the lock (we hold it)."""
         for folder in self.path.glob(f"{STAGING_PREFIX}*"):
-            pid = folder.name[len(STAGING_PREFIX):]
-            if pid.isdigit() and int(pid) != os.getpid() and not process_alive(int(pid)):
+            if folder != self.staging and folder.is_dir() and not folder.is_symlink():
                 shutil.rmtree(folder, ignore_errors=True)
 
     def publish(self, completed: bool) -> None:
@@ -132,6 +124,9 @@ class RunFolder:
         if self._lock_fd is not None:
             try:
                 os.ftruncate(self._lock_fd, 0)
+                if self._created and [p.name for p in self.path.iterdir()] == [LOCK]:
+                    (self.path / LOCK).unlink()  # while still locked: nobody else holds it
+                    self.path.rmdir()
             finally:
                 os.close(self._lock_fd)  # closing releases the flock
                 self._lock_fd = None

@@ -66,6 +66,26 @@ def test_input_error_before_the_folder_leaves_it_as_it_was(fmu_paths, tmp_path):
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
 
 
+def test_input_error_into_a_new_folder_leaves_no_folder(fmu_paths, tmp_path):
+    out = tmp_path / "new" / "out"
+    with pytest.raises(InputError):
+        master.run(_sine(fmu_paths).with_overrides(parameters={"ref.A": "loud"}), out)
+    assert not out.exists()
+    master.run(_sine(fmu_paths), out)  # a completed run keeps its folder and lock
+    assert sorted(p.name for p in out.iterdir()) == [".lock", "results.csv", "run.json"]
+
+
+def test_staging_of_a_run_that_no_longer_holds_the_lock_is_removed(fmu_paths, tmp_path):
+    """Another run's .run-<pid> is removed by the run that holds the lock, even when that pid
+    is alive now (a reused pid: here our parent's)."""
+    out = tmp_path / "out"
+    stale = out / f".run-{os.getppid()}"
+    stale.mkdir(parents=True)
+    (stale / "results.csv").write_text("time\n0\n")
+    master.run(_sine(fmu_paths), out)
+    assert not stale.exists() and _meta(out)["status"] == "completed"
+
+
 def test_mixed_folder_is_detected_on_load(fmu_paths, tmp_path):
     out = tmp_path / "out"
     master.run(_sine(fmu_paths), out)
