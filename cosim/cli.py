@@ -1,4 +1,4 @@
-"""The ``cosim`` command line: build, inspect and validate FMUs; run scenarios."""
+"""The ``cosim`` command line: build, inspect and validate FMUs; run scenarios, sweeps and the report."""
 from __future__ import annotations
 
 import argparse
@@ -159,6 +159,21 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .report.engine import build_report, summary
+
+    report = build_report(Path(args.out), Path(args.fmu_dir), Path(args.cache), args.only,
+                          args.rerun, Path(args.sections) if args.sections else None)
+    print(summary(report))
+    for outcome in report.sections:
+        if outcome.error:
+            print(f"section {outcome.section.key} failed: {outcome.error.splitlines()[0]}", file=sys.stderr)
+    for broken in report.broken:
+        print(f"section module {broken.module} is broken: {broken.problem.strip().splitlines()[-1]}",
+              file=sys.stderr)
+    return 1 if report.failed else 0
+
+
 def _fmu_dir_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fmu-dir", default=str(default_fmu_dir()),
                    help="where FMUs named without a path are (default %(default)s)")
@@ -228,6 +243,15 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rerun-failed", action="store_true", help="run again the recorded runs that failed or hit the time limit")
     _fmu_dir_argument(p)
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("report", help="run the thesis figures' scenarios and write the HTML report")
+    p.add_argument("--out", default="reports/site", help="site folder (default %(default)s)")
+    p.add_argument("--only", nargs="+", metavar="KEY", help="build only these sections (e.g. fig-4-2)")
+    p.add_argument("--rerun", action="store_true", help="run every scenario again, even if its cached result is up to date")
+    p.add_argument("--cache", default="build/report/runs", help="where the scenario runs are kept (default %(default)s)")
+    p.add_argument("--sections", help="a folder of section modules instead of cosim/report/figures (for tests)")
+    _fmu_dir_argument(p)
+    p.set_defaults(func=cmd_report)
     return parser
 
 

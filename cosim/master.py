@@ -32,6 +32,8 @@ How a run ends (``run.json`` ``status``):
 The result folder (:mod:`cosim.run_folder`) is owned by one run at a time and receives the
 run's ``results.csv`` and ``run.json`` whole when it ends, whatever the status. With a result
 folder the rows are streamed to disk and not kept in memory; ``Result.data`` reads them back.
+``run.json`` ``step_timing`` gives, per instance, the wall time spent inside its fmi2DoStep
+calls (``do_step_s`` [s], timed around each call) and the number of calls (``steps``).
 """
 from __future__ import annotations
 
@@ -90,6 +92,8 @@ class RunningInstance:
     out_values: dict[str, object] = field(default_factory=dict)
     inputs: dict[str, list[int]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
     sources: list[tuple[str, "RunningInstance", str, int, float, float]] = field(default_factory=list)
+    #: [seconds, calls]: wall time spent in this instance's fmi2DoStep and the number of calls
+    step_timing: list = field(default_factory=lambda: [0.0, 0])
 
     def allocate(self) -> None:
         """The output arrays (before the consumers bind to them)."""
@@ -124,6 +128,7 @@ class RunningInstance:
                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
                   if t != "Real" and self.outputs[t]]
         do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
+        clock, timing = time.perf_counter, self.step_timing
 
         def set_inputs(t):
             for dst, j, src, pos in copies:
@@ -135,7 +140,10 @@ class RunningInstance:
                     raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
 
         def step_fmu(t):
+            started = clock()
             status = do_step(c, t, step, 1)
+            timing[0] += clock() - started
+            timing[1] += 1
             if status > warning:
                 if status == discard:
                     self._discarded(sink, t)
@@ -309,6 +317,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             raise
         finally:
             meta["wall_time_s"] = time.perf_counter() - clock
+            meta["step_timing"] = {name: {"do_step_s": s.step_timing[0], "steps": s.step_timing[1]}
+                                   for name, s in instances.items()}
             meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
             unpublished = None
             try:
