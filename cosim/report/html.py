@@ -132,13 +132,15 @@ def _broken(report: ReportOutcome) -> str:
     return f'<section id="broken-sections" class="failure"><h2>Broken section modules</h2>{items}</section>'
 
 
-def page(title: str, body: str, nav: str = "") -> str:
-    """A whole HTML document around ``body`` (already HTML), with the local stylesheet."""
+def page(title: str, body: str, nav: str = "", heading: bool = True) -> str:
+    """A whole HTML document around ``body`` (already HTML), with the local stylesheet;
+    ``heading``: ``title`` as the page's h1 (off when ``body`` brings its own)."""
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">'
             f"<title>{escape(title)}</title>"
             f'<link rel="stylesheet" href="{STYLESHEET}"></head>\n<body>'
-            f"<header><h1>{escape(title)}</h1>{nav}</header>\n<main>\n{body}\n</main></body></html>\n")
+            f"<header>{f'<h1>{escape(title)}</h1>' if heading else ''}{nav}</header>\n"
+            f"<main>\n{body}\n</main></body></html>\n")
 
 
 def _nav(report: ReportOutcome) -> str:
@@ -180,7 +182,7 @@ def back_link() -> str:
 
 
 def write_page(out: Path, p: Page, body: str) -> Path:
-    """Write one page beside the index (``body`` is HTML)."""
+    """Write one page beside the index (``body`` is HTML with its own h1)."""
     path = out / p.file
-    path.write_text(page(p.title, body, back_link()), encoding="utf-8")
+    path.write_text(page(p.title, body, back_link(), heading=False), encoding="utf-8")
     return path
