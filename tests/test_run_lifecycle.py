@@ -66,6 +66,26 @@ def test_input_error_before_the_folder_leaves_it_as_it_was(fmu_paths, tmp_path):
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
 
 
+def test_input_error_into_a_new_folder_leaves_no_folder(fmu_paths, tmp_path):
+    out = tmp_path / "new" / "out"
+    with pytest.raises(InputError):
+        master.run(_sine(fmu_paths).with_overrides(parameters={"ref.A": "loud"}), out)
+    assert not out.exists()
+    master.run(_sine(fmu_paths), out)  # a completed run keeps its folder and lock
+    assert sorted(p.name for p in out.iterdir()) == [".lock", "results.csv", "run.json"]
+
+
+def test_staging_of_a_run_that_no_longer_holds_the_lock_is_removed(fmu_paths, tmp_path):
+    """Another run's .run-<pid> is removed by the run that holds the lock, even when that pid
+    is alive now (a reused pid: here our parent's)."""
+    out = tmp_path / "out"
+    stale = out / f".run-{os.getppid()}"
+    stale.mkdir(parents=True)
+    (stale / "results.csv").write_text("time\n0\n")
+    master.run(_sine(fmu_paths), out)
+    assert not stale.exists() and _meta(out)["status"] == "completed"
+
+
 def test_mixed_folder_is_detected_on_load(fmu_paths, tmp_path):
     out = tmp_path / "out"
     master.run(_sine(fmu_paths), out)
@@ -93,9 +113,9 @@ def _wait_for_rows(folder: Path, proc: subprocess.Popen, rows: int, timeout: flo
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_long_run_interrupted_by_a_signal(fmu_dir, tmp_path, signum):
-    """A 600 s closed loop (four FMUs) stopped by SIGTERM or SIGINT: exit 128 + signal,
+    """A 600 s closed loop (four FMUs) stopped by SIGTERM, SIGINT or SIGHUP: exit 128 + signal,
     run.json says interrupted (not an FMU fault), the CSV holds every row run.json counts,
     nothing is left in the temporary folder; a second run meanwhile is refused."""
     out, private_tmp = tmp_path / "out", tmp_path / "tmp"
