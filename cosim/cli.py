@@ -164,6 +164,9 @@ def cmd_report(args) -> int:
 
     report = build_report(Path(args.out), Path(args.fmu_dir), Path(args.cache), args.only,
                           args.rerun, Path(args.sections) if args.sections else None)
+    for run in {r.name: r for o in report.sections for r in o.runs}.values():
+        how = "failed" if run.error else "reused" if run.reused else "ran"
+        print(f"  scenario {run.name}: {how}, {run.wall_time_s:.1f} s wall")
     print(summary(report))
     for outcome in report.sections:
         if outcome.error:

@@ -106,8 +106,10 @@ def test_cli_exits_non_zero_after_building_a_report_with_a_failure(fmu_dir, tmp_
     result = cosim("report", "--sections", str(_sections_with_failures(tmp_path)), "--fmu-dir",
                    str(fmu_dir), "--out", str(tmp_path / "site"), "--cache", str(tmp_path / "cache"))
     assert result.returncode == 1, result.stderr
-    assert result.stdout.startswith(f"{tmp_path / 'site' / 'index.html'}: 3 sections (2 failed); "
-                                    "scenarios: 1 ran, 0 reused, 1 failed; ")
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("  scenario ") and lines[0].endswith(" s wall")
+    assert lines[-1].startswith(f"{tmp_path / 'site' / 'index.html'}: 3 sections (2 failed); "
+                                "scenarios: 1 ran, 0 reused, 1 failed; ")
     assert "section test-bad-build failed" in result.stderr
     assert (tmp_path / "site" / "index.html").is_file()
 
@@ -122,6 +124,13 @@ def test_cli_only_builds_the_named_section_and_refuses_an_unknown_key(fmu_dir, t
     bad = cosim("report", "--only", "fig-9-9", *common)
     assert bad.returncode == 2
     assert bad.stderr.startswith("cosim: error: --only fig-9-9: no such section; sections are test-")
+
+
+def test_cli_help_lists_the_report_options():
+    result = cosim("report", "--help")
+    assert result.returncode == 0 and result.stdout.startswith("usage: cosim report")
+    for option in ("--out", "--only", "--rerun", "--fmu-dir", "--cache", "--sections"):
+        assert option in result.stdout, option
 
 
 def test_cli_without_built_fmus_says_so_before_running_anything(tmp_path):

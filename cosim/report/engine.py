@@ -67,11 +67,12 @@ def _run_all(names: list[str], cache: Path, fmu_dir: Path, rerun: bool,
     from tqdm import tqdm
 
     runs: dict[str, ScenarioRun] = {}
-    with tqdm(total=len(names), unit="scenario", file=sys.stderr, disable=not show_progress,
+    disable = None if show_progress else True  # None: shown on a terminal only (not in CI logs)
+    with tqdm(total=len(names), unit="scenario", file=sys.stderr, disable=disable,
               position=0) as outer:
         for name in names:
             outer.set_description(Path(name).stem)
-            with tqdm(unit="step", file=sys.stderr, disable=not show_progress, leave=False,
+            with tqdm(unit="step", file=sys.stderr, disable=disable, leave=False,
                       position=1) as inner:
                 def progress(done: int, total: int) -> None:
                     inner.total = total
@@ -121,7 +122,7 @@ def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | No
     sections_dir : Path, optional
         A folder of section modules instead of :mod:`cosim.report.figures`.
     show_progress : bool
-        Progress bars on stderr (scenarios done, steps within a scenario).
+        Progress bars on stderr (scenarios done, steps within a scenario) when it is a terminal.
 
     Raises
     ------
