@@ -21,7 +21,7 @@ How a run ends (``run.json`` ``status``):
 * ``completed``;
 * ``stopped by FMU``: an FMU's fmi2DoStep returned fmi2Discard and reports fmi2Terminated (as
   FMPy, the run ends cleanly at the last communication point);
-* ``interrupted``: SIGINT or SIGTERM, acted on between two steps (:mod:`cosim.interrupts`);
+* ``interrupted``: SIGINT, SIGTERM or SIGHUP, acted on between two steps (:mod:`cosim.interrupts`);
   :class:`cosim.errors.Interrupted` is raised;
 * ``time limit``: the ``deadline`` given to :func:`run` passed (checked between steps);
   :class:`cosim.errors.TimeLimit` is raised;
@@ -32,6 +32,8 @@ How a run ends (``run.json`` ``status``):
 The result folder (:mod:`cosim.run_folder`) is owned by one run at a time and receives the
 run's ``results.csv`` and ``run.json`` whole when it ends, whatever the status. With a result
 folder the rows are streamed to disk and not kept in memory; ``Result.data`` reads them back.
+``run.json`` ``step_timing`` gives, per instance, the wall time spent inside its fmi2DoStep
+calls (``do_step_s`` [s], timed around each call) and the number of calls (``steps``).
 """
 from __future__ import annotations
 
@@ -90,6 +92,8 @@ class RunningInstance:
     out_values: dict[str, object] = field(default_factory=dict)
     inputs: dict[str, list[int]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
     sources: list[tuple[str, "RunningInstance", str, int, float, float]] = field(default_factory=list)
+    #: [seconds, calls]: wall time spent in this instance's fmi2DoStep and the number of calls
+    step_timing: list = field(default_factory=lambda: [0.0, 0])
 
     def allocate(self) -> None:
         """The output arrays (before the consumers bind to them)."""
@@ -124,6 +128,7 @@ class RunningInstance:
                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
                   if t != "Real" and self.outputs[t]]
         do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
+        clock, timing = time.perf_counter, self.step_timing
 
         def set_inputs(t):
             for dst, j, src, pos in copies:
@@ -135,7 +140,10 @@ class RunningInstance:
                     raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
 
         def step_fmu(t):
+            started = clock()
             status = do_step(c, t, step, 1)
+            timing[0] += clock() - started
+            timing[1] += 1
             if status > warning:
                 if status == discard:
                     self._discarded(sink, t)
@@ -228,7 +236,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         raised before any FMU is instantiated.
     RunError
         The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
-        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM,
+        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
         :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
     """
@@ -309,6 +317,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             raise
         finally:
             meta["wall_time_s"] = time.perf_counter() - clock
+            meta["step_timing"] = {name: {"do_step_s": s.step_timing[0], "steps": s.step_timing[1]}
+                                   for name, s in instances.items()}
             meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
             unpublished = None
             try:
@@ -436,12 +446,12 @@ def _initialise(scenario: Scenario, instances: dict[str, RunningInstance], order
         s = instances[inst.name]
         _call(sink, s.name, "fmi2SetupExperiment", lambda: s.fmu.setupExperiment(
             startTime=scenario.start_time, stopTime=scenario.stop_time))
-        _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
-        for var, name, typed in starts[inst.name]:
+        for var, name, typed in starts[inst.name]:  # before initialisation: initial="approx" too
             setter = {"Real": s.fmu.setReal, "Boolean": s.fmu.setBoolean,
                       "Integer": s.fmu.setInteger, "String": s.fmu.setString}[var.type]
             _call(sink, s.name, f"setting {name} = {typed!r}",
                   lambda: setter([var.valueReference], [typed]))
+        _call(sink, s.name, "fmi2EnterInitializationMode", s.fmu.enterInitializationMode)
     _propagate(order, None)  # initial unknowns, in initialisation mode
     for s in order:
         _call(sink, s.name, "fmi2ExitInitializationMode", s.fmu.exitInitializationMode)
@@ -480,20 +490,43 @@ def _publish(publish: list[tuple[RunningInstance, list[Recorded]]], sink: LogSin
             _read_record(r, sink, t)
 
 
-def _schedule(order: list[RunningInstance], record: list[Recorded]):
-    """Per phase k mod L of the base steps (L: lcm of the periods): the instances due (in
-    ``order``), those of them with the base step (their outputs are read right after the
-    step) and the slower instances whose step ends with this base step, each with its
-    recorded variables (read when its outputs are published): an instance with period m
-    steps at the base steps k with k % m == 0 and publishes at those with (k + 1) % m == 0."""
-    cycle = math.lcm(*(s.period for s in order))
-    phases = []
-    for k in range(cycle):
-        due = [s for s in order if k % s.period == 0]
-        phases.append((due, [s for s in due if s.period == 1],
-                       [(s, [r for r in record if r.instance is s]) for s in order
-                        if s.period > 1 and (k + 1) % s.period == 0]))
-    return phases
+#: Up to this many phases (the lcm of the periods) the schedule is computed before the run;
+#: beyond it (coprime periods), each phase pattern is computed when first met.
+MAX_PRECOMPUTED_PHASES = 4096
+
+
+class _Schedule:
+    """Per base step k: the instances due (in ``order``), those of them with the base step
+    (their outputs are read right after the step) and the slower instances whose step ends
+    with this base step, each with its recorded variables (read when its outputs are
+    published): an instance with period m steps at the base steps k with k % m == 0 and
+    publishes at those with (k + 1) % m == 0. The pattern repeats with the lcm L of the
+    periods; for L <= :data:`MAX_PRECOMPUTED_PHASES` every phase is computed at once, else
+    each distinct pattern (at most 3 per distinct period, combined) when first met, so that
+    memory does not grow with L."""
+
+    def __init__(self, order: list[RunningInstance], record: list[Recorded]) -> None:
+        self._order, self._record = order, record
+        self._periods = sorted({s.period for s in order if s.period > 1})
+        self.cycle = math.lcm(*(s.period for s in order))
+        self._phases = ([self._phase(k) for k in range(self.cycle)]
+                        if self.cycle <= MAX_PRECOMPUTED_PHASES else None)
+        self._patterns: dict[tuple[int, ...], tuple] = {}
+
+    def _phase(self, k: int) -> tuple:
+        due = [s for s in self._order if k % s.period == 0]
+        return (due, [s for s in due if s.period == 1],
+                [(s, [r for r in self._record if r.instance is s]) for s in self._order
+                 if s.period > 1 and (k + 1) % s.period == 0])
+
+    def __getitem__(self, k: int) -> tuple:
+        if self._phases is not None:
+            return self._phases[k % self.cycle]
+        key = tuple((k % m == 0) + 2 * ((k + 1) % m == 0) for m in self._periods)
+        phase = self._patterns.get(key)
+        if phase is None:
+            phase = self._patterns[key] = self._phase(k)
+        return phase
 
 
 def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningInstance],
@@ -516,8 +549,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
     keep = rows.append if recorder is None else recorder.write
     keep(_sample(t0, record, sink, fresh=True))
     jacobi = scenario.algorithm == "jacobi"
-    schedule = _schedule(order, record)
-    cycle = len(schedule)
+    schedule = _Schedule(order, record)
     try:
         for k in range(n_steps):
             t = t0 + k * h
@@ -526,7 +558,7 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             if deadline is not None and time.perf_counter() > deadline:
                 raise TimeLimit(f"wall-clock deadline passed at t = {t:.9g} s of "
                                 f"{scenario.stop_time:.9g} s")
-            due, fast, publish = schedule[k % cycle]
+            due, fast, publish = schedule[k]
             if jacobi:
                 for s in due:
                     s.set_inputs(t)
