@@ -19,7 +19,9 @@ gives, with kappa'(x2) = -th2 th3 sin x2 / D12^2 and v = x4 the pseudo-control::
     d/dt x4  = f4(x) + g4(x2) (u + d)                 (second block), f4 = (D12 h1 - D11 h2)/det
 
 kappa is singular where D12 = th2 + th3 cos x2 = 0: the law refuses to run there
-(:func:`check_admissible`). The first block's factorization, with a = g th5 sinc(x1 + x2) / D12::
+(:func:`check_admissible`). The first block's factorization, the project's
+(:func:`first_block_sdc`; the thesis's eq. 4.24 splits the gravity term otherwise:
+:func:`first_block_sdc_eq_4_24`), with a = g th5 sinc(x1 + x2) / D12::
 
     A1(x) = [[0, 0, 1],                                                B1(x2) = [kappa,
              [0, 0, 0],                                                          1,
@@ -96,17 +98,44 @@ def regular_derivative(p: PendubotParameters, x, u: float, d: float = 0.0
     return x3, x4, -h2 / d12 - dkappa(p, x2) * x4 * x4, f4 + i12 * (u + d)
 
 
-def first_block_sdc(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
-    """A1(x), B1(x2) with d/dt x1' = A1 x1' + B1 x4 exactly (module docstring; cf. eq. 4.24)."""
-    x1, x2, x3, x4 = x
+def _first_block_sdc(p: PendubotParameters, x, gravity1: float, gravity2: float
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """A1, B1 with the gravity term g th5 sin(x1 + x2) / D12 of d/dt x3' split as
+    gravity1 x1 + gravity2 x2 [1/s^2]; the rest is shared by both factorizations."""
+    _, x2, x3, x4 = x
     d12 = _d12(p, x2)
     k = kappa(p, x2)
-    a = p.g * p.theta5 * sinc(x1 + x2) / d12
+    coriolis = -p.theta3 * sinc(x2) * (x3 * x3 + k * x4 * x4) / d12
     a1 = np.array([[0.0, 0.0, 1.0],
                    [0.0, 0.0, 0.0],
-                   [a, a - p.theta3 * sinc(x2) * (x3 * x3 + k * x4 * x4) / d12, 0.0]])
+                   [gravity1, gravity2 + coriolis, 0.0]])
     b1 = np.array([[k], [1.0], [-p.mu2 / d12]])
     return a1, b1
+
+
+def first_block_sdc(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
+    """A1(x), B1(x2) with d/dt x1' = A1 x1' + B1 x4 exactly, the project's factorization
+    (module docstring): gravity as a = g th5 sinc(x1 + x2) / D12 in both a31 and a32."""
+    x1, x2 = x[0], x[1]
+    a = p.g * p.theta5 * sinc(x1 + x2) / _d12(p, x2)
+    return _first_block_sdc(p, x, a, a)
+
+
+def first_block_sdc_eq_4_24(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
+    """A1(x), B1(x2) of the thesis's eq. 4.24, errata 25-26 fixed (the thesis's design; its
+    appendix F.1.1 code has another A1, erratum 30): with
+    sin(x1 + x2) = sinc(x1) cos(x2) x1 + cos(x1) sinc(x2) x2::
+
+        a31 = g th5 sinc(x1) cos(x2) / D12
+        a32 = (g th5 cos(x1) - th3 (x3^2 + kappa x4^2)) sinc(x2) / D12      (x3 = q1')
+        a33 = 0,   B1 = (kappa, 1, -mu2 / D12)
+
+    Exact, like :func:`first_block_sdc`, and equal to it at the origin.
+    """
+    x1, x2 = x[0], x[1]
+    d12 = _d12(p, x2)
+    return _first_block_sdc(p, x, p.g * p.theta5 * sinc(x1) * math.cos(x2) / d12,
+                            p.g * p.theta5 * math.cos(x1) * sinc(x2) / d12)
 
 
 def first_block_reference(p: PendubotParameters, chi: float, dchi: float) -> np.ndarray:

@@ -62,6 +62,9 @@ class Evaluation:
     sigma : float or None
         The sliding variable sigma = v* - x4 [rad/s] (eq. 3.59) of the sliding mode, None for
         the other laws.
+    pseudo_control : float or None
+        The sliding mode's pseudo-control v* = x4* [rad/s] (eq. 3.55, Fig. 4.9), the first
+        block's optimal input that sigma compares x4 with; None for the other laws.
     """
 
     u: float
@@ -70,6 +73,7 @@ class Evaluation:
     stage_cost: float
     held: HeldProblem
     sigma: float | None = None
+    pseudo_control: float | None = None
 
 
 class Law(Protocol):
