@@ -247,8 +247,12 @@ class SdreController(UamsSlave):
             self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
         return self._last_u if self.on_failure == 1 else 0.0
 
+    def step_evaluation(self) -> Evaluation | None:
+        """The evaluation fmi2DoStep advances the law with: the one at the present inputs."""
+        return self._evaluate().evaluation
+
     def step(self, t: float, h: float) -> None:
-        evaluation = self._evaluate().evaluation
+        evaluation = self.step_evaluation()
         if self.law is not None and evaluation is not None:
             try:
                 self.law.advance(evaluation, h)
@@ -382,24 +386,60 @@ class SdreIntegralPendubot(SdrePendubot):
 
 class SmcPendubot(SdrePendubot):
     """Optimal sliding-mode tracking controller for the Pendubot (thesis section 3.3, 4.1.5;
-    model: fmus.models.control.sliding_mode): regular form, the SDRE law on the reduced first block
-    (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *, and
-    super-twisting (gains k1, k2 on the normalised sigma' = nu + phi) drives
-    sigma = v* - q2' to zero. Output sigma is the sliding variable."""
+    model: fmus.models.control.sliding_mode): regular form, the SDRE law on the reduced first
+    block (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *
+    (output pseudo_control, Fig. 4.9), and super-twisting (gains k1 on the root term, k2 on
+    the integral) drives the sliding variable sigma = v* - q2' (output sigma, Fig. 4.8) to
+    zero. The redesign's gains act on the normalised sigma' = nu + phi (k1 = 30, k2 = 120).
+
+    fmi2DoStep advances the law with the evaluation whose outputs were last read since the
+    previous step (the tau the plant received), or, if none was read, with the one at the
+    present inputs: in a Gauss-Seidel co-simulation, where the controller receives the
+    plant's state at the end of the step before its fmi2DoStep, the law's update then pairs
+    with the input it gave, as in a sampled-data loop (reports/sliding_band.md)."""
 
     description = __doc__
     law_name = "pendubot_sliding_mode"  # its modes: no preview (fmus.models.control.sliding_mode.MODES)
     default_q, default_r = designs.PENDUBOT_FIRST_BLOCK.q, designs.PENDUBOT_FIRST_BLOCK.r
     output_dependencies = {**SdrePendubot.output_dependencies,
-                           "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr")}
+                           "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr"),
+                           "pseudo_control": ("q1", "q2", "dq1", "dq2", "r", "dr")}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_output("sigma", "rad/s", "sliding variable v* - q2'")
+        self._delivered: _Output | None = None
+        self.real_output("sigma", "rad/s", "sliding variable v* - q2' (eq. 3.59)")
+        self.real_output("pseudo_control", "rad/s",
+                         "pseudo-control v* = q2' *, the first block's optimal input (eq. 3.55)")
         self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
         self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
 
-    sigma = computed(lambda self: self._evaluate().sigma)
+    def _read(self) -> _Output:
+        """The outputs at the present inputs, kept as delivered once the law exists."""
+        output = self._evaluate()
+        if self.law is not None:
+            self._delivered = output
+        return output
+
+    tau = computed(lambda self: self._read().u)
+    controllability = computed(lambda self: self._read().controllability)
+    sigma = computed(lambda self: self._read().sigma)
+    pseudo_control = computed(lambda self: self._pseudo_control())
+
+    def _pseudo_control(self) -> float:
+        """v* of the law's evaluation (0 while no law gives one, as sigma)."""
+        evaluation = self._read().evaluation
+        return 0.0 if evaluation is None else evaluation.pseudo_control
+
+    def initialize(self) -> None:
+        super().initialize()
+        self._delivered = None
+
+    def step_evaluation(self) -> Evaluation | None:
+        """The evaluation of the outputs last read since the previous step, else the one at
+        the present inputs."""
+        delivered, self._delivered = self._delivered, None
+        return super().step_evaluation() if delivered is None else delivered.evaluation
 
     def law_options(self) -> dict:
         return super().law_options() | dict(k1=self.k1, k2=self.k2)
