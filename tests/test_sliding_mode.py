@@ -1,27 +1,37 @@
-"""Optimal sliding-mode tracking of the Pendubot (fmus.models.control.sliding_mode), FMI-free:
-the regular form (fmus.models.regular_form) and its SDC factorization against the plant model, and the closed loop (plant
-integrated with RK4, 1 ms control step, thesis section 4.1.6 scenario) against the SDRE
-tracker on the full state, with and without a 0.1 N m disturbance on tau."""
+"""Optimal sliding-mode tracking of the Pendubot (fmus.models.control.sliding_mode): the regular
+form (fmus.models.regular_form) and both first-block factorizations against the plant model;
+the closed loop FMI-free (plant integrated with RK4, 1 ms control step, thesis section 4.1.6
+scenario) against the SDRE tracker on the full state, with and without a 0.1 N m disturbance
+on tau; the thesis configuration's weights and gains as printed; and the SmcPendubot FMU's
+pseudo-control output, what its fmi2DoStep advances with, and its sliding band in the
+Gauss-Seidel loop (reports/sliding_band.md)."""
 from __future__ import annotations
 
 import cmath
 import functools
 import math
 import os
+import tomllib
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fmus.models import designs, metrics, sdc
+from cosim import master
+from cosim.scenario import SHIPPED, from_dict
+
+from fmus.models import closed_loops, designs, metrics, sdc
 from fmus.models import pendubot as pb
 from fmus.models import regular_form as rf
 from fmus.models.control import sliding_mode as sm
 from fmus.models.control.catalog import LAWS
+from fmus.models.control.configuration import Configuration
 from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure, algebraic_riccati
 from fmus.models.integration import integrate
+from tests.fmi_harness import instance
 
 P = pb.PendubotParameters.appendix_f()
 X0 = pb.X0_4_1_3  # (q1, q2, q1', q2'), section 4.1.6
@@ -95,12 +105,13 @@ def test_regular_form_first_block_does_not_depend_on_u_and_matches_the_plant():
         assert _close([got[3]], [pb.derivative(P, q, u + d, 0.0)[3]])  # second block
 
 
+@pytest.mark.parametrize("factorize", [rf.first_block_sdc, rf.first_block_sdc_eq_4_24], ids=["ours", "eq_4_24"])
 @pytest.mark.parametrize("params", [pb.PendubotParameters.appendix_f(), pb.PendubotParameters.table_4_1()],
                          ids=["theta", "table"])
-def test_first_block_factorization_is_exact(params):
+def test_first_block_factorization_is_exact(params, factorize):
     rng = np.random.default_rng(13)
     for x, u in zip(_states(rng, 10_000), rng.uniform(-3, 3, 10_000)):
-        a1, b1 = rf.first_block_sdc(params, x)
+        a1, b1 = factorize(params, x)
         assert np.all(np.isfinite(a1)) and np.all(np.isfinite(b1))
         got = a1 @ np.array(rf.to_regular(params, x)[:3]) + b1[:, 0] * x[3]
         assert _close(got, _first_block_rate(x, u, params)), x
@@ -278,3 +289,168 @@ def test_sign_conventions_and_admissible_region():
         sm.OptimalSlidingMode(P, k1=-1.0)
     with pytest.raises(ControllerFailure, match="admissible"):
         c.evaluate(np.array([0.0, 2.8, 0.0, 0.0]), still)
+
+
+# --- the thesis's design (configuration THESIS) -------------------------------------------
+
+def test_eq_4_24_factorization_is_the_printed_one_with_errata_25_and_26():
+    """a31, a32, B1 typed from eq. 4.24, with kappa in B1's first entry (erratum 25) and the
+    -th3 kappa x4^2 sinc(x2) / D12 term in a32 (erratum 26); equal to ours at the origin."""
+    p, rng = P, np.random.default_rng(21)
+    th2, th3, th5, g, mu2 = p.theta2, p.theta3, p.theta5, p.g, p.mu2
+    for x1, x2, x3, x4 in rng.uniform(-1.5, 1.5, (200, 4)):
+        d12 = th2 + th3 * math.cos(x2)
+        kappa = -th2 / d12
+        a1, b1 = rf.first_block_sdc_eq_4_24(p, (x1, x2, x3, x4))
+        a31 = math.sin(x1) / x1 * (g * th5 * math.cos(x2) / d12)
+        a32 = math.sin(x2) / x2 * (-th3 * x3 ** 2 / d12 + g * th5 * math.cos(x1) / d12
+                                   - th3 * kappa * x4 ** 2 / d12)
+        assert a1[2, :] == pytest.approx([a31, a32, 0.0], rel=1e-13, abs=1e-15)
+        assert np.array_equal(a1[:2], [[0, 0, 1], [0, 0, 0]])
+        assert b1[:, 0] == pytest.approx([kappa, 1.0, -mu2 / d12], rel=1e-15)
+    origin = np.zeros(4)
+    assert np.allclose(rf.first_block_sdc_eq_4_24(p, origin)[0], rf.first_block_sdc(p, origin)[0], rtol=1e-15)
+
+
+def _thesis_law(**kwargs) -> sm.OptimalSlidingMode:
+    return sm.OptimalSlidingMode(P, configuration=Configuration.THESIS, **kwargs)
+
+
+def test_thesis_weights_and_gains_are_the_printed_ones():
+    """Q(x) of eq. 4.26 (q1 = 100000, q2 = 1/(0.5 |chi_ref - x2| + 1), R = 1) with appendix
+    F.1.1's q3 = 1, and the super-twisting of F.1.1 on the torque:
+    u = -m2 sqrt(|S|) sign(S) + u1, u1' = -m1 sign(S), m1 = 10, m2 = 0.8."""
+    w0, h = 0.05, 1e-3
+    law = _thesis_law(w0=w0)
+    x, chi = np.array([-0.3, 0.3, 0.1, -0.05]), 0.7
+    e = law.evaluate(x, sdc.pendubot_reference(chi, 0.1))
+    assert law.tracker.design.q == (100000.0, 1.0 / (0.5 * abs(chi - 0.3) + 1.0), 1.0)
+    assert law.tracker.design.r == 1.0
+    s = e.sigma
+    assert s == e.pseudo_control - x[3] and abs(s) > 1e-3
+    assert e.u == pytest.approx(-0.8 * math.sqrt(abs(s)) * math.copysign(1.0, s) + w0, rel=1e-14)
+    law.advance(e, h)
+    assert law.w == pytest.approx(w0 - h * 10.0 * math.copysign(1.0, s), rel=1e-15)
+    # the catalog's thesis configuration is this law (its default weights: Q(x))
+    built = LAWS["pendubot_sliding_mode"].build(Mode.ONLINE, configuration=Configuration.THESIS)
+    assert built.weights == sm.THESIS_WEIGHTS and (built.k1, built.k2, built.on_torque) == (0.8, 10.0, True)
+    # the redesign divides by b = D12/det and keeps its constant weights
+    improved = sm.OptimalSlidingMode(P, w0=w0)
+    e = improved.evaluate(x, sdc.pendubot_reference(chi, 0.1))
+    b = -rf.input_gains(P, x[1])[1]
+    assert e.u == pytest.approx((-30.0 * math.sqrt(abs(e.sigma)) * math.copysign(1.0, e.sigma) + w0) / b, rel=1e-14)
+    assert improved.tracker.design == designs.PENDUBOT_FIRST_BLOCK
+
+
+def test_thesis_weights_are_held_over_the_step_with_their_evaluation():
+    """P and z advance with Q(x) of the evaluation advanced, whatever was evaluated since."""
+    x_a, x_b, ref_a = np.array([0.1, -0.1, 0.2, 0.1]), np.array([-0.5, 0.9, 0.0, 0.3]), sdc.pendubot_reference(0.4, 0.2)
+    first, second = _thesis_law(), _thesis_law()
+    first.advance(first.evaluate(x_a, ref_a), 1e-3)
+    e = second.evaluate(x_a, ref_a)
+    second.evaluate(x_b, sdc.pendubot_reference(-0.6, 0.1))  # another Q(x)
+    second.advance(e, 1e-3)
+    assert np.array_equal(first.tracker.p, second.tracker.p) and np.array_equal(first.tracker.z, second.tracker.z)
+    constant = _thesis_law(design=sm.THESIS_WEIGHTS.at(0.0, 0.0))  # q2 = 1 instead of 1/1.25
+    constant.advance(constant.evaluate(x_a, ref_a), 1e-3)
+    assert not np.allclose(constant.tracker.z, first.tracker.z, rtol=1e-6)
+
+
+# --- the FMU: pseudo-control output, and what fmi2DoStep advances with ---------------------
+
+STATE_A = dict(q1=math.pi / 2 - 0.1, q2=0.2, dq1=0.05, dq2=-0.1, r=0.3, dr=0.2)
+STATE_B = dict(q1=math.pi / 2 - 0.12, q2=0.21, dq1=0.02, dq2=-0.05, r=0.31, dr=0.19)
+STATE_C = dict(q1=math.pi / 2 - 0.13, q2=0.22, dq1=0.01, dq2=-0.02, r=0.32, dr=0.18)
+
+
+def _law_at(law, values: dict):
+    q = (values["q1"], values["q2"], values["dq1"], values["dq2"])
+    return law.evaluate(np.array(sdc.pendubot_to_sdc_state(q)), sdc.pendubot_reference(values["r"], values["dr"]))
+
+
+def test_pseudo_control_and_sigma_outputs_are_the_laws(fmu_paths):
+    with instance(fmu_paths["SmcPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.slave.exitInitializationMode()
+        c.set(**STATE_A)
+        v, sigma, tau = c.get("pseudo_control", "sigma", "tau")
+    e = _law_at(LAWS["pendubot_sliding_mode"].build(Mode.ONLINE), STATE_A)
+    assert abs(e.pseudo_control) > 1e-2
+    assert (v, sigma, tau) == pytest.approx((e.pseudo_control, e.sigma, e.u), rel=1e-13)
+    assert sigma == pytest.approx(v - STATE_A["dq2"], rel=1e-13)
+
+
+def test_fmu_step_advances_the_law_with_the_evaluation_it_delivered(fmu_paths):
+    """Outputs read at A, inputs set to B, fmi2DoStep: the law advanced with A's evaluation
+    (the one whose tau was read); with no read since the last step, with the present inputs."""
+    h = 1e-3
+    with instance(fmu_paths["SmcPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        c.slave.exitInitializationMode()
+        c.set(**STATE_A)
+        c.get("tau")
+        c.set(**STATE_B)
+        c.slave.doStep(0.0, h)
+        after_b = c.get("tau", "sigma")  # delivered at B
+        c.set(**STATE_C)
+        c.slave.doStep(h, h)  # advances with B's evaluation; nothing read after it
+        c.set(**STATE_A)
+        c.slave.doStep(2 * h, h)  # advances with A's, the present inputs
+        final = c.get("tau", "sigma")
+    law = LAWS["pendubot_sliding_mode"].build(Mode.ONLINE)
+    law.advance(_law_at(law, STATE_A), h)
+    e_b = _law_at(law, STATE_B)
+    assert after_b == pytest.approx((e_b.u, e_b.sigma), rel=1e-12)
+    law.advance(e_b, h)
+    law.advance(_law_at(law, STATE_A), h)
+    e = _law_at(law, STATE_A)
+    assert final == pytest.approx((e.u, e.sigma), rel=1e-12)
+    # advancing with the evaluation at the inputs fmi2DoStep finds gives another law (so the
+    # comparisons above can fail)
+    other = LAWS["pendubot_sliding_mode"].build(Mode.ONLINE)
+    other.advance(_law_at(other, STATE_B), h)
+    assert _law_at(other, STATE_B).sigma != pytest.approx(e_b.sigma, rel=1e-6)
+
+
+def _band(t: np.ndarray, sigma: np.ndarray, after: float = 0.5) -> float:
+    return float(np.max(np.abs(sigma[t > after])))
+
+
+@pytest.mark.slow
+def test_gauss_seidel_fmu_loop_keeps_the_sampled_data_band(fmu_dir):
+    """The FMU loop (our master, Gauss-Seidel, 1 ms) is the FMI-free sampled-data loop, and
+    its sliding band is the sampled super-twisting's, O(k2 h^2) (reports/sliding_band.md).
+    Were the law advanced with the state of the step's end (the evaluation at the inputs
+    fmi2DoStep finds, held = "end"), the band would be that of the FMI-free held = "end" loop,
+    an O(h) offset: more than 10 times the bound."""
+    stop = 3.0
+    data = tomllib.loads((SHIPPED / "pendubot_sdre.toml").read_text())
+    data["instances"]["controller"]["fmu"] = "SmcPendubot"
+    data["experiment"]["stop_time"] = stop
+    data["record"] = {"variables": ["controller.sigma", "plant.q2"]}
+    d = master.run(from_dict(data, "sliding band", SHIPPED, Path(fmu_dir))).data
+    bound = 8 * sm.DEFAULT_K2 * H ** 2
+    assert _band(d["time"], d["controller.sigma"]) < bound
+    law = LAWS["pendubot_sliding_mode"].build(Mode.ONLINE)
+    rows = closed_loops.run_pendubot_law(law, AMPLITUDE, stop, H, held="start")
+    assert np.max(np.abs(d["plant.q2"][:len(rows)] - rows[:, 3])) < 1e-10
+
+    class Applied:  # sigma of the evaluation whose u the plant receives, per step
+        def __init__(self, law):
+            self.law, self.sigma, self.fresh = law, [], True
+        cost = property(lambda self: self.law.cost)
+
+        def evaluate(self, x, ref, rate=None):
+            e = self.law.evaluate(x, ref, rate)
+            if self.fresh:
+                self.sigma.append(e.sigma)
+                self.fresh = False
+            return e
+
+        def advance(self, e, h):
+            self.law.advance(e, h)
+            self.fresh = True
+
+    end = Applied(LAWS["pendubot_sliding_mode"].build(Mode.ONLINE))
+    closed_loops.run_pendubot_law(end, AMPLITUDE, stop, H, held="end")
+    assert _band(H * np.arange(len(end.sigma)), np.array(end.sigma)) > 10 * bound
