@@ -64,11 +64,12 @@ def test_master_jacobi_equals_libcosim_on_the_four_fmu_loop(fmu_dir):
     assert np.max(np.abs(ours - theirs)) < 1e-12
 
 
-def test_cosimulation_schedule_is_the_plain_loop_holding_the_step_end(fmu_dir):
-    """pendubot_sdre (online mode, Gauss-Seidel) steps the controller FMU after the plant: its
-    P and z advance over [t, t + h] on the state at t + h. The FMI-free loop with that
-    schedule equals the co-simulation to rounding (the controller's tau to the Riccati
-    solve's conditioning); the loop holding the state at t does not."""
+def test_cosimulation_schedule_is_the_sampled_data_loop(fmu_dir):
+    """pendubot_sdre (online mode, Gauss-Seidel) steps the controller FMU after the plant; the
+    FMU advances P and z over [t, t + h] with the evaluation whose tau the plant received (the
+    state at t), not with the state at t + h it finds at fmi2DoStep. The FMI-free sampled-data
+    loop (held = "start") equals the co-simulation to rounding (the controller's tau to the
+    Riccati solve's conditioning); the loop whose update sees the step's end does not."""
     from dataclasses import replace
 
     from cosim.master import run
@@ -78,7 +79,7 @@ def test_cosimulation_schedule_is_the_plain_loop_holding_the_step_end(fmu_dir):
 
     s = scenarios.load(SCENARIOS / "pendubot_sdre.toml", fmu_dir).with_overrides(stop_time=5.0)
     d = run(replace(s, record_interval=None, record=("plant.q1", "plant.q2", "controller.tau"))).data
-    for held, close in (("end", True), ("start", False)):
+    for held, close in (("start", True), ("end", False)):
         rows = run_pendubot_law(LAWS["pendubot_sdre"].build(Mode.ONLINE), 1.2, 5.0, held=held)
         q_err = max(np.max(np.abs(rows[:, 2] - d["plant.q1"][:-1])),
                     np.max(np.abs(rows[:, 3] - d["plant.q2"][:-1])))

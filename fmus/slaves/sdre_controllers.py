@@ -103,6 +103,7 @@ class SdreController(UamsSlave):
         self.law: Law | None = None
         self._provisional_law: Law | None = None
         self._cache: _Output | None = None
+        self._delivered: _Output | None = None  # the outputs last read since the last step
         self._last_u = 0.0
         self._warned = False
         self._diverged: ControllerFailure | None = None
@@ -244,7 +245,7 @@ class SdreController(UamsSlave):
             self.law = self.make_law()
         except ControllerFailure as err:
             raise SlaveError(f"cannot design the controller at the operating point: {err}") from None
-        self._cache = None
+        self._cache = self._delivered = None
 
     def make_law(self) -> Law:
         """The law of the catalog in the current mode, with the current model and parameters."""
@@ -309,9 +310,21 @@ class SdreController(UamsSlave):
             self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
         return self._last_u if self.on_failure == 1 else 0.0
 
+    def _read(self) -> _Output:
+        """The outputs at the present inputs; once the law exists, kept as the ones delivered."""
+        output = self._evaluate()
+        if self.law is not None:
+            self._delivered = output
+        return output
+
     def step_evaluation(self) -> Evaluation | None:
-        """The evaluation fmi2DoStep advances the law with: the one at the present inputs."""
-        return self._evaluate().evaluation
+        """The evaluation fmi2DoStep advances the law with: the one whose outputs were last
+        read since the previous step (the input the plant received over this step), else the
+        one at the present inputs. So the law's update pairs with the input it gave: in a
+        Gauss-Seidel run (plant, then controller) the loop is the sampled-data loop, not one
+        whose update sees the step's end state (reports/sliding_band.md)."""
+        delivered, self._delivered = self._delivered, None
+        return self._evaluate().evaluation if delivered is None else delivered.evaluation
 
     def step(self, t: float, h: float) -> None:
         evaluation = self.step_evaluation()
@@ -326,9 +339,9 @@ class SdreController(UamsSlave):
         self._cache = None
 
     def output_u(self) -> float:
-        return self._evaluate().u
+        return self._read().u
 
-    controllability = computed(lambda self: self._evaluate().controllability)
+    controllability = computed(lambda self: self._read().controllability)
     J = computed(lambda self: self.law.cost if self.law else 0.0)
 
 
@@ -493,22 +506,12 @@ class SmcPendubot(SdrePendubot):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._delivered: _Output | None = None
         self.real_output("sigma", "rad/s", "sliding variable v* - q2' (eq. 3.59)")
         self.real_output("pseudo_control", "rad/s",
                          "pseudo-control v* = q2' *, the first block's optimal input (eq. 3.55)")
         self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
         self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
 
-    def _read(self) -> _Output:
-        """The outputs at the present inputs, kept as delivered once the law exists."""
-        output = self._evaluate()
-        if self.law is not None:
-            self._delivered = output
-        return output
-
-    tau = computed(lambda self: self._read().u)
-    controllability = computed(lambda self: self._read().controllability)
     sigma = computed(lambda self: self._read().sigma)
     pseudo_control = computed(lambda self: self._pseudo_control())
 
@@ -516,16 +519,6 @@ class SmcPendubot(SdrePendubot):
         """v* of the law's evaluation (0 while no law gives one, as sigma)."""
         evaluation = self._read().evaluation
         return 0.0 if evaluation is None else evaluation.pseudo_control
-
-    def initialize(self) -> None:
-        super().initialize()
-        self._delivered = None
-
-    def step_evaluation(self) -> Evaluation | None:
-        """The evaluation of the outputs last read since the previous step, else the one at
-        the present inputs."""
-        delivered, self._delivered = self._delivered, None
-        return super().step_evaluation() if delivered is None else delivered.evaluation
 
     def law_options(self) -> dict:
         return super().law_options() | dict(k1=self.k1, k2=self.k2)
