@@ -142,6 +142,9 @@ def test_safe_modes_hold_or_zero_and_warn(fmu_paths, mode):
         assert math.isfinite(u) and u == (before if mode == 1 else 0.0)
         assert any(s == "WARNING" and "safe mode" in m for _, s, m in c.sink.messages)
         c.slave.doStep(0.0, 1e-3)  # stepping in safe mode is not an error
+        c.set(q1=math.pi / 2 + 0.1, q2=-0.05)  # controllable again: the safe mode holds
+        assert c.get("tau")[0] == (before if mode == 1 else 0.0)
+        assert c.get("controllability")[0] == 0.0
 
 
 def test_diverging_riccati_state_is_an_error(fmu_paths):

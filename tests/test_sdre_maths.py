@@ -219,3 +219,15 @@ def test_the_euler_update_converges_to_the_algebraic_solution_at_a_held_state():
 def test_a_bad_online_update_is_refused_by_name():
     with pytest.raises(ValueError, match=r"online update 'euler2': expected one of 0 \(rk4\), 1 \(euler\)"):
         Tracker(_pendubot, PENDUBOT_DESIGN, online_update="euler2")
+
+
+def test_controllability_of_an_overflowing_pair_is_nan_not_an_error():
+    """A(x) finite but its powers overflowing (a state far out): the measure is NaN, which the
+    laws count as uncontrollable, not a LinAlgError from the SVD."""
+    import math
+
+    from fmus.models.control.riccati import controllability
+
+    a = np.array([[0.0, 1e200], [1e200, 0.0]])
+    assert math.isnan(controllability(a, np.array([[1e200], [1.0]])))
+    assert controllability(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])) == 1.0

@@ -14,7 +14,10 @@ explicitly keeps its value, whether it is set before or after ``configuration``.
 
 Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
 Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
-that holds the last input or outputs zero, with one warning. Non-finite diagnostics are not
+that holds the last input or outputs zero, with one warning. Once entered, the safe mode
+holds until fmi2Reset: a law that failed does not come back by itself (its P and z were not
+advanced over the failure, and the input they would give on its return is not the law's).
+Non-finite diagnostics are not
 covered by the safe modes: like every output of our FMUs (:mod:`fmus.slaves.base`), a
 non-finite e, controllability, J, sigma or Phi makes the call that would return it fail
 with fmi2Error, whatever ``on_failure`` is. A safe mode replaces the input of a law that
@@ -276,6 +279,7 @@ class SdreController(UamsSlave):
                 if self.law is None:
                     return _NO_LAW
                 evaluation, u, measure, sigma = None, self._safe_mode(err), 0.0, 0.0
+                self._diverged = err  # the safe mode holds from now on
             if self.u_max > 0.0:
                 u = min(max(u, -self.u_max), self.u_max)
             output = _Output(u, measure, sigma, evaluation)

@@ -92,11 +92,16 @@ class Design:
 
 def controllability(a: np.ndarray, b: np.ndarray) -> float:
     """Smallest singular value of the controllability matrix [B AB ... A^(n-1)B] with its
-    columns scaled to unit length: 0 for an uncontrollable pair, at most 1."""
+    columns scaled to unit length: 0 for an uncontrollable pair, at most 1; NaN when the
+    matrix is not finite (A(x) or its powers overflowing at a state far out), which the
+    laws treat as uncontrollable."""
     cols = [b[:, 0]]
-    for _ in range(a.shape[0] - 1):
-        cols.append(a @ cols[-1])
-    m = np.column_stack([c / max(np.linalg.norm(c), 1e-300) for c in cols])
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(a.shape[0] - 1):
+            cols.append(a @ cols[-1])
+        m = np.column_stack([c / max(np.linalg.norm(c), 1e-300) for c in cols])
+    if not np.all(np.isfinite(m)):
+        return math.nan
     return float(np.linalg.svd(m, compute_uv=False)[-1])
 
 
