@@ -170,7 +170,9 @@ def cmd_report(args) -> int:
     print(summary(report))
     for outcome in report.sections:
         if outcome.error:
-            print(f"section {outcome.section.key} failed: {outcome.error.splitlines()[0]}", file=sys.stderr)
+            lines = outcome.error.strip().splitlines()
+            print(f"section {outcome.section.key} failed: {lines[0]}"
+                  + (f" ... {lines[-1]}" if len(lines) > 1 else ""), file=sys.stderr)
     for broken in report.broken:
         print(f"section module {broken.module} is broken: {broken.problem.strip().splitlines()[-1]}",
               file=sys.stderr)

@@ -16,7 +16,7 @@ from typing import Sequence
 from cosim.errors import InputError
 
 from . import figures, provenance
-from .html import write_index
+from .html import plural, write_index
 from .outcome import Image, ReportOutcome, SectionOutcome
 from .pages import write_pages
 from .plots import render
@@ -26,21 +26,25 @@ from .section import Section, SectionResult
 FIGURES = "figures"
 
 
-def select(sections: list[Section], only: Sequence[str] | None) -> list[Section]:
+def select(sections: list[Section], only: Sequence[str] | None,
+           broken: Sequence[figures.BrokenModule] = ()) -> list[Section]:
     """The sections whose keys are in ``only`` (all when None or empty).
 
     Raises
     ------
     InputError
-        A key in ``only`` that no section has (the message lists the keys there are).
+        A key in ``only`` that no section has (the message lists the keys there are, and the
+        modules that could not be loaded).
     """
     if not only:
         return sections
     keys = [s.key for s in sections]
     unknown = [k for k in only if k not in keys]
     if unknown:
+        also = "".join(f"; module {b.module} is broken ({b.problem.strip().splitlines()[-1]})"
+                       for b in broken)
         raise InputError(f"--only {' '.join(unknown)}: no such section; sections are "
-                         f"{', '.join(keys) or '(none)'}")
+                         f"{', '.join(keys) or '(none)'}{also}")
     return [s for s in sections if s.key in only]
 
 
@@ -88,6 +92,7 @@ def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Path) ->
     if failed:
         return SectionOutcome(section, mine, error="\n".join(
             f"scenario {r.name} failed: {r.error}" for r in failed))
+    clock = time.perf_counter()
     try:
         result = section.build({r.name: r.result for r in mine})
         if not isinstance(result, SectionResult):
@@ -98,8 +103,8 @@ def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Path) ->
             images.append(Image(plot, svg.relative_to(out).as_posix(), png.relative_to(out).as_posix()))
     except Exception:  # a section's bug shows in its section; the others still build
         return SectionOutcome(section, mine, error=f"build of section {section.key} raised:\n"
-                              + traceback.format_exc())
-    return SectionOutcome(section, mine, result, tuple(images))
+                              + traceback.format_exc(), build_s=time.perf_counter() - clock)
+    return SectionOutcome(section, mine, result, tuple(images), build_s=time.perf_counter() - clock)
 
 
 def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | None = None,
@@ -132,7 +137,7 @@ def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | No
     """
     clock = time.perf_counter()
     found, broken = figures.discover(sections_dir)
-    sections = select(found, only)
+    sections = select(found, only, broken)
     check_fmus_built(sections, fmu_dir)
     names = list(dict.fromkeys(n for s in sections for n in s.scenarios))
     runs = _run_all(names, cache, fmu_dir, rerun, show_progress)
@@ -155,8 +160,8 @@ def summary(report: ReportOutcome) -> str:
     reused = sum(1 for r in unique if r.reused)
     failed_runs = sum(1 for r in unique if r.error)
     failed = sum(1 for o in report.sections if o.error)
-    broken = f", {len(report.broken)} broken section modules" if report.broken else ""
-    count = f"{len(report.sections)} section" + ("" if len(report.sections) == 1 else "s")
+    broken = f", {plural(len(report.broken), 'broken section module')}" if report.broken else ""
+    count = plural(len(report.sections), "section")
     return (f"{report.out / 'index.html'}: {count} ({failed} failed{broken}); "
             f"scenarios: {ran} ran, {reused} reused, {failed_runs} failed; "
             f"{report.wall_time_s:.1f} s")

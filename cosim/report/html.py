@@ -41,7 +41,8 @@ td.number { text-align: right; font-variant-numeric: tabular-nums; white-space: 
 """
 
 
-def _count(n: int, word: str) -> str:
+def plural(n: int, word: str) -> str:
+    """``"1 section"``, ``"2 sections"``."""
     return f"{n} {word}" + ("" if n == 1 else "s")
 
 
@@ -89,7 +90,7 @@ def _section(outcome: SectionOutcome) -> str:
     s = outcome.section
     parts = [f'<section id="{escape(s.key)}" class="figure-section">',
              f"<h2>{escape(s.figures)}</h2>",
-             f'<p class="caption">Thesis caption: {escape(s.caption)}</p>', _runs(outcome)]
+             f'<p class="caption">Thesis caption: “{escape(s.caption)}”</p>', _runs(outcome)]
     if outcome.error:
         parts.append(f'<div class="failure"><p>This section could not be built.</p>'
                      f"<pre>{escape(outcome.error)}</pre></div>")
@@ -118,6 +119,9 @@ def _provenance(report: ReportOutcome) -> str:
         for run in outcome.runs:
             how = "failed" if run.error else "reused" if run.reused else "ran"
             rows.append((f"wall time of {run.name}", f"{run.wall_time_s:.2f} s ({how})"))
+    for outcome in report.sections:
+        rows.append((f"build time of section {outcome.section.key}",
+                     f"{outcome.build_s:.2f} s (its build and plots)"))
     rows.append(("wall time of the report", f"{report.wall_time_s:.1f} s"))
     body = "".join(f"<tr><td>{escape(k)}</td><td>{escape(str(v))}</td></tr>" for k, v in rows)
     return ('<section id="provenance"><h2>Provenance</h2>'
@@ -161,7 +165,7 @@ def _summary(report: ReportOutcome) -> str:
     text = ", ".join(f"{n} {v}" for v, n in counts.items())
     missing = "".join(f"<p>{escape(str(p.source))} was not found: no {escape(p.title)} page.</p>"
                       for p in report.pages if p.missing)
-    return (f'<p class="summary">{_count(len(report.sections), "section")}; claims: {text}; '
+    return (f'<p class="summary">{plural(len(report.sections), "section")}; claims: {text}; '
             f"{failed} failed.</p>{missing}")
 
 

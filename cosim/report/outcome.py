@@ -22,13 +22,15 @@ class Image:
 @dataclass(frozen=True)
 class SectionOutcome:
     """One section: its scenario runs, what ``build`` returned and the images, or why it
-    failed (``error``: the failed runs' messages or ``build``'s traceback)."""
+    failed (``error``: the failed runs' messages or ``build``'s traceback); ``build_s``: the
+    wall time [s] of ``build`` and the drawing of its plots."""
 
     section: Section
     runs: tuple[ScenarioRun, ...]
     result: SectionResult | None = None
     images: tuple[Image, ...] = ()
     error: str | None = None
+    build_s: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 A line plot draws all its curves on one axis (a reference and the response together, as the
 thesis's figures do), with a legend and a grid; a map plot draws its :class:`MapData` as a
-coloured field with a colour bar (logarithmic colours when ``log``). Axis labels are the
+coloured field with a colour bar (logarithmic colours when ``log``), rasterized inside the SVG. Axis labels are the
 plot's own, checked to carry units when the plot was made (:mod:`cosim.report.section`).
 """
 from __future__ import annotations
@@ -21,6 +21,9 @@ from .section import Plot, SectionError  # noqa: E402
 
 #: Figure size [inch] and PNG resolution [dots per inch].
 SIZE, DPI = (7.0, 3.6), 110
+#: Colours of the curves drawn over a map whose style names none (they stand out on viridis).
+MAP_LINE_COLOURS = ("white", "red", "black", "magenta")
+_COLOUR_LETTERS = set("bgrcmykw")  # matplotlib's one-letter colours in a format string
 
 
 def _draw_lines(ax, plot: Plot) -> None:
@@ -43,12 +46,15 @@ def _draw_map(fig, ax, plot: Plot) -> None:
         z = np.where(z > 0, z, np.nan)
     mesh = ax.pcolormesh(np.asarray(m.x, dtype=float), np.asarray(m.y, dtype=float), z,
                          shading="auto", norm=norm, cmap="viridis")
+    mesh.set_rasterized(True)  # one image in the SVG, not a path per cell (megabytes, seams)
     fig.colorbar(mesh, ax=ax, label=m.z_label)
-    for curve in plot.curves:  # lines over the map (a path, a boundary)
+    colours = iter(MAP_LINE_COLOURS * len(plot.curves))
+    for curve in plot.curves:  # lines over the map (a path, a boundary), in contrasting colours
+        extra = {} if set(curve.style) & _COLOUR_LETTERS else {"color": next(colours)}
         ax.plot(np.asarray(curve.x, dtype=float), np.asarray(curve.y, dtype=float),
-                curve.style, label=curve.label, color="white", linewidth=1.2)
-    if plot.curves:
-        ax.legend(loc="best", fontsize="small")
+                curve.style, label=curve.label, linewidth=1.2, **extra)
+    if plot.curves:  # a grey legend box shows white and black entries alike
+        ax.legend(loc="best", fontsize="small", facecolor="0.7", framealpha=0.9)
 
 
 def render(plot: Plot, folder: Path, stem: str) -> tuple[Path, Path]:
@@ -64,7 +70,7 @@ def render(plot: Plot, folder: Path, stem: str) -> tuple[Path, Path]:
         ax.set_xlabel(plot.x_label)
         ax.set_ylabel(plot.y_label)
         svg, png = folder / f"{stem}.svg", folder / f"{stem}.png"
-        fig.savefig(svg, metadata={"Date": None})  # no date: the same plot gives the same file
+        fig.savefig(svg, dpi=DPI, metadata={"Date": None})  # no date: same plot, same file
         fig.savefig(png, dpi=DPI)
     finally:
         plt.close(fig)
