@@ -28,6 +28,13 @@ from cosim.report.section import Section
 SCENARIO = str(Path(__file__).with_name("bad.toml"))
 SECTION = Section("test-bad-scenario", "Bad scenario", "c", 0.7, (SCENARIO,), lambda r: None)
 """,
+    # a scenario that starts and fails: the plant refuses a negative pendulum mass
+    "bad_run.py": """
+from pathlib import Path
+from cosim.report.section import Section
+SCENARIO = str(Path(__file__).with_name("bad_run.toml"))
+SECTION = Section("test-bad-run", "Bad run", "c", 0.75, (SCENARIO,), lambda r: None)
+""",
     # a section whose build raises
     "bad_build.py": """
 from cosim.report.section import Section
@@ -45,6 +52,9 @@ def _sections_with_failures(tmp_path: Path) -> Path:
         (folder / name).write_text(text)
     bad = (folder / "short_loop.toml").read_text().replace('"controller.u"]', '"controller.u", "plant.no_such_output"]')
     (folder / "bad.toml").write_text(bad)
+    bad_run = (folder / "short_loop.toml").read_text().replace('fmu = "RotaryPendulum"',
+                                                               'fmu = "RotaryPendulum"\nparameters = { mp = -1.0 }')
+    (folder / "bad_run.toml").write_text(bad_run)
     return folder
 
 
@@ -98,8 +108,10 @@ def test_a_failing_scenario_or_build_shows_in_its_section_and_the_rest_still_bui
     assert by_key[GOOD_KEY].error is None and len(by_key[GOOD_KEY].images) == 3
     assert "no_such_output" in by_key["test-bad-scenario"].error
     assert "this build fails on purpose" in by_key["test-bad-build"].error
+    assert by_key["test-bad-run"].error.startswith("scenario ") and "RunError" in by_key["test-bad-run"].error
+    assert "mp" in by_key["test-bad-run"].error
     index = (tmp_path / "site" / "index.html").read_text()
-    assert index.count('class="failure"') == 2 and "no_such_output" in index
+    assert index.count('class="failure"') == 3 and "no_such_output" in index
 
 
 def test_cli_exits_non_zero_after_building_a_report_with_a_failure(fmu_dir, tmp_path):
@@ -108,8 +120,8 @@ def test_cli_exits_non_zero_after_building_a_report_with_a_failure(fmu_dir, tmp_
     assert result.returncode == 1, result.stderr
     lines = result.stdout.splitlines()
     assert lines[0].startswith("  scenario ") and lines[0].endswith(" s wall")
-    assert lines[-1].startswith(f"{tmp_path / 'site' / 'index.html'}: 3 sections (2 failed); "
-                                "scenarios: 1 ran, 0 reused, 1 failed; ")
+    assert lines[-1].startswith(f"{tmp_path / 'site' / 'index.html'}: 4 sections (3 failed); "
+                                "scenarios: 1 ran, 0 reused, 2 failed; ")
     assert "section test-bad-build failed" in result.stderr
     assert (tmp_path / "site" / "index.html").is_file()
 
