@@ -107,6 +107,19 @@ def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Path) ->
     return SectionOutcome(section, mine, result, tuple(images), build_s=time.perf_counter() - clock)
 
 
+def _build_all(sections: list[Section], runs: dict[str, ScenarioRun], out: Path,
+               show_progress: bool) -> tuple[SectionOutcome, ...]:
+    from tqdm import tqdm
+
+    outcomes = []
+    with tqdm(sections, unit="section", file=sys.stderr,
+              disable=None if show_progress else True) as bar:
+        for section in bar:
+            bar.set_description(section.key)
+            outcomes.append(_build_section(section, runs, out))
+    return tuple(outcomes)
+
+
 def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | None = None,
                  rerun: bool = False, sections_dir: Path | None = None,
                  show_progress: bool = True) -> ReportOutcome:
@@ -127,7 +140,8 @@ def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | No
     sections_dir : Path, optional
         A folder of section modules instead of :mod:`cosim.report.figures`.
     show_progress : bool
-        Progress bars on stderr (scenarios done, steps within a scenario) when it is a terminal.
+        Progress bars on stderr when it is a terminal: scenarios done and steps within a
+        scenario, then sections built.
 
     Raises
     ------
@@ -142,7 +156,7 @@ def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | No
     names = list(dict.fromkeys(n for s in sections for n in s.scenarios))
     runs = _run_all(names, cache, fmu_dir, rerun, show_progress)
     shutil.rmtree(out / FIGURES, ignore_errors=True)
-    outcomes = tuple(_build_section(s, runs, out) for s in sections)
+    outcomes = _build_all(sections, runs, out, show_progress)
     out.mkdir(parents=True, exist_ok=True)
     pages = write_pages(out)
     report = ReportOutcome(out, outcomes, tuple(broken), pages, provenance.commit(),
