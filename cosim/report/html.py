@@ -72,7 +72,7 @@ def _runs(outcome: SectionOutcome) -> str:
     items = []
     for run in outcome.runs:
         how = ("failed" if run.error else "reused from the cache" if run.reused else "ran")
-        items.append(f"<code>{escape(run.name)}</code> ({how}, {run.wall_time_s:.1f} s wall)")
+        items.append(f"<code>{escape(Path(run.name).stem)}</code> ({how}, {run.wall_time_s:.1f} s wall)")
     return f'<p class="runs">Scenarios: {", ".join(items)}.</p>'
 
 
@@ -115,10 +115,10 @@ def _provenance(report: ReportOutcome) -> str:
     rows = [("commit", report.commit.describe())]
     rows += [(k, v) for k, v in report.machine.items()]
     rows += [(f"version of {k}", v) for k, v in report.versions.items()]
-    for outcome in report.sections:
-        for run in outcome.runs:
-            how = "failed" if run.error else "reused" if run.reused else "ran"
-            rows.append((f"wall time of {run.name}", f"{run.wall_time_s:.2f} s ({how})"))
+    for run in {r.name: r for o in report.sections for r in o.runs}.values():
+        how = ("until it failed" if run.error else "when it ran (reused from the cache)"
+               if run.reused else "(ran now)")
+        rows.append((f"wall time of {run.name}", f"{run.wall_time_s:.2f} s {how}"))
     for outcome in report.sections:
         rows.append((f"build time of section {outcome.section.key}",
                      f"{outcome.build_s:.2f} s (its build and plots)"))

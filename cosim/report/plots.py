@@ -7,6 +7,7 @@ plot's own, checked to carry units when the plot was made (:mod:`cosim.report.se
 """
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -23,15 +24,21 @@ from .section import Plot, SectionError  # noqa: E402
 SIZE, DPI = (7.0, 3.6), 110
 #: Colours of the curves drawn over a map whose style names none (they stand out on viridis).
 MAP_LINE_COLOURS = ("white", "red", "black", "magenta")
+#: Characters per line of a plot's title (longer ones wrap) and the most curves whose legend
+#: goes inside the axis (more go below it).
+TITLE_WIDTH, LEGEND_INSIDE_MAX = 60, 3
 _COLOUR_LETTERS = set("bgrcmykw")  # matplotlib's one-letter colours in a format string
 
 
-def _draw_lines(ax, plot: Plot) -> None:
+def _draw_lines(fig, ax, plot: Plot) -> None:
     for curve in plot.curves:
         ax.plot(np.asarray(curve.x, dtype=float), np.asarray(curve.y, dtype=float),
                 curve.style, label=curve.label, linewidth=1.2)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
+    if len(plot.curves) > LEGEND_INSIDE_MAX:  # below the axis, not over the curves
+        fig.legend(loc="outside lower center", ncols=2, fontsize="small")
+    else:
+        ax.legend(loc="best", fontsize="small")
 
 
 def _draw_map(fig, ax, plot: Plot) -> None:
@@ -65,8 +72,8 @@ def render(plot: Plot, folder: Path, stem: str) -> tuple[Path, Path]:
         if plot.kind == "map":
             _draw_map(fig, ax, plot)
         else:
-            _draw_lines(ax, plot)
-        ax.set_title(plot.title)
+            _draw_lines(fig, ax, plot)
+        ax.set_title(textwrap.fill(plot.title, TITLE_WIDTH))
         ax.set_xlabel(plot.x_label)
         ax.set_ylabel(plot.y_label)
         svg, png = folder / f"{stem}.svg", folder / f"{stem}.png"
