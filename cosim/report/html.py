@@ -161,12 +161,13 @@ def _summary(report: ReportOutcome) -> str:
     for o in report.sections:
         for claim in (o.result.claims if o.result else ()):
             counts[claim.verdict] += 1
-    failed = sum(1 for o in report.sections if o.error)
+    failed = [o.section for o in report.sections if o.error]
+    links = ", ".join(f'<a href="#{escape(f.key)}">{escape(f.figures)}</a>' for f in failed)
     text = ", ".join(f"{n} {v}" for v, n in counts.items())
     missing = "".join(f"<p>{escape(str(p.source))} was not found: no {escape(p.title)} page.</p>"
                       for p in report.pages if p.missing)
     return (f'<p class="summary">{plural(len(report.sections), "section")}; claims: {text}; '
-            f"{failed} failed.</p>{missing}")
+            f"{plural(len(failed), 'section')} failed{': ' + links if failed else ''}.</p>{missing}")
 
 
 def write_index(report: ReportOutcome) -> Path:
