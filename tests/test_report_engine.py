@@ -196,3 +196,10 @@ def test_tracking_metrics_without_step_timing_give_nan_time(tmp_path):
     r.metadata.clear()
     row = tracking_metrics(r, 0.0, "plant.y", 0.5, "ctl.u", None)
     assert math.isnan(row["controller time per step [us]"]) and "final cost J [-]" not in row
+
+
+def test_cache_folders_of_shipped_names_and_of_paths(tmp_path):
+    from cosim.report.runner import folder_name
+    assert folder_name("rip_sdre") == "rip_sdre"
+    one, two = tmp_path / "a" / "loop.toml", tmp_path / "b" / "loop.toml"
+    assert folder_name(str(one)).startswith("loop-") and folder_name(str(one)) != folder_name(str(two))

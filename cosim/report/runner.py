@@ -1,8 +1,9 @@
 """The scenarios a report needs, run through :func:`cosim.master.run` into a cache folder.
 
-Each scenario runs into ``<cache>/<name>/`` (a result folder of :mod:`cosim.run_folder`). A
-run is reused when its key matches and it ended ``completed`` or ``stopped by FMU``; a run
-that failed, was interrupted, or whose key differs (stale) is run again. The key
+Each scenario runs into ``<cache>/<name>/`` (a result folder of :mod:`cosim.run_folder`;
+:func:`folder_name`). A run is reused when its key matches and it ended ``completed`` or
+``stopped by FMU``; a run that failed, was interrupted, or whose key differs (stale) is run
+again. The key
 (:func:`run_key`) is the SHA-256 of the resolved scenario (:func:`cosim.results.scenario_dict`
 with each FMU path replaced by the FMU file's SHA-256), of every FMU file's SHA-256, and of
 the package's version and commit; it is written to ``<cache>/<name>/report-key.txt`` once the
@@ -41,6 +42,16 @@ class ScenarioRun:
     reused: bool
     wall_time_s: float
     error: str | None = None
+
+
+def folder_name(name: str) -> str:
+    """The cache folder of scenario ``name``: a shipped scenario's name, or for a path its
+    file's stem and the start of the SHA-256 of its absolute path (two files of one stem in
+    different folders do not share a folder)."""
+    path = Path(name)
+    if not path.suffix and not path.exists():
+        return name
+    return f"{path.stem}-{hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:8]}"
 
 
 def run_key(loaded: scenarios.Scenario) -> str:
@@ -94,14 +105,14 @@ def _reusable(folder: Path, key: str) -> Result | None:
 
 def run_scenario(name: str, cache: Path, fmu_dir: Path, rerun: bool = False,
                  progress: Callable[[int, int], None] | None = None) -> ScenarioRun:
-    """Run scenario ``name`` (a shipped name or a path) into ``cache/<stem>``, or reuse it.
+    """Run scenario ``name`` (a shipped name or a path) into its cache folder, or reuse it.
 
     Parameters
     ----------
     name : str
         What :func:`cosim.scenario.find` accepts.
     cache : Path
-        The cache folder; the run goes to ``cache/<scenario file stem>``.
+        The cache folder; the run goes to ``cache/<folder_name(name)>``.
     fmu_dir : Path
         Where FMUs named without a path are.
     rerun : bool
@@ -119,7 +130,7 @@ def run_scenario(name: str, cache: Path, fmu_dir: Path, rerun: bool = False,
     from cosim.errors import Interrupted
 
     clock = time.perf_counter()
-    folder = cache / Path(name).stem
+    folder = cache / folder_name(name)
     try:
         loaded = scenarios.load(scenarios.find(name), fmu_dir)
         key = run_key(loaded)
