@@ -41,7 +41,8 @@ td.number { text-align: right; font-variant-numeric: tabular-nums; white-space: 
 """
 
 
-def _count(n: int, word: str) -> str:
+def plural(n: int, word: str) -> str:
+    """``"1 section"``, ``"2 sections"``."""
     return f"{n} {word}" + ("" if n == 1 else "s")
 
 
@@ -71,7 +72,7 @@ def _runs(outcome: SectionOutcome) -> str:
     items = []
     for run in outcome.runs:
         how = ("failed" if run.error else "reused from the cache" if run.reused else "ran")
-        items.append(f"<code>{escape(run.name)}</code> ({how}, {run.wall_time_s:.1f} s wall)")
+        items.append(f"<code>{escape(Path(run.name).stem)}</code> ({how}, {run.wall_time_s:.1f} s wall)")
     return f'<p class="runs">Scenarios: {", ".join(items)}.</p>'
 
 
@@ -89,7 +90,7 @@ def _section(outcome: SectionOutcome) -> str:
     s = outcome.section
     parts = [f'<section id="{escape(s.key)}" class="figure-section">',
              f"<h2>{escape(s.figures)}</h2>",
-             f'<p class="caption">Thesis caption: {escape(s.caption)}</p>', _runs(outcome)]
+             f'<p class="caption">Thesis caption: “{escape(s.caption)}”</p>', _runs(outcome)]
     if outcome.error:
         parts.append(f'<div class="failure"><p>This section could not be built.</p>'
                      f"<pre>{escape(outcome.error)}</pre></div>")
@@ -114,10 +115,13 @@ def _provenance(report: ReportOutcome) -> str:
     rows = [("commit", report.commit.describe())]
     rows += [(k, v) for k, v in report.machine.items()]
     rows += [(f"version of {k}", v) for k, v in report.versions.items()]
+    for run in {r.name: r for o in report.sections for r in o.runs}.values():
+        how = ("until it failed" if run.error else "when it ran (reused from the cache)"
+               if run.reused else "(ran now)")
+        rows.append((f"wall time of {run.name}", f"{run.wall_time_s:.2f} s {how}"))
     for outcome in report.sections:
-        for run in outcome.runs:
-            how = "failed" if run.error else "reused" if run.reused else "ran"
-            rows.append((f"wall time of {run.name}", f"{run.wall_time_s:.2f} s ({how})"))
+        rows.append((f"build time of section {outcome.section.key}",
+                     f"{outcome.build_s:.2f} s (its build and plots)"))
     rows.append(("wall time of the report", f"{report.wall_time_s:.1f} s"))
     body = "".join(f"<tr><td>{escape(k)}</td><td>{escape(str(v))}</td></tr>" for k, v in rows)
     return ('<section id="provenance"><h2>Provenance</h2>'
@@ -157,12 +161,13 @@ def _summary(report: ReportOutcome) -> str:
     for o in report.sections:
         for claim in (o.result.claims if o.result else ()):
             counts[claim.verdict] += 1
-    failed = sum(1 for o in report.sections if o.error)
+    failed = [o.section for o in report.sections if o.error]
+    links = ", ".join(f'<a href="#{escape(f.key)}">{escape(f.figures)}</a>' for f in failed)
     text = ", ".join(f"{n} {v}" for v, n in counts.items())
     missing = "".join(f"<p>{escape(str(p.source))} was not found: no {escape(p.title)} page.</p>"
                       for p in report.pages if p.missing)
-    return (f'<p class="summary">{_count(len(report.sections), "section")}; claims: {text}; '
-            f"{failed} failed.</p>{missing}")
+    return (f'<p class="summary">{plural(len(report.sections), "section")}; claims: {text}; '
+            f"{plural(len(failed), 'section')} failed{': ' + links if failed else ''}.</p>{missing}")
 
 
 def write_index(report: ReportOutcome) -> Path:
