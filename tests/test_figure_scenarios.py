@@ -139,11 +139,12 @@ def test_section_builds_finite_plots_on_real_runs(section, short_runs):
 def test_pendubot_sections_plot_both_configurations_and_the_reference(short_runs):
     out = fig_4_2.SECTION.build({n: short_runs[n] for n in fig_4_2.SECTION.scenarios})
     link2 = next(p for p in out.plots if p.name == "link2")
-    assert [c.label for c in link2.curves] == ["reference chi_ref", "thesis configuration",
-                                               "improved configuration"]
+    labels = [c.label.split(" (law lost at")[0] for c in link2.curves]
+    assert labels == ["reference chi_ref", "thesis configuration", "improved configuration"]
     d = short_runs["fig_4_2_thesis"].data
     assert np.array_equal(link2.curves[0].y, d["reference.r"])
-    assert np.array_equal(link2.curves[1].y, d["plant.q2"])
+    shown = len(link2.curves[1].y)  # the whole run, or up to the law's loss
+    assert np.array_equal(link2.curves[1].y, d["plant.q2"][:shown])
 
 
 # -- the sections' measures on hand-made signals -------------------------------------

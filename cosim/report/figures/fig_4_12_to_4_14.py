@@ -28,7 +28,7 @@ from cosim.report.section import Claim, Curve, Plot, Section, SectionResult
 from cosim.results import Result
 
 from .fig_4_2 import (TRANSIENT, TRACKING_RMS, behaviour_verdict, law_lost_at, law_text, mode_text, named,
-                     rms, start_value)
+                     response_curve, rms, start_value)
 
 THESIS, IMPROVED = "fig_4_12_to_4_14_thesis", "fig_4_12_to_4_14_improved"
 #: (scenario, configuration label, curve style), the thesis's first.
@@ -99,15 +99,15 @@ def _plot(name: str, title: str, y_label: str, results: Mapping[str, Result], si
         d = results[THESIS].data
         curves.append(Curve("reference chi_ref (eq. 4.29)", d["time"], d["reference.r"], ":"))
     for scenario, label, style in RUNS:
-        d = results[scenario].data
-        curves.append(Curve(f"{label} configuration", d["time"], d[signal], style))
+        r = results[scenario]
+        curves.append(response_curve(f"{label} configuration", r, "controller", r.data[signal], style))
     return Plot(name, title, "time [s]", y_label, tuple(curves))
 
 
 def plots(results: Mapping[str, Result]) -> tuple[Plot, ...]:
     """Fig. 4.12 (arm and reference), 4.13 (pendulum), 4.14 (commanded and applied voltage)."""
-    applied = tuple(Curve(f"applied (after the amplifier's limit), {label} configuration",
-                          results[s].data["time"], results[s].data["motor.V_applied"], ":")
+    applied = tuple(response_curve(f"applied (after the amplifier's limit), {label} configuration",
+                                   results[s], "controller", results[s].data["motor.V_applied"], ":")
                     for s, label, _ in RUNS)
     commanded = _plot("voltage", "", "V [V]", results, "controller.V").curves
     return (

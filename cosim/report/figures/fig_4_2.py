@@ -78,6 +78,18 @@ def mode_text(result: Result, controller: str) -> str:
     return MODES[int(start_value(result, controller, "mode"))]
 
 
+def response_curve(label: str, result: Result, controller: str, values: np.ndarray, style: str) -> Curve:
+    """A response against time, cut where ``controller`` lost its law (:func:`law_lost_at`;
+    the label then says when): after that the plant falls and its angles dwarf the other
+    curves on the axis."""
+    t = result.data["time"]
+    lost = law_lost_at(result, controller)
+    if lost is None:
+        return Curve(label, t, values, style)
+    shown = t <= lost
+    return Curve(f"{label} (law lost at {lost:g} s)", t[shown], np.asarray(values)[shown], style)
+
+
 def behaviour_verdict(holds: bool) -> str:
     """The verdict of a claim the thesis states in words only (its figures have no data).
 
@@ -195,7 +207,7 @@ def _plot(name: str, title: str, y_label: str, results: Mapping[str, Result], si
         curves.append(Curve("reference chi_ref", d["time"], d["reference.r"], ":"))
     for scenario, label, style in RUNS:
         r = results[scenario]
-        curves.append(Curve(f"{label} configuration", r.data["time"], signal(r), style))
+        curves.append(response_curve(f"{label} configuration", r, "controller", signal(r), style))
     return Plot(name, title, "time [s]", y_label, tuple(curves))
 
 

@@ -28,7 +28,7 @@ from cosim.results import Result
 
 from . import fig_4_2
 from .fig_4_2 import (TRANSIENT, behaviour_verdict, describe, law_text, metrics_row, mode_text, named,
-                     start_value, window)
+                     response_curve, start_value, window)
 
 THESIS, IMPROVED = "fig_4_4_to_4_9_thesis", "fig_4_4_to_4_9_improved"
 #: (scenario, its Fig. 4.2 counterpart, configuration label, curve style), the thesis's first.
@@ -91,8 +91,8 @@ def largest_torque_step(result: Result, controller: str, after: float) -> float:
 
 def _curves(results: Mapping[str, Result], signals, loops=LOOPS) -> tuple[Curve, ...]:
     """A curve of ``signals(result, plant, controller)`` per configuration and loop."""
-    return tuple(Curve(f"{name}, {label} configuration", results[s].data["time"],
-                       signals(results[s], plant, controller), style)
+    return tuple(response_curve(f"{name}, {label} configuration", results[s], controller,
+                                signals(results[s], plant, controller), style)
                  for s, _, label, style in RUNS for plant, controller, name in loops)
 
 
