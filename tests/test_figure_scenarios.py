@@ -153,7 +153,7 @@ def _result(columns: dict[str, np.ndarray], parameters: dict[str, dict] | None =
     names = list(columns)
     data = np.rec.fromarrays([np.asarray(columns[n], dtype=float) for n in names], names=names)
     instances = [{"name": k, "parameters": v} for k, v in (parameters or {}).items()]
-    return Result(data, {"scenario": {"instances": instances}})
+    return Result(data, {"scenario": {"instances": instances}, "status": "completed"})
 
 
 def test_law_lost_at_is_the_first_zero_controllability():
@@ -178,6 +178,9 @@ def test_tracking_numbers_and_criterion():
     assert not fig_4_2.tracks(n | {"upright": 0.06})
     assert not fig_4_2.tracks(n | {"rms": 0.31})
     assert not fig_4_2.tracks(n | {"kept": False})
+    failed = Result(r.data, r.metadata | {"status": "failed"})
+    assert not fig_4_2.tracking_numbers(failed, "plant", "controller")["kept"]
+    assert fig_4_2.law_text(failed, "controller") == "law kept to 10 s, run failed at 10 s"
 
 
 def test_reaching_time_is_where_sigma_stays_in_the_band():

@@ -122,25 +122,34 @@ def rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(values)))) if values.size else math.nan
 
 
+def completed(result: Result) -> bool:
+    """Whether the run reached its stop time (run.json ``status``; a failed run's result holds
+    what was recorded until it failed)."""
+    return result.metadata.get("status") == "completed"
+
+
 def law_text(result: Result, controller: str) -> str:
-    """"the law kept to T s" or "the law lost at T s (safe mode)"."""
+    """What became of ``controller``'s law: "law kept to T s", "law lost at T s (safe mode)",
+    and ", run <status> at T s" for a run that did not complete."""
     lost = law_lost_at(result, controller)
     end = float(result.data["time"][-1])
-    return f"law kept to {end:g} s" if lost is None else f"law lost at {lost:g} s (safe mode)"
+    text = f"law kept to {end:g} s" if lost is None else f"law lost at {lost:g} s (safe mode)"
+    return text if completed(result) else f"{text}, run {result.metadata.get('status')} at {end:g} s"
 
 
 def tracking_numbers(result: Result, plant: str, controller: str) -> dict[str, float | bool]:
     """The numbers the tracking claims are judged by, after :data:`TRANSIENT`.
 
     Keys: ``amplitude`` A [rad], ``rms`` and ``max`` of chi - q2 [rad], ``upright`` (largest
-    |q1 + q2 - pi/2| [rad]), ``kept`` (the law ran to the end, :func:`law_lost_at`).
+    |q1 + q2 - pi/2| [rad]), ``kept`` (the law ran to the end of a completed run,
+    :func:`law_lost_at`, :func:`completed`).
     """
     after = window(result, TRANSIENT)
     error = link2_error(result, plant)[after]
     return {"amplitude": float(start_value(result, "reference", "A")),
             "rms": rms(error), "max": float(np.max(np.abs(error))) if error.size else math.nan,
             "upright": float(np.max(np.abs(upright_deviation(result, plant)[after]))) if error.size else math.nan,
-            "kept": law_lost_at(result, controller) is None}
+            "kept": law_lost_at(result, controller) is None and completed(result)}
 
 
 def tracks(numbers: Mapping[str, float | bool]) -> bool:
