@@ -188,17 +188,24 @@ def test_reaching_time_is_where_sigma_stays_in_the_band():
     band = 0.1 * 1.2 * 0.2  # 10 % of A omega
     sigma = np.array([1.0, -0.5, 0.03, 0.01, -0.02, 0.0, 0.01, -0.01])  # last exit at t = 1.0
     ref = {"reference": {"A": 1.2, "omega": 0.2}}
-    t_s, b = fig_4_4_to_4_9.reaching_time(_result({"time": t, "smc.sigma": sigma}, ref))
-    assert (t_s, b) == (pytest.approx(1.5), pytest.approx(band))
+    law = {"smc.controllability": np.full_like(t, 0.1)}
+    t_s, b, top = fig_4_4_to_4_9.sliding(_result({"time": t, "smc.sigma": sigma} | law, ref))
+    assert (t_s, b, top) == (pytest.approx(1.5), pytest.approx(band), pytest.approx(0.02))
     never = sigma.copy()
     never[-1] = 0.5
-    assert fig_4_4_to_4_9.reaching_time(_result({"time": t, "smc.sigma": never}, ref))[0] is None
+    assert fig_4_4_to_4_9.sliding(_result({"time": t, "smc.sigma": never} | law, ref))[0] is None
+    # the safe mode's sigma = 0 (from t = 1.5 s, the law lost) does not count as sliding
+    lost = {"smc.controllability": np.where(t < 1.5, 0.1, 0.0)}
+    stopped = np.r_[1.0, -0.5, 0.03, np.zeros(5)]  # outside the band at t = 1.0 s, the last sample with the law
+    assert fig_4_4_to_4_9.sliding(_result({"time": t, "smc.sigma": stopped} | lost, ref))[0] is None
 
 
 def test_largest_torque_step_relative_to_its_range():
     t = np.arange(5) * 0.01
-    r = _result({"time": t, "smc.tau": [9.0, 0.0, 0.5, 1.0, 2.0]})
+    r = _result({"time": t, "smc.tau": [9.0, 0.0, 0.5, 1.0, 2.0], "smc.controllability": np.full(5, 0.1)})
     assert fig_4_4_to_4_9.largest_torque_step(r, "smc", 0.005) == pytest.approx(1.0 / 2.0)
+    lost = _result({"time": t, "smc.tau": [9.0, 0.0, 0.5, 0.0, 0.0], "smc.controllability": [0.1, 0.1, 0.1, 0.0, 0.0]})
+    assert fig_4_4_to_4_9.largest_torque_step(lost, "smc", 0.005) == pytest.approx(1.0)  # 0 -> 0.5, range 0.5
 
 
 def test_levels_and_sine_pieces_of_the_reference():

@@ -68,6 +68,14 @@ def law_lost_at(result: Result, controller: str) -> float | None:
     return float(data["time"][lost[0]]) if lost.size else None
 
 
+def law_running(result: Result, controller: str) -> np.ndarray:
+    """The samples recorded before ``controller`` lost its law (all of them if it kept it): a
+    controller in its safe mode outputs zeros, which no measure of the law should see."""
+    t = result.data["time"]
+    lost = law_lost_at(result, controller)
+    return np.ones(t.shape, dtype=bool) if lost is None else t < lost
+
+
 def named(label: str) -> str:
     """"thesis configuration", or another one named as not the thesis's."""
     return "thesis configuration" if label == "thesis" else f"{label} configuration (not the thesis's)"

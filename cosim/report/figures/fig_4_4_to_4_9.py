@@ -12,9 +12,10 @@ Measures, each with the window it is taken over:
 
 * transient: the largest |chi - q2| [rad] over t <= :data:`~fig_4_2.TRANSIENT`;
 * reaching time t_s [s]: the first recorded time from which |sigma| stays within the band
-  :data:`SLIDING_BAND` x A omega (A omega the reference's largest rate) to the end of the run;
+  :data:`SLIDING_BAND` x A omega (A omega the reference's largest rate) to the end of the run
+  (or to the loss of the law: a controller in its safe mode outputs sigma = 0);
 * smoothness of the torque: the largest change of tau between two recorded samples (10 ms)
-  after t_s, as a fraction of tau's peak-to-peak range after t_s.
+  after t_s while the law ran, as a fraction of tau's peak-to-peak range there.
 """
 from __future__ import annotations
 
@@ -27,8 +28,8 @@ from cosim.report.section import Claim, Curve, Plot, Section, SectionResult
 from cosim.results import Result
 
 from . import fig_4_2
-from .fig_4_2 import (TRANSIENT, behaviour_verdict, describe, law_text, metrics_row, mode_text, named,
-                     response_curve, start_value, window)
+from .fig_4_2 import (TRANSIENT, behaviour_verdict, describe, law_running, law_text, metrics_row, mode_text,
+                     named, response_curve, start_value, window)
 
 THESIS, IMPROVED = "fig_4_4_to_4_9_thesis", "fig_4_4_to_4_9_improved"
 #: (scenario, its Fig. 4.2 counterpart, configuration label, curve style), the thesis's first.
@@ -68,22 +69,25 @@ def transient_peak(result: Result, plant: str) -> float:
     return float(np.max(np.abs(fig_4_2.link2_error(result, plant)[early])))
 
 
-def reaching_time(result: Result) -> tuple[float | None, float]:
-    """t_s [s] (None if |sigma| never stays within the band to the end) and the band [rad/s]."""
+def sliding(result: Result) -> tuple[float | None, float, float]:
+    """(t_s [s], the band [rad/s], max |sigma| from t_s on [rad/s]) over the samples while the
+    sliding mode's law ran (:func:`~fig_4_2.law_running`); t_s is None (and the maximum NaN)
+    if |sigma| leaves the band at the last of them."""
     d = result.data
     band = SLIDING_BAND * abs(start_value(result, "reference", "A") * start_value(result, "reference", "omega"))
-    outside = np.flatnonzero(np.abs(d["smc.sigma"]) > band)
-    if outside.size == 0:
-        return float(d["time"][0]), band
-    if outside[-1] + 1 >= d.size:
-        return None, band
-    return float(d["time"][outside[-1] + 1]), band
+    running = law_running(result, SMC[1])
+    t, sigma = d["time"][running], np.abs(d["smc.sigma"][running])
+    outside = np.flatnonzero(sigma > band)
+    first = 0 if outside.size == 0 else outside[-1] + 1
+    if first >= t.size:
+        return None, band, math.nan
+    return float(t[first]), band, float(np.max(sigma[first:]))
 
 
 def largest_torque_step(result: Result, controller: str, after: float) -> float:
-    """The largest |tau(t_k+1) - tau(t_k)| over t_k > after, as a fraction of tau's
-    peak-to-peak range there (NaN when fewer than two samples)."""
-    tau = result.data[f"{controller}.tau"][window(result, after)]
+    """The largest |tau(t_k+1) - tau(t_k)| over t_k > after while the law ran, as a fraction
+    of tau's peak-to-peak range there (NaN with fewer than two samples or a constant tau)."""
+    tau = result.data[f"{controller}.tau"][window(result, after) & law_running(result, controller)]
     if tau.size < 2 or np.ptp(tau) == 0.0:
         return math.nan
     return float(np.max(np.abs(np.diff(tau))) / np.ptp(tau))
@@ -193,19 +197,18 @@ def claims(results: Mapping[str, Result]) -> tuple[Claim, ...]:
              f"{fig_4_2.UPRIGHT_BOUND:g} rad of the constraint after {TRANSIENT:g} s (the tracking "
              "range study's bound); the thesis gives no number.")))
     # Fig. 4.8: sigma reaches 0 after a reaching time
-    reach = {label: reaching_time(results[s]) for s, _, label, _ in RUNS}
-    t_s, band = reach["thesis"]
+    reach = {label: sliding(results[s]) for s, _, label, _ in RUNS}
+    t_s, band, _ = reach["thesis"]
     reached = t_s is not None and t_s <= TRANSIENT and _numbers(thesis, SMC)["kept"]
     out.append(Claim(
         thesis_says=("Fig. 4.8: sigma reaches sigma = 0 after a reaching time t_s and the system "
                      "stays on the manifold from there on (section 4.1.6)"),
         we_measured="; ".join(
             f"{named(label)}: "
-            + (f"|sigma| <= {b:.3g} rad/s from t_s = {t:.3g} s on, max |sigma| after t_s "
-               f"{float(np.max(np.abs(results[s].data['smc.sigma'][window(results[s], t)]), initial=0.0)):.3g} rad/s"
-               if t is not None else f"|sigma| leaves the band {b:.3g} rad/s up to the end")
+            + (f"|sigma| <= {b:.3g} rad/s from t_s = {t:.3g} s on, max |sigma| after t_s {top:.3g} rad/s"
+               if t is not None else f"|sigma| outside the band {b:.3g} rad/s at the end")
             + f" ({law_text(results[s], SMC[1])})"
-            for (s, _, label, _), (t, b) in zip(RUNS, reach.values())),
+            for (s, _, label, _), (t, b, top) in zip(RUNS, reach.values())),
         verdict=behaviour_verdict(reached),
         why=(f"In kind when the thesis configuration keeps its law and |sigma| stays within "
              f"{100 * SLIDING_BAND:g} % of the reference's largest rate ({band:.3g} rad/s) from some "
@@ -233,7 +236,7 @@ def build(results: Mapping[str, Result]) -> SectionResult:
     """Plots of Figs. 4.4-4.9, metrics per configuration and controller, the claims."""
     rows = []
     for s, _, label, _ in RUNS:
-        t_s, _ = reaching_time(results[s])
+        t_s = sliding(results[s])[0]
         for plant, controller, _ in LOOPS:
             rows.append(metrics_row(results[s], label, controller_text(results[s], controller),
                                     plant, controller)
