@@ -164,14 +164,15 @@ def claims(results: Mapping[str, Result]) -> tuple[Claim, ...]:
                          f"here at the figures' amplitude A = {a:g} rad ({math.degrees(a):.1f} deg), {loop[2]}"),
             we_measured=(f"{named('thesis')}: {describe(ours, thesis, loop[1])}. "
                          f"{named('improved')}: {describe(theirs, improved, loop[1])}"),
-            verdict="reproduced" if fig_4_2.tracks(ours) else "not reproduced",
-            why=(f"Reproduced when the thesis configuration tracks A = {a:g} rad by the project's "
-                 f"criterion (law kept, |q1 + q2 - pi/2| < {fig_4_2.UPRIGHT_BOUND:g} rad and rms error "
-                 f"< {100 * fig_4_2.TRACKING_RMS:g} % of A after {TRANSIENT:g} s); the whole range is "
-                 "the tracking-range table's.")))
+            verdict=behaviour_verdict(fig_4_2.tracks(ours)),
+            why=(f"In kind when the thesis configuration tracks the figures' A = {a:g} rad by the "
+                 f"project's criterion (law kept, |q1 + q2 - pi/2| < {fig_4_2.UPRIGHT_BOUND:g} rad and "
+                 f"rms error < {100 * fig_4_2.TRACKING_RMS:g} % of A after {TRANSIENT:g} s): one case "
+                 "inside the claimed range, whose whole extent is the tracking-range table's.")))
     # section 4.1.6: the sliding mode reduces the transient
     peaks = {label: (transient_peak(results[s], INTEGRAL[0]), transient_peak(results[s], SMC[0]))
              for s, _, label, _ in RUNS}
+    both_kept = all(_numbers(thesis, loop)["kept"] for loop in LOOPS)
     out.append(Claim(
         thesis_says=("'with the optimal sliding modes there exists a reduction in the transient "
                      "effect, in comparison with the nonlinear optimal control with integral "
@@ -180,9 +181,9 @@ def claims(results: Mapping[str, Result]) -> tuple[Claim, ...]:
             f"{named(label)}: largest "
             f"|chi - q2| over t <= {TRANSIENT:g} s {p_smc:.3g} rad (sliding mode) against "
             f"{p_int:.3g} rad (integral action)" for label, (p_int, p_smc) in peaks.items()),
-        verdict=behaviour_verdict(peaks["thesis"][1] < peaks["thesis"][0]),
-        why=(f"In kind when the thesis configuration's sliding mode has the smaller largest "
-             f"error over the first {TRANSIENT:g} s; the thesis gives no number.")))
+        verdict=behaviour_verdict(both_kept and peaks["thesis"][1] < peaks["thesis"][0]),
+        why=(f"In kind when both thesis-configuration laws are kept and the sliding mode has the "
+             f"smaller largest error over the first {TRANSIENT:g} s; the thesis gives no number.")))
     # Fig. 4.5: link 1 fulfils the natural steady-state constraint
     ups = {label: (_numbers(results[s], INTEGRAL), _numbers(results[s], SMC)) for s, _, label, _ in RUNS}
     out.append(Claim(
