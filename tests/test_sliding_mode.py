@@ -368,16 +368,32 @@ def _law_at(law, values: dict):
     return law.evaluate(np.array(sdc.pendubot_to_sdc_state(q)), sdc.pendubot_reference(values["r"], values["dr"]))
 
 
-def test_pseudo_control_and_sigma_outputs_are_the_laws(fmu_paths):
+@pytest.mark.parametrize("configuration", list(Configuration), ids=lambda c: c.label)
+def test_pseudo_control_and_sigma_outputs_are_the_laws(fmu_paths, configuration):
     with instance(fmu_paths["SmcPendubot"]) as c:
         c.slave.enterInitializationMode()
+        c.set(configuration=configuration.value)
         c.slave.exitInitializationMode()
         c.set(**STATE_A)
         v, sigma, tau = c.get("pseudo_control", "sigma", "tau")
-    e = _law_at(LAWS["pendubot_sliding_mode"].build(Mode.ONLINE), STATE_A)
+    e = _law_at(LAWS["pendubot_sliding_mode"].build(Mode.ONLINE, configuration=configuration), STATE_A)
     assert abs(e.pseudo_control) > 1e-2
     assert (v, sigma, tau) == pytest.approx((e.pseudo_control, e.sigma, e.u), rel=1e-13)
     assert sigma == pytest.approx(v - STATE_A["dq2"], rel=1e-13)
+
+
+@pytest.mark.parametrize("configuration, explicit, gains", [
+    (Configuration.THESIS, {}, (0.8, 10.0)), (Configuration.IMPROVED, {}, (30.0, 120.0)),
+    (Configuration.THESIS, {"k1": 2.0}, (2.0, 10.0)), (Configuration.IMPROVED, {"k2": 7.0}, (30.0, 7.0))])
+@pytest.mark.parametrize("order", ["gains first", "configuration first"])
+def test_fmu_gains_follow_the_configuration_unless_set_explicitly(fmu_paths, configuration, explicit, gains, order):
+    with instance(fmu_paths["SmcPendubot"]) as c:
+        c.slave.enterInitializationMode()
+        settings = [explicit, {"configuration": configuration.value}]
+        for values in (settings if order == "gains first" else settings[::-1]):
+            c.set(**values)
+        c.slave.exitInitializationMode()
+        assert tuple(c.get("k1", "k2")) == gains
 
 
 def test_fmu_step_advances_the_law_with_the_evaluation_it_delivered(fmu_paths):

@@ -476,7 +476,11 @@ class SmcPendubot(SdrePendubot):
     block (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *
     (output pseudo_control, Fig. 4.9), and super-twisting (gains k1 on the root term, k2 on
     the integral) drives the sliding variable sigma = v* - q2' (output sigma, Fig. 4.8) to
-    zero. The redesign's gains act on the normalised sigma' = nu + phi (k1 = 30, k2 = 120).
+    zero. configuration: 0 = thesis (A1 of eq. 4.24, Q(x) of eq. 4.26 / F.1.1, which
+    Q1..Q3, R replace only when set explicitly, gains on the torque: k1 = 0.8, k2 = 10 as
+    F.1.1 applies them, Euler update), 1 = improved (the default: the redesign's A1, Q1..Q3 =
+    2000, 1, 10, gains on the normalised sigma' = nu + phi: k1 = 30, k2 = 120, RK4); k1 and k2
+    follow the configuration unless set explicitly.
 
     fmi2DoStep advances the law with the evaluation whose outputs were last read since the
     previous step (the tau the plant received), or, if none was read, with the one at the
@@ -497,8 +501,12 @@ class SmcPendubot(SdrePendubot):
         self.real_output("sigma", "rad/s", "sliding variable v* - q2' (eq. 3.59)")
         self.real_output("pseudo_control", "rad/s",
                          "pseudo-control v* = q2' *, the first block's optimal input (eq. 3.55)")
-        self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
-        self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
+        self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma) "
+                            "(thesis: on the torque [N.m.(s/rad)^1/2]; improved: on sigma' [rad^1/2/s^3/2]; "
+                            "default: the configuration's)", POSITIVE, self.followers.on_set("k1"))
+        self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma) "
+                            "(thesis: on the torque [N.m/s]; improved: on sigma' [rad/s^3]; default: the "
+                            "configuration's)", POSITIVE, self.followers.on_set("k2"))
 
     def _read(self) -> _Output:
         """The outputs at the present inputs, kept as delivered once the law exists."""
@@ -526,6 +534,10 @@ class SmcPendubot(SdrePendubot):
         the present inputs."""
         delivered, self._delivered = self._delivered, None
         return super().step_evaluation() if delivered is None else delivered.evaluation
+
+    def configured_values(self) -> dict:
+        k1, k2 = sm.GAINS[Configuration(self.configuration)]
+        return super().configured_values() | {"k1": k1, "k2": k2}
 
     def law_options(self) -> dict:
         return super().law_options() | dict(k1=self.k1, k2=self.k2)
