@@ -43,8 +43,8 @@ def states(n: int) -> np.ndarray:
     return np.column_stack([-chi + 0.01, chi, -0.24 * np.cos(0.2 * t), 0.24 * np.cos(0.2 * t)])
 
 
-#: The laws timed in both configurations (the thesis's sliding mode is its helper's to add).
-CONFIGURED_LAWS = ("pendubot_sdre", "pendubot_sdre_integral", "rip_sdre")
+#: The laws timed in both configurations.
+CONFIGURED_LAWS = ("pendubot_sdre", "pendubot_sdre_integral", "pendubot_sliding_mode", "rip_sdre")
 
 
 def step_cost(entry: LawEntry, xs: np.ndarray, mode: Mode, **build) -> float:
