@@ -103,6 +103,32 @@ STATE: tuple[StateVariable, ...] = (
 INITIAL_STATE: dict[str, Param] = initial_state(STATE, X0_4_1_3)
 
 
+def grouped_parameters(m1: float, m2: float, l1: float, lc1: float, lc2: float, I1: float,
+                       I2: float) -> dict[str, float]:
+    """th1..th5 of eq. (2.41) from masses [kg], lengths [m] and centroidal inertias [kg m^2]:
+    th1 = m1 lc1^2 + m2 l1^2 + I1, th2 = m2 lc2^2 + I2, th3 = m2 l1 lc2 [kg m^2],
+    th4 = m1 lc1 + m2 l1, th5 = m2 lc2 [kg m]."""
+    return dict(theta1=m1 * lc1 ** 2 + m2 * l1 ** 2 + I1, theta2=m2 * lc2 ** 2 + I2,
+                theta3=m2 * l1 * lc2, theta4=m1 * lc1 + m2 * l1, theta5=m2 * lc2)
+
+
+def inertia_positive_definite(theta1: float, theta2: float, theta3: float) -> bool:
+    """True when D(q) of eq. (2.41) is positive definite at every q2 (th1, th2 > 0 given):
+    th1 th2 > th3^2."""
+    return theta1 * theta2 > theta3 ** 2
+
+
+def positive_definite_expected(product: float) -> str:
+    """What a valid theta3 is, given ``product`` = th1 th2 [kg^2 m^4]."""
+    return (f"theta3^2 < theta1*theta2 = {product!r} "
+            "(otherwise the inertia matrix D(q) is not positive definite)")
+
+
+def within_link_expected(link: int, length: float) -> str:
+    """What a valid lc<link> is, given the link's length [m]."""
+    return f"a centre of mass within link {link} (lc{link} <= l{link} = {length!r})"
+
+
 @dataclass(frozen=True)
 class PendubotParameters:
     """Grouped parameters th1..th5 [kg m^2, kg m^2, kg m^2, kg m, kg m], friction, gravity.
@@ -122,11 +148,9 @@ class PendubotParameters:
 
     def __post_init__(self) -> None:
         check_all(THETA_RULES, self.__dict__)
-        if self.theta1 * self.theta2 <= self.theta3 ** 2:
-            raise ParameterError(
-                "theta3", self.theta3,
-                f"theta3^2 < theta1*theta2 = {self.theta1 * self.theta2!r} "
-                "(otherwise the inertia matrix D(q) is not positive definite)")
+        if not inertia_positive_definite(self.theta1, self.theta2, self.theta3):
+            raise ParameterError("theta3", self.theta3,
+                                 positive_definite_expected(self.theta1 * self.theta2))
 
     @classmethod
     def from_physical(cls, m1: float, m2: float, l1: float, l2: float, lc1: float,
@@ -137,12 +161,10 @@ class PendubotParameters:
                       mu1=mu1, mu2=mu2, g=g)
         check_all(PHYSICAL_RULES, values)
         if lc1 > l1:
-            raise ParameterError("lc1", lc1, f"a centre of mass within link 1 (lc1 <= l1 = {l1!r})")
+            raise ParameterError("lc1", lc1, within_link_expected(1, l1))
         if lc2 > l2:
-            raise ParameterError("lc2", lc2, f"a centre of mass within link 2 (lc2 <= l2 = {l2!r})")
-        return cls(theta1=m1 * lc1 ** 2 + m2 * l1 ** 2 + I1, theta2=m2 * lc2 ** 2 + I2,
-                   theta3=m2 * l1 * lc2, theta4=m1 * lc1 + m2 * l1, theta5=m2 * lc2,
-                   mu1=mu1, mu2=mu2, g=g)
+            raise ParameterError("lc2", lc2, within_link_expected(2, l2))
+        return cls(**grouped_parameters(m1, m2, l1, lc1, lc2, I1, I2), mu1=mu1, mu2=mu2, g=g)
 
     @classmethod
     def table_4_1(cls) -> "PendubotParameters":

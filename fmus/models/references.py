@@ -70,9 +70,17 @@ def schedule_4_29(t: float) -> tuple[float, float]:
     index = bisect.bisect_right(_STARTS_4_29, t) - 1
     piece = SCHEDULE_4_29[max(index, 0)]
     r, dr = _piece_value(piece, t)
-    if index > 0 and t == piece.start and _piece_value(SCHEDULE_4_29[index - 1], t)[0] != r:
+    # t >= piece.start here, so t <= piece.start means t is the breakpoint (a comparison that
+    # a symbolic t can branch on, unlike ==); the jump test needs only the table
+    if index > 0 and t <= piece.start and _is_jump(index):
         dr = 0.0
     return r, dr
+
+
+def _is_jump(index: int) -> bool:
+    """True when r429 is discontinuous at the start of piece ``index`` (> 0)."""
+    start = SCHEDULE_4_29[index].start
+    return _piece_value(SCHEDULE_4_29[index - 1], start)[0] != _piece_value(SCHEDULE_4_29[index], start)[0]
 
 
 #: The default level changes of the steps-and-ramps source, each (time [s], level [rad]); their

@@ -80,6 +80,25 @@ STATE: tuple[StateVariable, ...] = (
 INITIAL_STATE: dict[str, Param] = initial_state(STATE, X0_4_2_1)
 
 
+#: What a valid Jr is when D(q) is singular (the refusal of :class:`RotaryPendulumParameters`).
+SINGULAR_EXPECTED = ("Jr > 0 or Jp > 0 (with Jr = Jp = 0 the inertia matrix D(q) is singular "
+                     "at alpha = 0, not positive definite)")
+
+
+def grouped_inertias(mp: float, Lr: float, Lp: float, Jr: float,
+                     Jp: float) -> tuple[float, float, float, float, float]:
+    """De1..De5 of eq. (2.45): De1 = mp Lr^2 + Jr, De2 = mp Lp^2 / 4, De3 = mp Lp Lr / 2,
+    De4 = De2 + Jp [kg m^2], De5 = mp Lp / 2 [kg m]."""
+    d2 = 0.25 * mp * Lp ** 2
+    return mp * Lr ** 2 + Jr, d2, 0.5 * mp * Lp * Lr, d2 + Jp, 0.5 * mp * Lp
+
+
+def inertia_positive_definite(d1: float, d2: float, d3: float, d4: float, d5: float) -> bool:
+    """True when D(q) is positive definite at every alpha: its determinant, smallest at
+    alpha = 0, De1 De4 - De3^2 exceeds 1e-12 De1 De4 (a relative margin for round-off)."""
+    return d1 * d4 - d3 * d3 > 1e-12 * d1 * d4
+
+
 @dataclass(frozen=True)
 class RotaryPendulumParameters:
     """Pendulum mass mp [kg], arm and pendulum lengths Lr, Lp [m], inertias Jr (arm about the
@@ -102,16 +121,10 @@ class RotaryPendulumParameters:
 
     def __post_init__(self) -> None:
         check_all(RULES, self.__dict__)
-        d1 = self.mp * self.Lr ** 2 + self.Jr
-        d2 = 0.25 * self.mp * self.Lp ** 2
-        d3 = 0.5 * self.mp * self.Lp * self.Lr
-        d4 = d2 + self.Jp
-        d5 = 0.5 * self.mp * self.Lp
-        if d1 * d4 - d3 * d3 <= 1e-12 * d1 * d4:
-            raise ParameterError(
-                "Jr", self.Jr, "Jr > 0 or Jp > 0 (with Jr = Jp = 0 the inertia matrix D(q) "
-                "is singular at alpha = 0, not positive definite)")
-        object.__setattr__(self, "deltas", (d1, d2, d3, d4, d5))
+        deltas = grouped_inertias(self.mp, self.Lr, self.Lp, self.Jr, self.Jp)
+        if not inertia_positive_definite(*deltas):
+            raise ParameterError("Jr", self.Jr, SINGULAR_EXPECTED)
+        object.__setattr__(self, "deltas", deltas)
 
     @classmethod
     def table_4_3(cls) -> "RotaryPendulumParameters":
