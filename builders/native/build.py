@@ -1,0 +1,89 @@
+"""Build native FMUs: generate the model file, compile it with the runtime, pack the FMU.
+
+For each FMU of :data:`builders.native.specs.NATIVE_MODELS`, ``build/native/<Name>.fmu``
+holds modelDescription.xml (:mod:`builders.native.model_description`),
+``binaries/linux64/<Name>.so``, ``binaries/win64/<Name>.dll`` when mingw-w64 is installed
+(else the build says it skips win64 and why) and the C sources under ``sources/``.
+"""
+from __future__ import annotations
+
+import hashlib
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from typing import Callable
+
+from .compiler import RUNTIME, WIN64_COMPILER, compile_library, linux64, win64
+from .generator import generate, slave_variables
+from .model_description import native_description
+from .specs import NATIVE_MODELS
+
+RUNTIME_SOURCES = ("uams_runtime.c", "uams_runtime.h")
+MODEL_SOURCE = "model.c"
+_GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
+
+
+class NativeBuildError(RuntimeError):
+    """A native build cannot be made (unknown FMU name); the message says which."""
+
+
+def _guid(model_source: str) -> str:
+    """A GUID fixed by the generated model and the runtime (same sources, same GUID)."""
+    digest = hashlib.sha256(model_source.encode())
+    for name in RUNTIME_SOURCES:
+        digest.update((RUNTIME / name).read_bytes())
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, digest.hexdigest())) + "}"
+
+
+def model_source(name: str) -> tuple[str, str, object]:
+    """(C source of the model file, GUID, slave instance) of the native FMU ``name``."""
+    try:
+        model = NATIVE_MODELS[name]()
+    except KeyError:
+        raise NativeBuildError(f"no native build of {name!r}; native FMUs: "
+                               f"{', '.join(NATIVE_MODELS)}") from None
+    guid = _guid(generate(model, _GUID_PLACEHOLDER))
+    _, slave = slave_variables(model)
+    return generate(model, guid), guid, slave
+
+
+def build_native_fmu(name: str, out_dir: Path, note: Callable[[str], None] = print) -> Path:
+    """Build ``out_dir/<name>.fmu`` (native) and return its path; ``note`` receives what
+    was skipped (win64 without mingw-w64)."""
+    source, guid, slave = model_source(name)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target_path = out_dir / f"{name}.fmu"
+    sources = [MODEL_SOURCE, *RUNTIME_SOURCES]
+    with tempfile.TemporaryDirectory(prefix=f"uams_native_{name}_") as tmp:
+        tmp = Path(tmp)
+        (tmp / MODEL_SOURCE).write_text(source)
+        c_files = [tmp / MODEL_SOURCE, RUNTIME / "uams_runtime.c"]
+        binaries = {}
+        for target in (linux64(), win64()):
+            if target is None:
+                note(f"{name}: binaries/win64 skipped: {WIN64_COMPILER} is not on PATH "
+                     "(Debian: apt-get install gcc-mingw-w64-x86-64)")
+                continue
+            library = tmp / f"{name}-{target.platform}{target.suffix}"
+            binaries[f"binaries/{target.platform}/{name}{target.suffix}"] = compile_library(
+                target, c_files, library)
+        partial = target_path.with_suffix(".fmu.partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+            fmu.writestr("modelDescription.xml", native_description(slave, guid, sources))
+            for arcname, path in binaries.items():
+                fmu.write(path, arcname)
+            fmu.writestr(f"sources/{MODEL_SOURCE}", source)
+            for runtime_file in RUNTIME_SOURCES:
+                fmu.write(RUNTIME / runtime_file, f"sources/{runtime_file}")
+        partial.replace(target_path)
+    return target_path
+
+
+def build_all_native(out_dir: Path, names: list[str] | None = None,
+                     note: Callable[[str], None] = lambda text: print(text, file=sys.stderr)
+                     ) -> list[Path]:
+    """Build every native FMU (or ``names``) into ``out_dir``; their paths."""
+    return [build_native_fmu(name, out_dir, note) for name in (names or list(NATIVE_MODELS))]

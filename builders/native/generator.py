@@ -1,0 +1,285 @@
+"""Print the C model file of a native FMU from its :class:`~builders.native.specs.NativeModel`.
+
+The file defines ``UAMS_MODEL`` for the runtime (``runtime/uams_runtime.h``): the variable
+table of the Python FMU's slave (names, types, causalities, units and start values, in its
+value-reference order), the parameter rules (each rule's ``ok`` traced into a C condition,
+its text copied), and the equations, printed by sympy's C99 printer after common
+subexpression elimination (``sympy.cse``).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import sympy
+from pythonfmu import Boolean, Integer, Real
+from sympy.printing.c import C99CodePrinter
+
+from fmus.models.integration import MAX_SUBSTEPS
+
+from .specs import NativeModel, Slot, _predicate
+
+_TYPES = {Real: "UAMS_REAL", Integer: "UAMS_INTEGER", Boolean: "UAMS_BOOLEAN"}
+_CAUSALITIES = {"parameter": "UAMS_PARAMETER", "input": "UAMS_INPUT", "output": "UAMS_OUTPUT"}
+
+
+class _Printer(C99CodePrinter):
+    """C99 with every number printed as a double literal that reads back exactly."""
+
+    def _print_Integer(self, expr):
+        return f"{int(expr)}.0"
+
+    def _print_Rational(self, expr):
+        return f"({expr.p}.0/{expr.q}.0)"
+
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+    def _print_BooleanTrue(self, expr):
+        return "1"
+
+    def _print_BooleanFalse(self, expr):
+        return "0"
+
+
+def ccode(expr: sympy.Basic) -> str:
+    """``expr`` in C99."""
+    return _Printer().doprint(expr)
+
+
+def c_string(text: str) -> str:
+    """A C string literal of ``text``."""
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return f'"{escaped}"'
+
+
+@dataclass
+class _Variable:
+    vr: int
+    name: str
+    kind: type
+    causality: str
+    unit: str
+    start: float
+    description: str
+
+
+def slave_variables(model: NativeModel) -> tuple[list[_Variable], object]:
+    """The variables of the model's pythonfmu slave, in value-reference order, and the
+    slave instance they were read from."""
+    slave = model.slave(instance_name="native")
+    variables = []
+    for vr, var in sorted(slave.vars.items()):
+        kind = type(var)
+        value = getattr(slave, var.name)
+        variables.append(_Variable(vr, var.name, kind, var.causality.name,
+                                   slave.units.get(var.name, ""), float(value),
+                                   var.description or ""))
+    return variables, slave
+
+
+class _Body:
+    """Statements of one C function: locals for the symbols used, then the assignments."""
+
+    def __init__(self, index: dict[str, int]):
+        self.index = index
+
+    def locals_for(self, expressions) -> list[str]:
+        names = sorted({s.name for e in expressions for s in sympy.sympify(e).free_symbols})
+        lines = []
+        for name in names:
+            if name.startswith("v_"):
+                lines.append(f"    const double {name} = inst->v[{self.index[name[2:]]}];")
+            elif name.startswith("d_"):
+                lines.append(f"    const double {name} = inst->d[{int(name[2:])}];")
+            elif name.startswith("x_"):
+                lines.append(f"    const double {name} = x[{int(name[2:])}];")
+            elif name not in ("t", "h"):
+                raise ValueError(f"unexpected symbol {name} in a native model")
+        return lines
+
+    def assignments(self, targets: list[str], expressions) -> list[str]:
+        expressions = [sympy.sympify(e) for e in expressions]
+        replacements, reduced = sympy.cse(expressions, symbols=sympy.numbered_symbols("c_"),
+                                          order="none")
+        lines = self.locals_for(expressions)
+        for symbol, value in replacements:
+            lines.append(f"    const double {symbol} = {ccode(value)};")
+        for target, value in zip(targets, reduced):
+            lines.append(f"    {target} = {ccode(value)};")
+        return lines
+
+
+def _rule_functions(model: NativeModel, variables: list[_Variable]) -> tuple[list[str], dict]:
+    """C functions of the parameters' rules and, per variable name, (function, text)."""
+    lines, per_variable, by_text = [], {}, {}
+    probe = sympy.Symbol("value", real=True)
+    for var in variables:
+        param = model.params.get(var.name)
+        if var.kind is not Real or param is None or param.rule is None:
+            continue
+        rule = param.rule
+        if rule.expected not in by_text:
+            condition = _predicate(lambda rule=rule: rule.ok(probe))
+            if condition == sympy.true:
+                by_text[rule.expected] = "NULL"
+            else:
+                function = f"rule_{len(by_text)}"
+                lines += [f"static int {function}(double value)", "{",
+                          f"    return {ccode(condition)};", "}", ""]
+                by_text[rule.expected] = function
+        per_variable[var.name] = (by_text[rule.expected], rule.expected)
+    return lines, per_variable
+
+
+def _choices(description: str) -> tuple[int, str]:
+    """(count, listing) of an Integer parameter's "(0 = a, 1 = b)" description suffix."""
+    match = re.search(r"\(((?:\d+ = [^,()]+)(?:, \d+ = [^,()]+)*)\)$", description)
+    if match is None:
+        return 0, ""
+    return len(re.findall(r"\d+ = ", match.group(1))), match.group(1)
+
+
+def _message_format(expected: str) -> tuple[str, list[sympy.Expr]]:
+    """The C format of a text with :class:`Slot` markers, and the markers' expressions."""
+    parts = re.split(r"\x00(\d+)\x00", expected)
+    text, slots = "", []
+    for i, part in enumerate(parts):
+        if i % 2:
+            text += "%s"
+            slots.append(Slot.registry[int(part)])
+        else:
+            text += part.replace("%", "%%")
+    return text, slots
+
+
+def generate(model: NativeModel, guid: str) -> str:
+    """The C source of the model file of ``model`` (GUID ``guid``)."""
+    variables, _ = slave_variables(model)
+    index = {var.name: var.vr for var in variables}
+    body = _Body(index)
+    deps = model.slave.output_dependencies
+    out = [f"/* {model.name}: native FMU model file, generated by builders/native/generator.py",
+           " * from the project's model functions (fmus/models) and the slave's declarations",
+           f" * ({model.slave.__module__}.{model.slave.__name__}). Do not edit. */",
+           "#include <math.h>", "#include <stddef.h>", "", '#include "uams_runtime.h"', ""]
+    rules, rule_of = _rule_functions(model, variables)
+    out += rules
+
+    for name, inputs in deps.items():
+        if inputs:
+            listing = ", ".join(str(index[i]) for i in inputs)
+            out.append(f"static const size_t DEPENDS_{name}[] = {{{listing}, UAMS_NONE}};")
+    out += ["", "static const UamsVariable VARIABLES[] = {"]
+    states = dict(model.states)
+    state_of_initial = {initial: output for output, initial in model.states}
+    members = set(model.parameter_sets[0]) if model.parameter_sets else set()
+    for var in variables:
+        function, expected = rule_of.get(var.name, ("NULL", ""))
+        n_choices, listing = _choices(var.description) if var.kind is Integer else (0, "")
+        sets_state = (str(index[state_of_initial[var.name]])
+                      if var.name in state_of_initial and model.initial_on_set else "UAMS_NONE")
+        depends = (f"DEPENDS_{var.name}" if deps.get(var.name) else "NULL")
+        out.append(f"    {{{c_string(var.name)}, {_TYPES[var.kind]}, "
+                   f"{_CAUSALITIES[var.causality]}, {c_string(var.unit)}, {var.start!r}, "
+                   f"{function}, {c_string(expected)}, {n_choices}, {c_string(listing)}, "
+                   f"{sets_state}, {int(var.name in members)}, {depends}}},")
+    out += ["};", ""]
+
+    n_states = len(model.states)
+    if n_states:
+        out.append("static const size_t STATE_VRS[] = {"
+                   + ", ".join(str(index[s]) for s in states) + "};")
+        out.append("static const size_t INITIAL_VRS[] = {"
+                   + ", ".join(str(index[i]) for i in states.values()) + "};")
+    computed = list(model.computed)
+    if computed:
+        out.append("static const size_t COMPUTED_VRS[] = {"
+                   + ", ".join(str(index[c]) for c in computed) + "};")
+    if model.parameter_sets:
+        rows = []
+        for values in model.parameter_sets:
+            rows.append(", ".join(repr(float(values.get(var.name, 0.0))) for var in variables))
+        out.append("static const double SET_VALUES[] = {\n    "
+                   + ",\n    ".join(rows) + "\n};")
+    out.append("")
+
+    functions = {}
+    if model.rhs:
+        out += ["static void rhs(const UamsInstance *inst, const double *x, double *dx)", "{"]
+        out += body.assignments([f"dx[{i}]" for i in range(len(model.rhs))], model.rhs)
+        out += ["}", ""]
+        functions["rhs"] = "rhs"
+    if model.energy is not None:
+        out += ["static double energy(const UamsInstance *inst, const double *x)", "{",
+                "    double e;"]
+        out += body.assignments(["e"], [model.energy])
+        out += ["    return e;", "}", ""]
+        functions["energy"] = "energy"
+    if model.update:
+        out += ["static void update(const UamsInstance *inst, double h, const double *x, "
+                "double *x_next)", "{", "    (void)h;"]
+        out += body.assignments([f"x_next[{i}]" for i in range(len(model.update))],
+                                model.update)
+        out += ["}", ""]
+        functions["update"] = "update"
+    if computed:
+        out += ["static void compute(const UamsInstance *inst, double t, double *out)", "{",
+                "    (void)t;"]
+        out += body.assignments([f"out[{i}]" for i in range(len(computed))],
+                                list(model.computed.values()))
+        out += ["}", ""]
+        functions["compute"] = "compute"
+    if model.derived:
+        out += ["static void derive(UamsInstance *inst)", "{"]
+        out += body.assignments([f"inst->d[{i}]" for i in range(len(model.derived))],
+                                model.derived)
+        out += ["}", ""]
+        functions["derive"] = "derive"
+    if model.checks:
+        out += ["static int check(const UamsInstance *inst, char *message, size_t size)", "{"]
+        used = [c.ok for c in model.checks] + [c.value for c in model.checks]
+        for c in model.checks:
+            used += _message_format(c.expected)[1]
+        out += body.locals_for(used)
+        for c in model.checks:
+            text, slots = _message_format(c.expected)
+            out += [f"    if (!({ccode(c.ok)})) {{", "        char value[40];",
+                    f"        char slot[{max(len(slots), 1)}][40];",
+                    f"        uams_repr(value, sizeof value, {ccode(c.value)});"]
+            for k, slot in enumerate(slots):
+                out.append(f"        uams_repr(slot[{k}], sizeof slot[{k}], {ccode(slot)});")
+            args = "".join(f", slot[{k}]" for k in range(len(slots)))
+            out += [f"        (void)slot;",
+                    f"        snprintf(message, size, \"parameter {c.name} = %s is invalid: "
+                    f"expected {c_string(text)[1:-1]}\", value{args});",
+                    "        return 1;", "    }"]
+        out += ["    return 0;", "}", ""]
+        functions["check"] = "check"
+        out.insert(out.index("#include <stddef.h>") + 1, "#include <stdio.h>")
+
+    def ref(name: str) -> str:
+        return functions.get(name, "NULL")
+
+    kind = {"plant": "UAMS_PLANT", "algebraic": "UAMS_ALGEBRAIC",
+            "discrete": "UAMS_DISCRETE"}[model.kind]
+    selector = str(index["parameter_set"]) if model.parameter_sets else "UAMS_NONE"
+    out += [
+        "const UamsModel UAMS_MODEL = {",
+        f"    .identifier = {c_string(model.name)}, .guid = {c_string(guid)},",
+        f"    .variables = VARIABLES, .n_variables = {len(variables)}, .kind = {kind},",
+        f"    .n_derived = {len(model.derived)},",
+        f"    .n_states = {n_states}, .state_vrs = {'STATE_VRS' if n_states else 'NULL'},",
+        f"    .initial_vrs = {'INITIAL_VRS' if n_states else 'NULL'},",
+        f"    .energy_vr = {index.get('energy', 'UAMS_NONE') if model.kind == 'plant' else 'UAMS_NONE'},",
+        f"    .max_substep_vr = {index['max_substep'] if model.kind == 'plant' else 'UAMS_NONE'},",
+        f"    .max_substeps = {MAX_SUBSTEPS},",
+        f"    .rhs = {ref('rhs')}, .energy = {ref('energy')}, .update = {ref('update')},",
+        f"    .n_computed = {len(computed)}, .computed_vrs = {'COMPUTED_VRS' if computed else 'NULL'},",
+        f"    .compute = {ref('compute')}, .check_on_compute = {int(model.check_on_compute)},",
+        f"    .derive = {ref('derive')}, .check = {ref('check')},",
+        f"    .set_selector_vr = {selector}, .n_sets = {len(model.parameter_sets)},",
+        f"    .set_values = {'SET_VALUES' if model.parameter_sets else 'NULL'},",
+        "};", ""]
+    return "\n".join(out)
+

@@ -1,0 +1,35 @@
+"""modelDescription.xml of a native FMU: the Python FMU's, with the native build's identity.
+
+The Python FMU's description is made from the slave's declarations (pythonfmu's ``to_xml``,
+completed by :func:`builders.model_description.complete` with units, ModelStructure and
+capabilities); the native FMU takes exactly that description, so names, value references,
+causality, variability, units, start values, descriptions, ModelStructure and
+DefaultExperiment are the same by construction. Then only what makes it a native build
+changes: the GUID, the generation tool, and the C sources listed in
+``<CoSimulation><SourceFiles>``.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+from builders import model_description
+
+GENERATION_TOOL = "uams-cosim native generator (builders/native)"
+
+
+def native_description(slave, guid: str, sources: list[str]) -> bytes:
+    """The modelDescription.xml of the native build of ``slave`` (a slave instance)."""
+    python_xml = ET.tostring(slave.to_xml(), encoding="UTF-8", xml_declaration=True)
+    completed = model_description.complete(python_xml, slave.units,
+                                           type(slave).output_dependencies,
+                                           type(slave).description or slave.modelName)
+    root = ET.fromstring(completed)
+    root.set("guid", guid)
+    root.set("generationTool", GENERATION_TOOL)
+    root.attrib.pop("generationDateAndTime", None)
+    cs = root.find("CoSimulation")
+    files = ET.SubElement(cs, "SourceFiles")
+    for name in sources:
+        ET.SubElement(files, "File", name=name)
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
