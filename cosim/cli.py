@@ -45,8 +45,14 @@ def _parse_sets(items: list[str]) -> dict[str, Value]:
 
 
 def cmd_build(args) -> int:
-    from builders.build import build_all
-    for path in build_all(Path(args.out), args.only or None):
+    if args.native:
+        from builders.native.build import build_all_native
+        out = Path(args.out) if args.out else default_fmu_dir().parent / "native"
+        paths = build_all_native(out, args.only or None)
+    else:
+        from builders.build import build_all
+        paths = build_all(Path(args.out or default_fmu_dir()), args.only or None)
+    for path in paths:
         print(path)
     return 0
 
@@ -183,8 +189,12 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("build", help="build every FMU into build/fmus/<Name>.fmu")
-    p.add_argument("--out", default=str(default_fmu_dir()), help="output folder (default %(default)s)")
+    p.add_argument("--out", help=f"output folder (default {default_fmu_dir()}, with --native "
+                   f"{default_fmu_dir().parent / 'native'})")
     p.add_argument("--only", nargs="*", help="build only these FMUs")
+    p.add_argument("--native", action="store_true",
+                   help="build the native (C, Python-free) FMUs instead: linux64, and win64 "
+                   "when mingw-w64 is installed")
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("validate", help="check an FMU with FMPy's validation")

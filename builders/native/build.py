@@ -15,6 +15,8 @@ import zipfile
 from pathlib import Path
 from typing import Callable
 
+from builders.status_shim import BuildError
+
 from .compiler import RUNTIME, WIN64_COMPILER, compile_library, linux64, win64
 from .generator import generate, slave_variables
 from .model_description import native_description
@@ -25,7 +27,7 @@ MODEL_SOURCE = "model.c"
 _GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 
 
-class NativeBuildError(RuntimeError):
+class NativeBuildError(BuildError):
     """A native build cannot be made (unknown FMU name); the message says which."""
 
 

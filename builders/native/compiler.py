@@ -13,6 +13,8 @@ from pathlib import Path
 
 import fmpy
 
+from builders.status_shim import BuildError
+
 #: The FMI 2.0 headers that FMPy ships.
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 RUNTIME = Path(__file__).parent / "runtime"
@@ -21,7 +23,7 @@ CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fvisibi
 WIN64_COMPILER = "x86_64-w64-mingw32-gcc"
 
 
-class CompileError(RuntimeError):
+class CompileError(BuildError):
     """A compiler failed or is missing; the message holds the command and its output."""
 
 
