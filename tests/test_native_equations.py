@@ -139,6 +139,31 @@ def test_sine_and_exosystem_outputs():
         close(exo.compute(t, 2), references.exosystem(t, w1, w2, alpha))
 
 
+def test_schedule_4_29_outputs_between_and_at_its_breakpoints():
+    fmu = Values("Schedule429")
+    starts = [p.start for p in references.SCHEDULE_4_29[1:]]
+    times = [*rng.uniform(-10.0, 130.0, N), *starts, *np.nextafter(starts, -np.inf)]
+    for t in times:
+        scale, shift = rng.uniform(-2, 2), rng.choice([0.0, rng.uniform(-1, 1)])
+        fmu.set(scale=scale, time_shift=shift)
+        r, dr = references.schedule_4_29(t - shift)
+        close(fmu.compute(t, 2), [scale * r, scale * dr])
+
+
+def test_steps_and_ramps_outputs():
+    fmu = Values("StepsAndRamps")
+    for _ in range(N):
+        times = np.sort(rng.uniform(0.0, 8.0, 4))
+        if rng.random() < 0.3:
+            times[2] = times[1]  # two changes at once
+        levels = rng.uniform(-2, 2, 5)
+        ramp = rng.choice([0.0, rng.uniform(0.0, 3.0)])
+        t = rng.choice([rng.uniform(-1.0, 12.0), rng.choice(times)])
+        fmu.set(**{f"t{i + 1}": times[i] for i in range(4)}, **{f"v{i}": levels[i] for i in range(5)},
+                ramp=ramp)
+        close(fmu.compute(t, 2), references.steps_and_ramps(t, [-math.inf, *times], levels, ramp))
+
+
 def test_first_order_lag_update():
     fmu = Values("FirstOrderLag")
     for _ in range(N):

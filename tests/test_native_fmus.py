@@ -35,6 +35,8 @@ RUNS = {
     "StateFeedback": dict(k1=2.0, x1=0.5, r1=0.1, u_max=0.5),
     "Sine": dict(A=1.5, omega=2.0),
     "Exosystem": dict(w1_0=0.3, w2_0=-0.4, alpha=3.0),
+    "Schedule429": dict(scale=2.0, time_shift=-20.9),
+    "StepsAndRamps": dict(t1=0.1, t2=0.15, v1=2.0, ramp=0.1),
     "FirstOrderLag": dict(u=2.0, T=0.05),
 }
 STEP, N_STEPS = 1e-3, 300
@@ -225,14 +227,14 @@ def test_pendubot_loop_with_lag_native_equals_python_and_mixed(native, fmu_dir, 
     np.testing.assert_allclose(mixed, python, rtol=1e-12, atol=1e-12)
 
 
-def test_exosystem_and_sine_in_a_scenario_equal_python(native, fmu_dir):
-    for name in ("Exosystem", "Sine"):
+def test_reference_sources_in_a_scenario_equal_python(native, fmu_dir):
+    for name in ("Exosystem", "Sine", "Schedule429", "StepsAndRamps"):
         a = _rows(run(scenarios.from_dict({
-            "experiment": {"stop_time": 2.0, "step": 0.01},
+            "experiment": {"stop_time": 120.0, "step": 0.01},
             "instances": {"reference": {"fmu": str(native / f"{name}.fmu")}},
             "record": {"variables": ["reference.r", "reference.dr"]}})))
         b = _rows(run(scenarios.from_dict({
-            "experiment": {"stop_time": 2.0, "step": 0.01},
+            "experiment": {"stop_time": 120.0, "step": 0.01},
             "instances": {"reference": {"fmu": str(fmu_dir / f"{name}.fmu")}},
             "record": {"variables": ["reference.r", "reference.dr"]}})))
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
@@ -267,6 +269,8 @@ BAD_INPUT = [
     ("StateFeedback", dict(u_max=-1.0), "set"), ("StateFeedback", dict(x1=math.inf), "set"),
     ("Sine", dict(A=math.nan), "set"), ("Exosystem", dict(alpha=0.0), "set"),
     ("FirstOrderLag", dict(T=0.0), "set"), ("FirstOrderLag", dict(T=-1e-300), "set"),
+    ("StepsAndRamps", dict(t2=0.5), "init"), ("StepsAndRamps", dict(t4=6.0), "init"),
+    ("StepsAndRamps", dict(ramp=-0.1), "set"),
 ]
 
 

@@ -24,10 +24,12 @@ from fmus.models import blocks, lag, linear, motor_gearbox, pendubot, references
 from fmus.models import lagrangian_2dof
 from fmus.models.integration import MAX_SUBSTEP
 from fmus.models.params import Param, resolve
+from fmus.models.validation import ParameterError
 from fmus.slaves import (exosystem_reference, first_order_lag, motor_gearbox as motor_slave,
-                         pendubot as pendubot_slave, rotary_pendulum as rotary_slave, sine, state_feedback as feedback_slave)
+                         pendubot as pendubot_slave, rotary_pendulum as rotary_slave,
+                         schedule_reference, sine, step_reference, state_feedback as feedback_slave)
 
-from .tracing import symbolic_modules, trace, trace_predicate
+from .tracing import symbolic_modules, trace, trace_predicate, trace_refusals
 
 #: The model modules whose ``math`` and numeric builtins become sympy's during a trace.
 MODEL_MODULES = (pendubot, rotary_pendulum, motor_gearbox, references, blocks, linear,
@@ -103,9 +105,31 @@ class NativeModel:
     parameter_sets: tuple[dict[str, float], ...] = ()
 
 
+class _FakeSlave:
+    """A stand-in for an instance of slave class ``cls``: attribute <name> is the symbol of
+    variable <name>; the class's own methods are bound to the stand-in."""
+
+    def __init__(self, cls, names, **extra):
+        self.__dict__.update({n: v(n) for n in names}, **extra)
+        self._cls = cls
+
+    def __getattr__(self, name: str):
+        attr = getattr(self._cls, name)
+        return types.MethodType(attr, self) if callable(attr) else attr
+
+
 def _fake_slave(names, **extra) -> types.SimpleNamespace:
     """A stand-in for a slave instance: attribute <name> is the symbol of variable <name>."""
     return types.SimpleNamespace(**{n: v(n) for n in names}, **extra)
+
+
+def _refusal_checks(function: Callable[[], object]) -> list[Check]:
+    """The cross-checks that ``function`` (a slave's initialisation) makes: one per path on
+    which it raises ParameterError."""
+    with symbolic_modules(*MODEL_MODULES):
+        refusals = trace_refusals(function, ParameterError, lambda e: repr(Slot(e)))
+    return [Check(err.name, err.value, sympy.Not(condition), err.expected)
+            for condition, err in refusals]
 
 
 def _sets(module, names: list[str]) -> tuple[dict[str, float], ...]:
@@ -208,9 +232,11 @@ def state_feedback_model() -> NativeModel:
 
 
 def _reference_model(name: str, cls, params: dict[str, Param]) -> NativeModel:
-    fake = _fake_slave(_slave_variables(cls))
+    fake = _FakeSlave(cls, _slave_variables(cls))
     r, dr = _traced(lambda: cls.signal(fake, T))
-    return NativeModel(name, "algebraic", dict(params), computed={"r": r, "dr": dr}, slave=cls)
+    checks = _refusal_checks(lambda: cls.initialize(fake))
+    return NativeModel(name, "algebraic", dict(params), computed={"r": r, "dr": dr},
+                       checks=checks, check_on_compute=bool(checks), slave=cls)
 
 
 def sine_model() -> NativeModel:
@@ -222,6 +248,18 @@ def exosystem_model() -> NativeModel:
     """The exosystem reference source, eqs. 4.11-4.12."""
     return _reference_model("Exosystem", exosystem_reference.Exosystem,
                             references.EXOSYSTEM_PARAMETERS)
+
+
+def schedule_model() -> NativeModel:
+    """The eq. 4.29 reference source."""
+    return _reference_model("Schedule429", schedule_reference.Schedule429,
+                            references.SCHEDULE_4_29_PARAMETERS)
+
+
+def steps_and_ramps_model() -> NativeModel:
+    """The steps-and-ramps reference source (its change times checked in order)."""
+    return _reference_model("StepsAndRamps", step_reference.StepsAndRamps,
+                            references.STEPS_AND_RAMPS_PARAMETERS)
 
 
 def first_order_lag_model() -> NativeModel:
@@ -240,5 +278,7 @@ NATIVE_MODELS: dict[str, Callable[[], NativeModel]] = {
     "StateFeedback": state_feedback_model,
     "Sine": sine_model,
     "Exosystem": exosystem_model,
+    "Schedule429": schedule_model,
+    "StepsAndRamps": steps_and_ramps_model,
     "FirstOrderLag": first_order_lag_model,
 }

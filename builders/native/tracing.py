@@ -68,8 +68,10 @@ def real_symbols(names: Sequence[str], prefix: str = "") -> dict[str, sympy.Symb
     return {name: sympy.Symbol(prefix + name, real=True) for name in names}
 
 
-def _paths(function: Callable[[], object]) -> list[tuple[list[tuple[Relational, bool]], object]]:
-    """Every (decisions, result) of ``function`` over the truth values of its comparisons."""
+def _paths(function: Callable[[], object], keep: type[BaseException] | None = None
+           ) -> list[tuple[list[tuple[Relational, bool]], object]]:
+    """Every (decisions, result) of ``function`` over the truth values of its comparisons;
+    a path raising ``keep`` has the exception as its result."""
     found = []
     pending: list[tuple[bool, ...]] = [()]
     original = Relational.__bool__
@@ -93,8 +95,8 @@ def _paths(function: Callable[[], object]) -> list[tuple[list[tuple[Relational, 
             Relational.__bool__ = decide
             try:
                 result = function()
-            except (ValueError, ArithmeticError):
-                result = _MISSING
+            except (ValueError, ArithmeticError) as err:
+                result = err if keep is not None and isinstance(err, keep) else _MISSING
             finally:
                 Relational.__bool__ = original
             for j in range(len(prefix), len(decisions)):
@@ -132,8 +134,24 @@ def trace(function: Callable[[], object]) -> tuple[sympy.Expr, ...]:
             continue
         pieces = [(v, _condition(d)) for (d, _), v in zip(paths, values)]
         pieces[-1] = (pieces[-1][0], True)
-        expressions.append(sympy.Piecewise(*pieces))
+        expressions.append(sympy.Piecewise(*pieces, evaluate=False))
     return tuple(expressions)
+
+
+def trace_refusals(function: Callable[[], object], error: type[BaseException],
+                   marker: Callable[[sympy.Basic], str]) -> list[tuple[sympy.Basic, BaseException]]:
+    """(condition, exception) for each path of ``function`` that raises ``error``; while it
+    runs, the repr of a sympy expression is ``marker(expression)`` (so a refusal's text can
+    name a value the C fills in at run time)."""
+    printable = sympy.Basic.__mro__[1:]
+    owner = next(c for c in printable if "__repr__" in c.__dict__)
+    original = owner.__repr__
+    owner.__repr__ = lambda self: marker(self)
+    try:
+        paths = _paths(function, keep=error)
+    finally:
+        owner.__repr__ = original
+    return [(_condition(d), result) for d, result in paths if isinstance(result, error)]
 
 
 def trace_predicate(predicate: Callable[[], bool]) -> sympy.Basic:
