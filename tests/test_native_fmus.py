@@ -269,7 +269,7 @@ BAD_INPUT = [
     ("StateFeedback", dict(u_max=-1.0), "set"), ("StateFeedback", dict(x1=math.inf), "set"),
     ("Sine", dict(A=math.nan), "set"), ("Exosystem", dict(alpha=0.0), "set"),
     ("FirstOrderLag", dict(T=0.0), "set"), ("FirstOrderLag", dict(T=-1e-300), "set"),
-    ("StepsAndRamps", dict(t2=0.5), "init"), ("StepsAndRamps", dict(t4=6.0), "init"),
+    ("StepsAndRamps", dict(t2=0.5), "init"), ("StepsAndRamps", dict(t4=4.0), "init"),
     ("StepsAndRamps", dict(ramp=-0.1), "set"),
 ]
 

@@ -94,7 +94,7 @@ class _Body:
                 lines.append(f"    const double {name} = inst->d[{int(name[2:])}];")
             elif name.startswith("x_"):
                 lines.append(f"    const double {name} = x[{int(name[2:])}];")
-            elif name not in ("t", "h"):
+            elif name not in ("t", "h") and not name.startswith("c_"):
                 raise ValueError(f"unexpected symbol {name} in a native model")
         return lines
 
@@ -102,8 +102,14 @@ class _Body:
         expressions = [sympy.sympify(e) for e in expressions]
         replacements, reduced = sympy.cse(expressions, symbols=sympy.numbered_symbols("c_"),
                                           order="none")
-        lines = self.locals_for(expressions)
-        for symbol, value in replacements:
+        used = {s for e in reduced for s in e.free_symbols}
+        kept = []
+        for symbol, value in reversed(replacements):  # only what the results use
+            if symbol in used:
+                kept.append((symbol, value))
+                used |= value.free_symbols
+        lines = self.locals_for([value for _, value in kept] + list(reduced))
+        for symbol, value in reversed(kept):
             lines.append(f"    const double {symbol} = {ccode(value)};")
         for target, value in zip(targets, reduced):
             lines.append(f"    {target} = {ccode(value)};")
