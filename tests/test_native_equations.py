@@ -94,9 +94,12 @@ def test_pendubot_grouping_of_random_physical_parameters():
         close(fmu.rhs(x), pb.derivative(p, x, 0.0, 0.0))
 
 
-def test_rotary_pendulum_rhs_and_energy():
+@pytest.mark.parametrize("set_name", list(rp.PARAMETER_SETS))
+def test_rotary_pendulum_rhs_and_energy(set_name):
     fmu = Values("RotaryPendulum")
-    p = rp.RotaryPendulumParameters.table_4_3()
+    values = rp.PARAMETER_SETS[set_name].values
+    fmu.set(**values)
+    p = rp.RotaryPendulumParameters(**{**rp.TABLE_4_3, **values})
     for _ in range(N):
         x = random_state()
         tau, tau_d = rng.uniform(-1.0, 1.0, 2)
@@ -105,11 +108,13 @@ def test_rotary_pendulum_rhs_and_energy():
         close(fmu.energy(x), rp.energy(p, x))
 
 
+@pytest.mark.parametrize("set_name", list(mg.PARAMETER_SETS))
 @pytest.mark.parametrize("limit", [True, False])
-def test_motor_gearbox_outputs(limit):
+def test_motor_gearbox_outputs(limit, set_name):
     fmu = Values("MotorGearbox")
-    fmu.set(limit_voltage=limit)
-    p = mg.MotorGearboxParameters(**{**mg.TABLE_4_3_MOTOR, "limit_voltage": limit})
+    values = mg.PARAMETER_SETS[set_name].values
+    fmu.set(**values, limit_voltage=limit)
+    p = mg.MotorGearboxParameters(**{**mg.TABLE_4_3_MOTOR, **values, "limit_voltage": limit})
     for _ in range(N):
         V, omega = rng.uniform(-20.0, 20.0), rng.uniform(-50.0, 50.0)
         fmu.set(V=V, omega=omega)

@@ -211,11 +211,15 @@ def _rows(result) -> np.ndarray:
     return np.column_stack([result.data[n] for n in result.data.dtype.names])
 
 
+@pytest.mark.parametrize("parameter_set", [0, 1], ids=["Table 4.3", "appendix F.3"])
 @pytest.mark.parametrize("algorithm", ["jacobi", "gauss-seidel"])
-def test_rip_state_feedback_native_equals_python(native, fmu_dir, algorithm):
+def test_rip_state_feedback_native_equals_python(native, fmu_dir, algorithm, parameter_set):
     shipped = scenarios.SHIPPED / "rip_state_feedback.toml"
-    ours = scenarios.load(shipped, native).with_overrides(stop_time=5.0, algorithm=algorithm)
-    python = scenarios.load(shipped, fmu_dir).with_overrides(stop_time=5.0, algorithm=algorithm)
+    sets = {"plant.parameter_set": parameter_set, "motor.parameter_set": parameter_set}
+    ours = scenarios.load(shipped, native).with_overrides(
+        stop_time=5.0, algorithm=algorithm, parameters=sets)
+    python = scenarios.load(shipped, fmu_dir).with_overrides(
+        stop_time=5.0, algorithm=algorithm, parameters=sets)
     a, b = _rows(run(ours)), _rows(run(python))
     assert np.ptp(b[:, 1:], axis=0).max() > 1e-2
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
@@ -271,7 +275,9 @@ BAD_INPUT = [
     ("Pendubot", dict(theta1=1e308), "set"), ("Pendubot", dict(tau=math.inf), "set"),
     ("Pendubot", dict(q1=1.0), "set"), ("Pendubot", dict(lc1=0.3), "init"),
     ("RotaryPendulum", dict(mp=-0.1), "set"), ("RotaryPendulum", dict(Jr=0.0, Jp=0.0), "init"),
-    ("RotaryPendulum", dict(Lp=1e308), "set"),
+    ("RotaryPendulum", dict(Lp=1e308), "set"), ("RotaryPendulum", dict(parameter_set=2), "set"),
+    ("RotaryPendulum", dict(Jr=0.0, parameter_set=1, Jp=0.0), "init"),
+    ("MotorGearbox", dict(parameter_set=-1), "set"),
     ("MotorGearbox", dict(Rm=0.0), "set"), ("MotorGearbox", dict(eta_g=1.5), "set"),
     ("MotorGearbox", dict(km=1e308), "set"), ("MotorGearbox", dict(Rm=1e-300), "set"),
     ("MotorGearbox", dict(V=math.nan), "set"),
