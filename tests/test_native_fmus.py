@@ -325,3 +325,54 @@ def test_step_errors_give_the_python_fmus_messages(native, fmu_paths, capfd):
             return list(inst.sink.errors())
     ours, python = steps(native / "Pendubot.fmu"), steps(fmu_paths["Pendubot"])
     assert len(ours) == 3 and ours == python
+
+
+def _initialised(inst, **start):
+    inst.slave.enterInitializationMode()
+    inst.set(**start)
+    inst.slave.exitInitializationMode()
+
+
+def _try(call) -> None:
+    try:
+        call()
+    except Exception:  # noqa: BLE001  the FMU's refusal (FMICallException), compared by message
+        pass
+
+
+# (FMU, what to do with the instance): outputs that would become non-finite (issue #9)
+NON_FINITE = {
+    "plant state overflow": ("Pendubot", lambda i: (_initialised(i), i.set(tau=1e308),
+                                                    _try(lambda: i.slave.doStep(0.0, 1e-3)),
+                                                    _try(lambda: i.slave.doStep(1e-3, 1e-3)))),
+    "rotary state overflow": ("RotaryPendulum", lambda i: (_initialised(i), i.set(tau=1e308),
+                                                           _try(lambda: i.slave.doStep(0.0, 1e-3)))),
+    "motor back-emf overflow": ("MotorGearbox", lambda i: (_initialised(i, Kg=1e3), i.set(omega=1e308),
+                                                           _try(lambda: i.get("tau", "I_m", "V_applied")))),
+    "state feedback overflow": ("StateFeedback", lambda i: (_initialised(i, k1=1e308), i.set(x1=1e308),
+                                                            _try(lambda: i.get("u")))),
+    "reference at initialisation": ("Sine", lambda i: (i.slave.enterInitializationMode(),
+                                                       i.set(A=1e308, omega=2.0),
+                                                       _try(lambda: i.get("r", "dr")),
+                                                       _try(i.slave.exitInitializationMode),
+                                                       _try(lambda: i.slave.doStep(0.0, 1e-3)))),
+    "reference during a step": ("Sine", lambda i: (_initialised(i, A=1e308, offset=1e308, omega=0.5),
+                                                   _try(lambda: i.slave.doStep(0.0, 2.0)))),
+    "lag overflow": ("FirstOrderLag", lambda i: (_initialised(i, y0=1e308), i.set(u=-1e308),
+                                                 _try(lambda: i.slave.doStep(0.0, 1e-3)))),
+    "too many sub-steps": ("RotaryPendulum", lambda i: (_initialised(i, max_substep=1e-7),
+                                                        _try(lambda: i.slave.doStep(0.0, 0.02)))),
+    "parameter after initialisation": ("MotorGearbox", lambda i: (_initialised(i),
+                                                                  _try(lambda: i.set(Rm=3.0)))),
+}
+
+
+@pytest.mark.parametrize("case", list(NON_FINITE))
+def test_non_finite_outputs_give_the_python_fmus_errors(native, fmu_paths, capfd, case):
+    name, actions = NON_FINITE[case]
+    logged = []
+    for path in (native / f"{name}.fmu", fmu_paths[name]):
+        with instance(path) as inst:
+            actions(inst)
+            logged.append(list(inst.sink.errors()))
+    assert logged[0] and logged[0] == logged[1]

@@ -24,7 +24,8 @@ _CAUSALITIES = {"parameter": "UAMS_PARAMETER", "input": "UAMS_INPUT", "output": 
 
 
 class _Printer(C99CodePrinter):
-    """C99 with every number printed as a double literal that reads back exactly."""
+    """C99 with every number printed as a double literal that reads back exactly, and sin
+    and cos through the runtime's uams_sin/uams_cos (which note an infinite argument)."""
 
     def _print_Integer(self, expr):
         return f"{int(expr)}.0"
@@ -34,6 +35,12 @@ class _Printer(C99CodePrinter):
 
     def _print_Float(self, expr):
         return repr(float(expr))
+
+    def _print_sin(self, expr):
+        return f"uams_sin({self._print(expr.args[0])}, inst->domain_error)"
+
+    def _print_cos(self, expr):
+        return f"uams_cos({self._print(expr.args[0])}, inst->domain_error)"
 
     def _print_BooleanTrue(self, expr):
         return "1"

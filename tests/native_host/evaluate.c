@@ -8,10 +8,13 @@
 
 #include "model.c"
 
+static int domain_error;
+
 static UamsInstance view(double *v, double *d)
 {
     UamsInstance inst;
     memset(&inst, 0, sizeof inst);
+    inst.domain_error = &domain_error;
     inst.v = v;
     inst.d = d;
     if (UAMS_MODEL.derive != NULL) {

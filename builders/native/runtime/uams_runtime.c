@@ -21,6 +21,22 @@ static const char *const CAUSALITY_NAMES[] = {"parameter", "input", "output"};
 /* ---------------------------------------------------------------------------------------- */
 /* Numbers as Python writes them                                                            */
 
+double uams_sin(double x, int *domain_error)
+{
+    if (isinf(x)) {
+        *domain_error = 1;
+    }
+    return sin(x);
+}
+
+double uams_cos(double x, int *domain_error)
+{
+    if (isinf(x)) {
+        *domain_error = 1;
+    }
+    return cos(x);
+}
+
 int uams_any_finite(double value)
 {
     (void)value;
@@ -264,6 +280,7 @@ static void release(UamsInstance *inst)
     free(inst->v);
     free(inst->d);
     free(inst->explicit_);
+    free(inst->domain_error);
     free(inst->name);
     free(inst);
 }
@@ -315,7 +332,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->v = (double *)calloc(UAMS_MODEL.n_variables, sizeof(double));
     inst->d = (double *)calloc(UAMS_MODEL.n_derived + 1, sizeof(double));
     inst->explicit_ = (char *)calloc(UAMS_MODEL.n_variables, 1);
-    if (inst->name == NULL || inst->v == NULL || inst->d == NULL || inst->explicit_ == NULL) {
+    inst->domain_error = (int *)calloc(1, sizeof(int));
+    if (inst->name == NULL || inst->v == NULL || inst->d == NULL || inst->explicit_ == NULL ||
+        inst->domain_error == NULL) {
         release(inst);
         refuse(&probe, "fmi2Instantiate failed: out of memory");
         return NULL;
@@ -778,8 +797,15 @@ static fmi2Status plant_step(UamsInstance *inst, double h)
     for (i = 0; i < m->n_states; i++) {
         x[i] = inst->v[m->state_vrs[i]];
     }
+    *inst->domain_error = 0;
     for (k = 0; k < n; k++) {
         rk4(inst, m->n_states, x, dt);
+    }
+    if (*inst->domain_error) { /* where the Python FMU's step raised ValueError */
+        char inputs[UAMS_MESSAGE_SIZE / 2];
+        values_text(inst, NULL, " with the inputs ", "", inputs, sizeof inputs);
+        return fail(inst, "the state overflowed within the step to t = %.9g s (math domain "
+                    "error)%s; the outputs keep their last finite values", inst->time, inputs);
     }
     return publish(inst, x);
 }

@@ -119,12 +119,19 @@ struct UamsInstance {
     double *v;        /* every variable's value, indexed by value reference */
     double *d;        /* derived values (model.n_derived) */
     char *explicit_;  /* per variable: set explicitly (parameter-set members) */
+    int *domain_error; /* set by uams_sin/uams_cos given an infinite argument */
 };
 
 extern const UamsModel UAMS_MODEL; /* defined by the generated model file */
 
 /* Write value as Python's repr(float) writes it ("0.1", "1e+308", "-0.0", "nan", "inf"). */
 void uams_repr(char *buffer, size_t size, double value);
+
+/* sin and cos of the generated equations: an infinite argument, where Python's math.sin and
+   math.cos raise ValueError ("math domain error"), also sets *domain_error, so the step
+   fails as the Python FMU's does. */
+double uams_sin(double x, int *domain_error);
+double uams_cos(double x, int *domain_error);
 
 /* The parameters' value check of a rule that any finite value satisfies. */
 int uams_any_finite(double value);
