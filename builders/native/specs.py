@@ -118,11 +118,6 @@ class _FakeSlave:
         return types.MethodType(attr, self) if callable(attr) else attr
 
 
-def _fake_slave(names, **extra) -> types.SimpleNamespace:
-    """A stand-in for a slave instance: attribute <name> is the symbol of variable <name>."""
-    return types.SimpleNamespace(**{n: v(n) for n in names}, **extra)
-
-
 def _refusal_checks(function: Callable[[], object]) -> list[Check]:
     """The cross-checks that ``function`` (a slave's initialisation) makes: one per path on
     which it raises ParameterError."""
@@ -170,7 +165,7 @@ def pendubot_model() -> NativeModel:
     params = types.SimpleNamespace(**{n: d(i) for i, n in enumerate(thetas)},
                                    mu1=v("mu1"), mu2=v("mu2"), g=v("g"))
     state = [x(i) for i in range(4)]
-    rhs = _traced(lambda: tuple(cls.derivative_at(_fake_slave(names), params)(state)))
+    rhs = _traced(lambda: tuple(cls.derivative_at(_FakeSlave(cls, names), params)(state)))
     energy = _traced(lambda: pendubot.energy(params, state))[0]
     checks = [
         Check(f"lc{k}", v(f"lc{k}"), sympy.Or(sympy.Not(table_form), v(f"lc{k}") <= v(f"l{k}")),
@@ -196,7 +191,7 @@ def rotary_pendulum_model() -> NativeModel:
     params = types.SimpleNamespace(deltas=tuple(d(i) for i in range(5)), Br=v("Br"),
                                    Bp=v("Bp"), g=v("g"))
     state = [x(i) for i in range(4)]
-    rhs = _traced(lambda: tuple(cls.derivative_at(_fake_slave(names), params)(state)))
+    rhs = _traced(lambda: tuple(cls.derivative_at(_FakeSlave(cls, names), params)(state)))
     energy = _traced(lambda: rotary_pendulum.energy(params, state))[0]
     checks = [Check("Jr", v("Jr"), _predicate(
         lambda: rotary_pendulum.inertia_positive_definite(*(d(i) for i in range(5)))),
@@ -216,7 +211,7 @@ def motor_gearbox_model() -> NativeModel:
     names = _slave_variables(cls)
     params = types.SimpleNamespace(**{n: v(n) for n in motor_gearbox.TABLE_4_3_MOTOR},
                                    limit_voltage=sympy.Ne(v("limit_voltage"), 0))
-    fake = _fake_slave(names, _parameters=lambda: params)
+    fake = _FakeSlave(cls, names, _parameters=lambda: params)
     computed = {out: _traced(lambda out=out: getattr(cls, out).fget(fake))[0]
                 for out in ("tau", "I_m", "V_applied")}
     return NativeModel("MotorGearbox", "algebraic", dict(motor_gearbox.PARAMETERS),
@@ -226,7 +221,7 @@ def motor_gearbox_model() -> NativeModel:
 def state_feedback_model() -> NativeModel:
     """The state feedback u = u0 - K (x - r), saturated."""
     cls = feedback_slave.StateFeedback
-    fake = _fake_slave(_slave_variables(cls))
+    fake = _FakeSlave(cls, _slave_variables(cls))
     return NativeModel("StateFeedback", "algebraic", dict(linear.STATE_FEEDBACK_PARAMETERS),
                        computed={"u": _traced(lambda: cls.u.fget(fake))[0]}, slave=cls)
 

@@ -52,9 +52,13 @@ def windows_host() -> Path | None:
 @functools.cache
 def equations(name: str) -> ctypes.CDLL:
     """The generated model file of ``name`` with evaluate.c, as a ctypes library."""
-    folder = _WORK / f"eq_{name}"
-    folder.mkdir()
-    (folder / "model.c").write_text(model_source(name)[0])
+    return equations_of(model_source(name)[0], name)
+
+
+def equations_of(source: str, tag: str) -> ctypes.CDLL:
+    """The model file ``source`` with evaluate.c, as a ctypes library (built under ``tag``)."""
+    folder = Path(tempfile.mkdtemp(prefix=f"eq_{tag}_", dir=_WORK))
+    (folder / "model.c").write_text(source)
     library = _compile(shutil.which("cc") or "gcc",
                        [HERE / "evaluate.c", RUNTIME / "uams_runtime.c"],
                        folder / "evaluate.so", f"-I{folder}", "-shared", "-fPIC", "-lm")
