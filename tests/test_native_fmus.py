@@ -18,6 +18,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from builders.native.compiler import FMI_HEADERS
 from builders.native.specs import NATIVE_MODELS
 from cosim import scenario as scenarios
 from cosim.master import run
@@ -134,6 +135,58 @@ def test_fmu_carries_its_sources_declared_in_the_model_description(native, name)
         root = ET.fromstring(fmu.read("modelDescription.xml"))
     declared = [f.get("name") for f in root.find("CoSimulation/SourceFiles")]
     assert declared and all(f"sources/{f}" in members for f in declared)
+
+
+def test_the_shipped_sources_compile_alone_into_an_fmu_binary(native, tmp_path):
+    """A tool on another platform builds the binary from sources/ and the FMI headers."""
+    path = native / "Pendubot.fmu"
+    with zipfile.ZipFile(path) as fmu:
+        sources = [n for n in fmu.namelist() if n.startswith("sources/")]
+        fmu.extractall(tmp_path, members=sources)
+    c_files = [str(tmp_path / n) for n in sources if n.endswith(".c")]
+    library = tmp_path / "Pendubot.so"
+    result = subprocess.run([shutil.which("cc") or "gcc", "-shared", "-fPIC", "-O2",
+                             f"-I{FMI_HEADERS}", f"-I{tmp_path / 'sources'}", "-o", str(library),
+                             *c_files, "-lm"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    run = subprocess.run([str(linux_host()), *_host_arguments(path, library, RUNS["Pendubot"])],
+                         capture_output=True, text=True, timeout=60)
+    np.testing.assert_allclose(_parse(run.stdout), _run_fmpy(path, RUNS["Pendubot"]),
+                               rtol=1e-12, atol=1e-12)
+
+
+def test_instances_are_independent_and_reset_restarts(native):
+    """Two instances stepped in turn give each its own run; fmi2Reset gives the run again."""
+    path = native / "Pendubot.fmu"
+    alone = {q: _run_fmpy(path, dict(q1_0=q))[-1, 1:] for q in (-1.0, 0.5)}
+    with instance(path, instance_name="a") as a, instance(path, instance_name="b") as b:
+        for inst, q in ((a, -1.0), (b, 0.5)):
+            inst.slave.enterInitializationMode()
+            inst.set(q1_0=q)
+            inst.slave.exitInitializationMode()
+        for k in range(N_STEPS):
+            a.slave.doStep(k * STEP, STEP)
+            b.slave.doStep(k * STEP, STEP)
+        outputs = ("q1", "q2", "dq1", "dq2", "energy")
+        assert a.get(*outputs) == list(alone[-1.0]) and b.get(*outputs) == list(alone[0.5])
+        a.slave.reset()
+        a.slave.setupExperiment(startTime=0.0)
+        a.slave.enterInitializationMode()
+        a.set(q1_0=0.5)
+        a.slave.exitInitializationMode()
+        for k in range(N_STEPS):
+            a.slave.doStep(k * STEP, STEP)
+        assert a.get(*outputs) == list(alone[0.5])
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+def test_c_host_run_is_clean_under_valgrind(native, tmp_path):
+    path = native / "StepsAndRamps.fmu"
+    library = _binary(path, "binaries/linux64/StepsAndRamps.so", tmp_path)
+    result = subprocess.run(["valgrind", "--error-exitcode=9", "--leak-check=full", "-q",
+                             str(linux_host()), *_host_arguments(path, library, RUNS["StepsAndRamps"])],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
 
 
 @pytest.mark.parametrize("name", NAMES)
