@@ -306,9 +306,18 @@ def test_reference_sources_in_a_scenario_equal_python(native, fmu_dir):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
 
 
-def test_libcosim_gives_our_masters_numbers_on_native_fmus(native, tmp_path):
-    s = scenarios.load(scenarios.SHIPPED / "rip_state_feedback.toml", native)
-    s = replace(s, record_interval=None).with_overrides(stop_time=1.0, algorithm="jacobi")
+def _libcosim_scenario(native: Path, which: str):
+    if which == "rip_state_feedback":
+        return scenarios.load(scenarios.SHIPPED / "rip_state_feedback.toml", native)
+    return pendubot_loop({"Pendubot": native / "Pendubot.fmu",
+                          "StateFeedback": native / "StateFeedback.fmu"},
+                         algorithm="jacobi", lag=native / "FirstOrderLag.fmu")
+
+
+@pytest.mark.parametrize("which", ["rip_state_feedback", "pendubot loop with a lag"])
+def test_libcosim_gives_our_masters_numbers_on_native_fmus(native, tmp_path, which):
+    s = replace(_libcosim_scenario(native, which), record_interval=None).with_overrides(
+        stop_time=1.0, algorithm="jacobi")
     ours, theirs = compare_with_libcosim(s, tmp_path / "system.ssp")
     assert np.ptp(ours[:, 1:], axis=0).max() > 1e-3
     np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12)
