@@ -20,9 +20,13 @@ from builders.status_shim import BuildError
 from .compiler import RUNTIME, WIN64_COMPILER, compile_library, linux64, win64
 from .generator import generate, slave_variables
 from .model_description import native_description
+from .controllers import CONTROLLER_MODELS
 from .specs import NATIVE_MODELS
 
-RUNTIME_SOURCES = ("uams_runtime.c", "uams_runtime.h")
+RUNTIME_SOURCES = ("uams_runtime.c", "uams_runtime.h", "uams_control.c", "uams_control.h",
+                   "uams_linalg.c", "uams_linalg.h")
+#: Every native FMU: the plants, blocks and references, and the controllers.
+ALL_MODELS = {**NATIVE_MODELS, **CONTROLLER_MODELS}
 MODEL_SOURCE = "model.c"
 _GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 
@@ -42,10 +46,10 @@ def _guid(model_source: str) -> str:
 def model_source(name: str) -> tuple[str, str, object]:
     """(C source of the model file, GUID, slave instance) of the native FMU ``name``."""
     try:
-        model = NATIVE_MODELS[name]()
+        model = ALL_MODELS[name]()
     except KeyError:
         raise NativeBuildError(f"no native build of {name!r}; native FMUs: "
-                               f"{', '.join(NATIVE_MODELS)}") from None
+                               f"{', '.join(ALL_MODELS)}") from None
     guid = _guid(generate(model, _GUID_PLACEHOLDER))
     _, slave = slave_variables(model)
     return generate(model, guid), guid, slave
@@ -62,7 +66,7 @@ def build_native_fmu(name: str, out_dir: Path, note: Callable[[str], None] = pri
     with tempfile.TemporaryDirectory(prefix=f"uams_native_{name}_") as tmp:
         tmp = Path(tmp)
         (tmp / MODEL_SOURCE).write_text(source)
-        c_files = [tmp / MODEL_SOURCE, RUNTIME / "uams_runtime.c"]
+        c_files = [tmp / MODEL_SOURCE, *(RUNTIME / f for f in RUNTIME_SOURCES if f.endswith(".c"))]
         binaries = {}
         for target in (linux64(), win64()):
             if target is None:
@@ -88,4 +92,4 @@ def build_all_native(out_dir: Path, names: list[str] | None = None,
                      note: Callable[[str], None] = lambda text: print(text, file=sys.stderr)
                      ) -> list[Path]:
     """Build every native FMU (or ``names``) into ``out_dir``; their paths."""
-    return [build_native_fmu(name, out_dir, note) for name in (names or list(NATIVE_MODELS))]
+    return [build_native_fmu(name, out_dir, note) for name in (names or list(ALL_MODELS))]

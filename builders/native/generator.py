@@ -8,6 +8,7 @@ subexpression elimination (``sympy.cse``).
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -41,6 +42,9 @@ class _Printer(C99CodePrinter):
 
     def _print_cos(self, expr):
         return f"uams_cos({self._print(expr.args[0])}, inst->domain_error)"
+
+    def _print_Pi(self, expr):
+        return repr(math.pi)  # M_PI is not declared under -std=c99
 
     def _print_BooleanTrue(self, expr):
         return "1"
@@ -206,6 +210,8 @@ def generate(model: NativeModel, guid: str) -> str:
         out.append("static const size_t INITIAL_VRS[] = {"
                    + ", ".join(str(index[i]) for i in states.values()) + "};")
     computed = list(model.computed)
+    if model.controller is not None:
+        computed = [model.controller.control, "e", "controllability", "J"]
     if computed:
         out.append("static const size_t COMPUTED_VRS[] = {"
                    + ", ".join(str(index[c]) for c in computed) + "};")
@@ -236,7 +242,9 @@ def generate(model: NativeModel, guid: str) -> str:
                                 model.update)
         out += ["}", ""]
         functions["update"] = "update"
-    if computed:
+    if model.controller is not None:
+        out += _controller_functions(model, index, body)
+    if model.computed:
         out += ["static void compute(const UamsInstance *inst, double t, double *out)", "{",
                 "    (void)t;"]
         out += body.assignments([f"out[{i}]" for i in range(len(computed))],
@@ -274,9 +282,9 @@ def generate(model: NativeModel, guid: str) -> str:
     def ref(name: str) -> str:
         return functions.get(name, "NULL")
 
-    kind = {"plant": "UAMS_PLANT", "algebraic": "UAMS_ALGEBRAIC",
-            "discrete": "UAMS_DISCRETE"}[model.kind]
-    selector = str(index["parameter_set"]) if model.parameter_sets else "UAMS_NONE"
+    kind = {"plant": "UAMS_PLANT", "algebraic": "UAMS_ALGEBRAIC", "discrete": "UAMS_DISCRETE",
+            "controller": "UAMS_CONTROLLER"}[model.kind]
+    selector = str(index[model.selector]) if model.parameter_sets else "UAMS_NONE"
     out += [
         "const UamsModel UAMS_MODEL = {",
         f"    .identifier = {c_string(model.name)}, .guid = {c_string(guid)},",
@@ -293,6 +301,60 @@ def generate(model: NativeModel, guid: str) -> str:
         f"    .derive = {ref('derive')}, .check = {ref('check')},",
         f"    .set_selector_vr = {selector}, .n_sets = {len(model.parameter_sets)},",
         f"    .set_values = {'SET_VALUES' if model.parameter_sets else 'NULL'},",
+        f"    .controller = {'&CONTROLLER' if model.controller is not None else 'NULL'},",
         "};", ""]
     return "\n".join(out)
 
+
+
+def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body) -> list[str]:
+    """The plant part of a controller (:class:`builders.native.controllers.ControllerModel`):
+    the factorization of each configuration, the state, reference and error maps, and the
+    UamsController table."""
+    spec = model.controller
+    n = spec.n
+    out = []
+    for configuration, entries in sorted(spec.factorizations.items()):
+        out += [f"static void factorize_{configuration}(const UamsInstance *inst, "
+                "const double *x, double *a, double *b)", "{"]
+        targets = [f"a[{k}]" for k in range(n * n)] + [f"b[{k}]" for k in range(n)]
+        out += body.assignments(targets, entries)
+        out += ["}", ""]
+    out += ["static void factorize(const UamsInstance *inst, const double *x, double *a, "
+            "double *b)", "{",
+            f"    switch ((int)inst->v[{index['configuration']}]) {{"]
+    for configuration in sorted(spec.factorizations):
+        out.append(f"    case {configuration}: factorize_{configuration}(inst, x, a, b); break;")
+    out += ["    default: break;", "    }", "}", ""]
+    for name, expressions in (("state", spec.state), ("reference", spec.reference),
+                              ("reference_rate", spec.reference_rate)):
+        out += [f"static void {name}(const UamsInstance *inst, double *out)", "{"]
+        out += body.assignments([f"out[{k}]" for k in range(n)], expressions)
+        out += ["}", ""]
+    out += ["static double error(const UamsInstance *inst)", "{", "    double e;"]
+    out += body.assignments(["e"], [spec.error])
+    out += ["    return e;", "}", ""]
+    rows = [", ".join(repr(float(value)) for value in spec.c[c].flat) for c in sorted(spec.c)]
+    out.append("static const double C_MATRICES[] = {\n    " + ",\n    ".join(rows) + "\n};")
+    out.append("static const char *const MODE_LABELS[] = {"
+               + ", ".join(c_string(label) for label in spec.mode_labels) + "};")
+    out.append("static const size_t Q_VRS[] = {"
+               + ", ".join(str(index[f"Q{i}"]) for i in range(1, n + 1)) + "};")
+    p0 = [f"P0_{i}{j}" for i in range(1, n + 1) for j in range(i, n + 1)]
+    out.append("static const size_t P0_VRS[] = {" + ", ".join(str(index[p]) for p in p0) + "};")
+    vr = {name: index[name] for name in (
+        "configuration", "mode", "online_update", "on_failure", "min_controllability", "u_max",
+        "max_substep", "online_speed", "P_max", "preview_omega", "P0_given", "R")}
+    out += ["static const UamsController CONTROLLER = {",
+            f"    .n = {n}, .factorize = factorize, .state = state, .reference = reference,",
+            "    .reference_rate = reference_rate, .error = error, .c_matrices = C_MATRICES,",
+            "    .mode_labels = MODE_LABELS,",
+            f"    .configuration_vr = {vr['configuration']}, .mode_vr = {vr['mode']},",
+            f"    .online_update_vr = {vr['online_update']}, .on_failure_vr = {vr['on_failure']},",
+            f"    .min_controllability_vr = {vr['min_controllability']}, .u_max_vr = {vr['u_max']},",
+            f"    .max_substep_vr = {vr['max_substep']}, .online_speed_vr = {vr['online_speed']},",
+            f"    .p_max_vr = {vr['P_max']}, .preview_omega_vr = {vr['preview_omega']},",
+            f"    .p0_given_vr = {vr['P0_given']}, .r_vr = {vr['R']},",
+            "    .q_vrs = Q_VRS, .p0_vrs = P0_VRS,",
+            "};", ""]
+    return out

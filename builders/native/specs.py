@@ -84,7 +84,10 @@ class NativeModel:
     """The symbolic content of one native FMU (see the module docstring for the symbols).
 
     ``kind``: "plant" (``rhs``, ``energy`` integrated by RK4), "algebraic" (``computed``
-    outputs only) or "discrete" (``update`` of the states over a step ``h``).
+    outputs only), "discrete" (``update`` of the states over a step ``h``) or "controller"
+    (an SDRE law of the runtime, its plant part in ``controller``).
+    ``parameter_sets``: the member values per value of the Integer parameter ``selector``
+    (``parameter_set``, or a controller's ``configuration``).
     ``states``: (output, initial-value parameter) per state; ``initial_on_set``: setting the
     initial-value parameter sets the output during initialisation (plants).
     """
@@ -103,6 +106,8 @@ class NativeModel:
     check_on_compute: bool = False
     slave: type | None = None
     parameter_sets: tuple[dict[str, float], ...] = ()
+    selector: str = "parameter_set"
+    controller: object | None = None  # a builders.native.controllers.ControllerModel
 
 
 class _FakeSlave:
@@ -277,3 +282,4 @@ NATIVE_MODELS: dict[str, Callable[[], NativeModel]] = {
     "StepsAndRamps": steps_and_ramps_model,
     "FirstOrderLag": first_order_lag_model,
 }
+

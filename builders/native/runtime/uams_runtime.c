@@ -183,6 +183,28 @@ static fmi2Status fail(UamsInstance *inst, const char *format, ...)
     return fmi2Error;
 }
 
+fmi2Status uams_fail(UamsInstance *inst, const char *format, ...)
+{
+    char text[UAMS_MESSAGE_SIZE];
+    va_list args;
+
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    return fail(inst, "%s", text);
+}
+
+void uams_warn(UamsInstance *inst, const char *format, ...)
+{
+    char text[UAMS_MESSAGE_SIZE];
+    va_list args;
+
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    emit(inst, fmi2Warning, text);
+}
+
 /* Report at fmi2Error status without changing the first failure. */
 static fmi2Status refuse(UamsInstance *inst, const char *format, ...)
 {
@@ -269,6 +291,9 @@ static void start_values(UamsInstance *inst)
     for (vr = 0; vr < UAMS_MODEL.n_derived; vr++) {
         inst->d[vr] = 0.0;
     }
+    if (inst->law != NULL) {
+        uams_controller_reset(inst);
+    }
     inst->initialized = 0;
     inst->failed = 0;
     inst->failure[0] = '\0';
@@ -281,6 +306,7 @@ static void release(UamsInstance *inst)
     free(inst->d);
     free(inst->explicit_);
     free(inst->domain_error);
+    free(inst->law);
     free(inst->name);
     free(inst);
 }
@@ -333,8 +359,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->d = (double *)calloc(UAMS_MODEL.n_derived + 1, sizeof(double));
     inst->explicit_ = (char *)calloc(UAMS_MODEL.n_variables, 1);
     inst->domain_error = (int *)calloc(1, sizeof(int));
+    if (UAMS_MODEL.kind == UAMS_CONTROLLER) {
+        inst->law = (UamsLaw *)calloc(1, sizeof(UamsLaw));
+    }
     if (inst->name == NULL || inst->v == NULL || inst->d == NULL || inst->explicit_ == NULL ||
-        inst->domain_error == NULL) {
+        inst->domain_error == NULL || (UAMS_MODEL.kind == UAMS_CONTROLLER && inst->law == NULL)) {
         release(inst);
         refuse(&probe, "fmi2Instantiate failed: out of memory");
         return NULL;
@@ -443,9 +472,13 @@ static fmi2Status check_parameters(UamsInstance *inst)
     return fmi2OK;
 }
 
-/* Fill the computed outputs at the present time into out (model order). */
-static fmi2Status compute(UamsInstance *inst, double *out)
+/* Fill the computed outputs at the present time into out (model order); deliver: a
+   controller's u or controllability is among the values asked for. */
+static fmi2Status compute_for(UamsInstance *inst, double *out, int deliver)
 {
+    if (UAMS_MODEL.kind == UAMS_CONTROLLER) {
+        return uams_controller_outputs(inst, deliver, out);
+    }
     if (UAMS_MODEL.check_on_compute && !inst->initialized &&
         check_parameters(inst) != fmi2OK) {
         return fmi2Error;
@@ -455,6 +488,11 @@ static fmi2Status compute(UamsInstance *inst, double *out)
     }
     UAMS_MODEL.compute(inst, inst->time, out);
     return fmi2OK;
+}
+
+static fmi2Status compute(UamsInstance *inst, double *out)
+{
+    return compute_for(inst, out, 0);
 }
 
 /* The outputs without direct feedthrough must be finite (end of init and of each step). */
@@ -508,6 +546,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         x[i] = inst->v[m->initial_vrs[i]];
     }
     if (m->n_states > 0 && publish(inst, x) != fmi2OK) {
+        return fmi2Error;
+    }
+    if (m->kind == UAMS_CONTROLLER && uams_controller_initialize(inst) != fmi2OK) {
         return fmi2Error;
     }
     inst->initialized = 1;
@@ -582,6 +623,9 @@ static fmi2Status set_one(UamsInstance *inst, fmi2ValueReference vr, UamsType ty
                     var->choices);
     }
     inst->v[vr] = value;
+    if (UAMS_MODEL.kind == UAMS_CONTROLLER && var->causality == UAMS_INPUT) {
+        uams_controller_invalidate(inst);
+    }
     if (var->set_member) {
         inst->explicit_[vr] = 1;
     }
@@ -659,10 +703,15 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     UamsInstance *inst = (UamsInstance *)c;
     const UamsModel *m = &UAMS_MODEL;
     double computed[64];
-    int have_computed = 0, all_finite = 1;
+    int have_computed = 0, all_finite = 1, deliver = 0;
     fmi2Status status = fmi2OK;
     size_t i, k;
 
+    if (m->kind == UAMS_CONTROLLER) { /* reading u or controllability delivers the outputs */
+        for (i = 0; i < nvr; i++) {
+            deliver |= vr[i] == m->computed_vrs[0] || vr[i] == m->computed_vrs[2];
+        }
+    }
     for (i = 0; i < nvr; i++) {
         if (lookup(inst, vr[i], UAMS_REAL) == NULL) {
             value[i] = 0.0;
@@ -673,7 +722,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         for (k = 0; k < m->n_computed; k++) {
             if (m->computed_vrs[k] == vr[i]) {
                 if (!have_computed) {
-                    if (compute(inst, computed) != fmi2OK) {
+                    if (compute_for(inst, computed, deliver) != fmi2OK) {
                         return fmi2Error;
                     }
                     have_computed = 1;
@@ -847,6 +896,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         status = plant_step(inst, h);
     } else if (UAMS_MODEL.kind == UAMS_DISCRETE) {
         status = discrete_step(inst, h);
+    } else if (UAMS_MODEL.kind == UAMS_CONTROLLER) {
+        status = uams_controller_step(inst, h);
     }
     if (status != fmi2OK) {
         return status;

@@ -33,6 +33,7 @@
 #include <stddef.h>
 
 #include "fmi2Functions.h"
+#include "uams_control.h"
 
 #define UAMS_MESSAGE_SIZE 2048
 #define UAMS_NONE ((size_t)-1)
@@ -44,10 +45,9 @@ typedef enum { UAMS_PARAMETER, UAMS_INPUT, UAMS_OUTPUT } UamsCausality;
 typedef enum {
     UAMS_PLANT,     /* states integrated with RK4 on sub-steps, energy output */
     UAMS_ALGEBRAIC, /* no state: computed outputs follow the inputs, parameters and time */
-    UAMS_DISCRETE   /* states advanced by an exact update over the step */
+    UAMS_DISCRETE,  /* states advanced by an exact update over the step */
+    UAMS_CONTROLLER /* an SDRE tracking law (uams_control.h): outputs u, e, controllability, J */
 } UamsKind;
-
-typedef struct UamsInstance UamsInstance;
 
 /* 1 when a (finite) value satisfies a parameter's rule. */
 typedef int (*UamsRule)(double value);
@@ -107,6 +107,9 @@ typedef struct {
     size_t set_selector_vr;
     size_t n_sets;
     const double *set_values;
+
+    /* controllers: the plant-specific part of the law (NULL for other kinds) */
+    const UamsController *controller;
 } UamsModel;
 
 struct UamsInstance {
@@ -120,6 +123,7 @@ struct UamsInstance {
     double *d;        /* derived values (model.n_derived) */
     char *explicit_;  /* per variable: set explicitly (parameter-set members) */
     int *domain_error; /* set by uams_sin/uams_cos given an infinite argument */
+    UamsLaw *law;      /* controllers: the law's state */
 };
 
 extern const UamsModel UAMS_MODEL; /* defined by the generated model file */
@@ -132,6 +136,13 @@ void uams_repr(char *buffer, size_t size, double value);
    fails as the Python FMU's does. */
 double uams_sin(double x, int *domain_error);
 double uams_cos(double x, int *domain_error);
+
+/* Report at fmi2Error status and fail the instance (the first failure is kept), as every
+   refusal of the runtime does; returns fmi2Error. */
+fmi2Status uams_fail(UamsInstance *inst, const char *format, ...);
+
+/* Log at fmi2Warning status ("<model> '<instance>': <text>"). */
+void uams_warn(UamsInstance *inst, const char *format, ...);
 
 /* The parameters' value check of a rule that any finite value satisfies. */
 int uams_any_finite(double value);

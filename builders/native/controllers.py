@@ -1,0 +1,119 @@
+"""What the native SDRE controller FMUs compute that is plant-specific, traced from the model
+functions: the SDC factorizations A(x), B(x) of each configuration (:mod:`fmus.models.sdc`),
+the map from the FMU's inputs to the law's state and reference, and the error output.
+
+The law itself (eq. 3.7-3.9 in the four modes, the safe modes, the step rule) is generic C
+in the runtime (``runtime/uams_control.c``, after :mod:`fmus.models.control.tracker` and
+:class:`fmus.slaves.sdre_controllers.SdreController`); the linear algebra is
+``runtime/uams_linalg.c``. Symbols as :mod:`builders.native.specs` (``x_<i>``: the point A
+and B are evaluated at).
+"""
+from __future__ import annotations
+
+import contextlib
+import types
+from dataclasses import dataclass
+from typing import Callable, Iterator
+
+import numpy as np
+import sympy
+
+from fmus.models import sdc
+from fmus.models.control.catalog import PENDUBOT_SDC
+from fmus.models.control.configuration import Configuration
+from fmus.models.control.modes import Mode
+from fmus.slaves import sdre_controllers
+
+from .specs import MODEL_MODULES, NativeModel, _FakeSlave, _slave_variables, v, x
+from .tracing import symbolic_modules, trace
+
+
+@dataclass
+class ControllerModel:
+    """The plant part of a native SDRE controller.
+
+    ``factorizations``: per configuration value, the n*n entries of A (row-major) then the n
+    of B; ``state``, ``reference``, ``reference_rate``: n expressions each; ``error``: the
+    output e; ``c``: C (n x n) per configuration; ``control``: the name of the output u.
+    """
+
+    n: int
+    factorizations: dict[int, tuple[sympy.Expr, ...]]
+    state: tuple[sympy.Expr, ...]
+    reference: tuple[sympy.Expr, ...]
+    reference_rate: tuple[sympy.Expr, ...]
+    error: sympy.Expr
+    c: dict[int, np.ndarray]
+    control: str
+    mode_labels: tuple[str, ...]
+
+
+#: numpy as the factorizations use it, on sympy objects during a trace.
+_SYMBOLIC_NUMPY = types.SimpleNamespace(
+    zeros=lambda shape: np.full(shape, sympy.Integer(0), dtype=object),
+    array=lambda values: np.array(values, dtype=object))
+
+
+@contextlib.contextmanager
+def _symbolic_sdc() -> Iterator[None]:
+    """Within the block, :mod:`fmus.models.sdc` builds its matrices of sympy objects."""
+    saved = sdc.np
+    sdc.np = _SYMBOLIC_NUMPY
+    try:
+        with symbolic_modules(*MODEL_MODULES, sdc):
+            yield
+    finally:
+        sdc.np = saved
+
+
+def _traced(function: Callable[[], object]) -> tuple[sympy.Expr, ...]:
+    with _symbolic_sdc():
+        return trace(lambda: tuple(np.asarray(function(), dtype=object).flat))
+
+
+def _factorization(factorize: Callable, model, n: int) -> tuple[sympy.Expr, ...]:
+    point = [x(i) for i in range(n)]
+    return _traced(lambda: tuple(np.concatenate([np.asarray(m, dtype=object).flat
+                                                 for m in factorize(model, point)])))
+
+
+def _configured_sets(cls) -> tuple[dict[str, float], ...]:
+    """The values of the parameters each configuration fixes (Followers), per value."""
+    slave = cls(instance_name="trace")
+    sets = []
+    for configuration in sorted(c.value for c in Configuration):
+        slave.configuration = configuration
+        sets.append({name: float(value) for name, value in slave.configured_values().items()})
+    return tuple(sets)
+
+
+def sdre_pendubot_model() -> NativeModel:
+    """SdrePendubot: the Pendubot factorizations of both configurations (eq. 2.42 / F.1.2 and
+    the project's), x = (q1 - pi/2, q2, q1', q2'), reference (-r, r, -dr, dr) of eq. 4.2."""
+    cls = sdre_controllers.SdrePendubot
+    names = _slave_variables(cls)
+    fake = _FakeSlave(cls, names)
+    model = types.SimpleNamespace(**{f"theta{i}": v(f"theta{i}") for i in range(1, 6)},
+                                  mu1=v("mu1"), mu2=v("mu2"), g=v("g"))
+    n = len(cls.default_q)
+    entry = cls.entry()
+    controller = ControllerModel(
+        n=n,
+        factorizations={c.value: _factorization(PENDUBOT_SDC[c], model, n) for c in Configuration},
+        state=_traced(lambda: sdc.pendubot_to_sdc_state((v("q1"), v("q2"), v("dq1"), v("dq2")))),
+        reference=_traced(lambda: sdc.pendubot_reference(v("r"), v("dr"))),
+        reference_rate=_traced(lambda: sdc.pendubot_reference_rate(v("r"), v("dr"),
+                                                                   v("preview_omega"))),
+        error=_traced(lambda: cls.e.fget(fake))[0],
+        c={c.value: entry.design(c).c for c in Configuration},
+        control=cls.control_name,
+        mode_labels=tuple(m.label for m in Mode))
+    return NativeModel("SdrePendubot", "controller", {}, slave=cls,
+                       parameter_sets=_configured_sets(cls), selector="configuration",
+                       controller=controller)
+
+
+#: The native controller FMUs: catalog name -> the function giving its model.
+CONTROLLER_MODELS: dict[str, Callable[[], NativeModel]] = {
+    "SdrePendubot": sdre_pendubot_model,
+}

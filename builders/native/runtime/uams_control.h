@@ -1,0 +1,78 @@
+/*
+ * uams-cosim native runtime: the SDRE tracking controller FMUs (UAMS_CONTROLLER), the C form
+ * of fmus/models/control/tracker.py (Tracker: eq. 3.7-3.9 in the four modes) and of the FMU
+ * behaviour of fmus/slaves/sdre_controllers.py (SdreController: the safe modes, the cache of
+ * the outputs, the step rule of step_evaluation). The model file gives the plant's part
+ * (UamsController: the generated factorization A(x), B(x), the state and reference maps);
+ * the linear algebra is uams_linalg.c.
+ */
+#ifndef UAMS_CONTROL_H
+#define UAMS_CONTROL_H
+
+#include <stddef.h>
+
+#include "fmi2Functions.h"
+#include "uams_linalg.h"
+
+typedef struct UamsInstance UamsInstance;
+
+#define UAMS_MAX_SUBSTEPS_ONLINE 10000 /* riccati.MAX_SUBSTEPS */
+#define UAMS_N_CONTROL_OUTPUTS 4       /* u, e, controllability, J (computed_vrs order) */
+
+/* The plant-specific part of a controller, from the model file. */
+typedef struct {
+    int n;                       /* order of P */
+    /* A(s), B(s) of the configuration's SDC factorization (the generated code reads
+       configuration and the controller's model parameters from the instance) */
+    void (*factorize)(const UamsInstance *inst, const double *s, double *a, double *b);
+    void (*state)(const UamsInstance *inst, double *x);        /* from the inputs */
+    void (*reference)(const UamsInstance *inst, double *ref);  /* from r, dr */
+    void (*reference_rate)(const UamsInstance *inst, double *rate); /* preview mode */
+    double (*error)(const UamsInstance *inst);                 /* the output e */
+    const double *c_matrices;    /* C (n x n) per configuration */
+    const char *const *mode_labels;
+    size_t configuration_vr, mode_vr, online_update_vr, on_failure_vr;
+    size_t min_controllability_vr, u_max_vr, max_substep_vr, online_speed_vr, p_max_vr;
+    size_t preview_omega_vr, p0_given_vr, r_vr;
+    const size_t *q_vrs;         /* Q1..Qn */
+    const size_t *p0_vrs;        /* P0_11, P0_12, .., P0_nn (upper triangle by rows) */
+} UamsController;
+
+/* One evaluation of the law (tracker.Evaluation with its HeldProblem). */
+typedef struct {
+    double u, measure, stage_cost;
+    double x[UAMS_MAX_ORDER], ref[UAMS_MAX_ORDER];
+    double a[UAMS_MAX_ORDER * UAMS_MAX_ORDER], b[UAMS_MAX_ORDER];
+} UamsEvaluation;
+
+/* The outputs at the present inputs (sdre_controllers._Output); has_evaluation 0: no law
+   gave them (the safe mode, or no law yet). */
+typedef struct {
+    double u, measure;
+    int has_evaluation;
+    UamsEvaluation evaluation;
+} UamsOutput;
+
+/* The law's state and the FMU's bookkeeping around it. */
+typedef struct {
+    int built;                   /* after fmi2ExitInitializationMode */
+    double q[UAMS_MAX_ORDER], r, c[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
+    double a0[UAMS_MAX_ORDER * UAMS_MAX_ORDER], b0[UAMS_MAX_ORDER], measure0;
+    double p0[UAMS_MAX_ORDER * UAMS_MAX_ORDER], closed0[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
+    double p[UAMS_MAX_ORDER * UAMS_MAX_ORDER], z[UAMS_MAX_ORDER], cost;
+    double last_u;
+    int warned, diverged, have_cache, have_delivered;
+    char divergence[1024];
+    UamsOutput cache, delivered;
+} UamsLaw;
+
+/* Hooks the runtime calls for a UAMS_CONTROLLER model. */
+fmi2Status uams_controller_initialize(UamsInstance *inst);
+/* out[UAMS_N_CONTROL_OUTPUTS]; deliver: u or controllability was asked for (the outputs
+   count as read: SdreController._read) */
+fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out);
+fmi2Status uams_controller_step(UamsInstance *inst, double h);
+void uams_controller_invalidate(UamsInstance *inst);
+void uams_controller_reset(UamsInstance *inst);
+
+#endif
