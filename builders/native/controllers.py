@@ -18,13 +18,15 @@ from typing import Callable, Iterator
 import numpy as np
 import sympy
 
+from fmus.models import pendubot as pb
 from fmus.models import sdc
 from fmus.models.control.catalog import PENDUBOT_SDC
 from fmus.models.control.configuration import Configuration
 from fmus.models.control.modes import Mode
-from fmus.slaves import sdre_controllers
+from fmus.slaves import base, sdre_controllers
 
-from .specs import MODEL_MODULES, NativeModel, _FakeSlave, _slave_variables, v, x
+from .specs import (MODEL_MODULES, Check, NativeModel, Slot, _FakeSlave, _predicate,
+                    _slave_variables, v, x)
 from .tracing import symbolic_modules, trace
 
 
@@ -87,6 +89,24 @@ def _configured_sets(cls) -> tuple[dict[str, float], ...]:
     return tuple(sets)
 
 
+def _declared_rules(cls) -> dict[str, types.SimpleNamespace]:
+    """name -> (an object with) the ``rule`` each Real parameter of ``cls`` is declared with
+    (recorded from the slave's own ``real_parameter`` calls)."""
+    recorded: dict[str, types.SimpleNamespace] = {}
+    original = base.UamsSlave.real_parameter
+
+    def recording(self, name, start, unit, description, rule=None, *args, **kwargs):
+        recorded[name] = types.SimpleNamespace(rule=rule)
+        return original(self, name, start, unit, description, rule, *args, **kwargs)
+
+    base.UamsSlave.real_parameter = recording
+    try:
+        cls(instance_name="rules")
+    finally:
+        base.UamsSlave.real_parameter = original
+    return recorded
+
+
 def sdre_pendubot_model() -> NativeModel:
     """SdrePendubot: the Pendubot factorizations of both configurations (eq. 2.42 / F.1.2 and
     the project's), x = (q1 - pi/2, q2, q1', q2'), reference (-r, r, -dr, dr) of eq. 4.2."""
@@ -108,7 +128,12 @@ def sdre_pendubot_model() -> NativeModel:
         c={c.value: entry.design(c).c for c in Configuration},
         control=cls.control_name,
         mode_labels=tuple(m.label for m in Mode))
-    return NativeModel("SdrePendubot", "controller", {}, slave=cls,
+    # the cross-check pb.from_set("appendix F", ...) makes of the theta form (each parameter's
+    # own rule is checked when it is set)
+    checks = [Check("theta3", v("theta3"), _predicate(
+        lambda: pb.inertia_positive_definite(v("theta1"), v("theta2"), v("theta3"))),
+        pb.positive_definite_expected(Slot(v("theta1") * v("theta2"))))]
+    return NativeModel("SdrePendubot", "controller", _declared_rules(cls), slave=cls, checks=checks,
                        parameter_sets=_configured_sets(cls), selector="configuration",
                        controller=controller)
 

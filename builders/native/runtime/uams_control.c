@@ -94,9 +94,11 @@ static int algebraic(const UamsLaw *law, int n, const double *a, const double *b
     weights(law, n, NULL, w, NULL);
     code = uams_care(n, a, g, w, p);
     if (code == 1) {
+        /* the sign iteration does not converge: H has eigenvalues on (or, to working
+           precision, near) the imaginary axis, fewer than n stable ones; SLICOT's words */
         snprintf(failure->text, sizeof failure->text, "the algebraic Riccati equation has no "
-                 "stabilising solution: the Hamiltonian matrix has eigenvalues on or near the "
-                 "imaginary axis (its sign iteration does not converge)");
+                 "stabilising solution: The Hamiltonian or symplectic matrix H has less than n "
+                 "stable eigenvalues;");
         return 1;
     }
     if (code != 0) {
@@ -641,6 +643,10 @@ fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out)
 
     if (deliver) {
         if (current(inst, &output) != 0) {
+            int k;
+            for (k = 1; k < deliver; k++) { /* the Python FMU reads each output on its own */
+                current(inst, &output);
+            }
             return fmi2Error;
         }
         if (law->built) {

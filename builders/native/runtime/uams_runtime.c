@@ -709,7 +709,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 
     if (m->kind == UAMS_CONTROLLER) { /* reading u or controllability delivers the outputs */
         for (i = 0; i < nvr; i++) {
-            deliver |= vr[i] == m->computed_vrs[0] || vr[i] == m->computed_vrs[2];
+            deliver += vr[i] == m->computed_vrs[0] || vr[i] == m->computed_vrs[2];
         }
     }
     for (i = 0; i < nvr; i++) {
