@@ -25,7 +25,9 @@ import pytest
 
 from fmus.models import pendubot as pb
 from fmus.models import sdc
-from fmus.models.control.catalog import LAWS, PENDUBOT_SDC
+from fmus.models import motor_gearbox as mg
+from fmus.models import rotary_pendulum as rp
+from fmus.models.control.catalog import LAWS, PENDUBOT_SDC, RIP_SDC
 from fmus.models.control import riccati
 from fmus.models.control.configuration import Configuration
 from tests.fmi_harness import instance
@@ -33,6 +35,11 @@ from tests.native_host.fixtures import native_dir
 
 STEP, N_STEPS = 1e-3, 400
 CASES = [(c, m, u) for c in (0, 1) for m in (0, 1, 2, 3) for u in ((0, 1) if m == 0 else (None,))]
+_PENDUBOT_MODEL = pb.PendubotParameters.appendix_f()
+#: the rotary pendulum controller's model per parameter_set (0 Table 4.3, 1 appendix F.3)
+_RIP_MODELS = {0: (rp.RotaryPendulumParameters.table_4_3(), mg.MotorGearboxParameters.table_4_3()),
+               1: (rp.RotaryPendulumParameters(**rp.APPENDIX_F3),
+                   mg.MotorGearboxParameters(**mg.APPENDIX_F3_MOTOR))}
 
 
 @pytest.fixture(scope="module")
@@ -40,37 +47,60 @@ def native() -> Path:
     return native_dir()
 
 
-def _inputs(t: float) -> dict[str, float]:
+def _pendubot_inputs(t: float) -> dict[str, float]:
     """A Pendubot motion near upright and a reference (deterministic, moving every state)."""
     return dict(q1=math.pi / 2 - 0.1 * math.cos(3 * t), q2=0.1 * math.cos(3 * t) + 0.05 * math.sin(7 * t),
                 dq1=0.3 * math.sin(3 * t), dq2=-0.3 * math.sin(3 * t) + 0.35 * math.cos(7 * t),
                 r=0.2 * math.sin(0.2 * t), dr=0.04 * math.cos(0.2 * t))
 
 
-def _run(path: Path, params: dict, outputs=("tau", "e", "controllability", "J")):
+def _rip_inputs(t: float) -> dict[str, float]:
+    """A rotary pendulum motion near upright and the thesis's reference 1.1 sin(0.2 t)."""
+    return dict(theta=0.3 * math.sin(2 * t), alpha=0.05 * math.cos(5 * t),
+                dtheta=0.6 * math.cos(2 * t), dalpha=-0.25 * math.sin(5 * t),
+                r=1.1 * math.sin(0.2 * t), dr=0.22 * math.cos(0.2 * t))
+
+
+def _pendubot_problem(configuration: int, parameter_set: int | None, q: dict):
+    x = sdc.pendubot_to_sdc_state((q["q1"], q["q2"], q["dq1"], q["dq2"]))
+    return PENDUBOT_SDC[Configuration(configuration)](_PENDUBOT_MODEL, x)
+
+
+def _rip_problem(configuration: int, parameter_set: int | None, q: dict):
+    chosen = configuration == 0 if parameter_set is None else parameter_set  # thesis: F.3
+    x = (q["theta"], q["alpha"], q["dtheta"], q["dalpha"])
+    return RIP_SDC[Configuration(configuration)](*_RIP_MODELS[int(chosen)], x)
+
+
+#: controller -> (law, inputs over time, outputs, A and B at the inputs)
+CONTROLLERS = {
+    "SdrePendubot": ("pendubot_sdre", _pendubot_inputs, ("tau", "e", "controllability", "J"),
+                     _pendubot_problem),
+    "SdreRotaryPendulum": ("rip_sdre", _rip_inputs, ("V", "e", "controllability", "J"), _rip_problem),
+}
+
+
+def _run(path: Path, params: dict, inputs, outputs):
     with instance(path) as inst:
         inst.slave.enterInitializationMode()
         inst.set(**params)
         inst.slave.exitInitializationMode()
         rows = []
         for k in range(N_STEPS):
-            inst.set(**_inputs(k * STEP))
+            inst.set(**inputs(k * STEP))
             rows.append(inst.get(*outputs))
             inst.slave.doStep(k * STEP, STEP)
         return np.array(rows), list(inst.sink.errors())
 
 
-def _relative_riccati_bound(configuration: int) -> float:
+def _relative_u_bound(name: str, configuration: int, parameter_set: int | None) -> float:
     """max over the run's states of (1 + cond(A_cl)) 2 ||Res(P)|| / (sep(A_cl) ||P||) for
     SLICOT's P: the relative error bound of u (module docstring)."""
-    entry = LAWS["pendubot_sdre"]
-    design = entry.design(configuration)
-    model = pb.PendubotParameters.appendix_f()
+    law, inputs, _, problem = CONTROLLERS[name]
+    design = LAWS[law].design(configuration)
     worst = 0.0
     for k in range(0, N_STEPS, 10):
-        q = _inputs(k * STEP)
-        x = sdc.pendubot_to_sdc_state((q["q1"], q["q2"], q["dq1"], q["dq2"]))
-        a, b = PENDUBOT_SDC[Configuration(configuration)](model, x)
+        a, b = problem(configuration, parameter_set, inputs(k * STEP))
         p = riccati.algebraic_riccati(a, b, design)
         g, w = design.brb(b), design.ctqc
         acl = a - g @ p
@@ -82,21 +112,54 @@ def _relative_riccati_bound(configuration: int) -> float:
     return worst
 
 
-@pytest.mark.parametrize("configuration, mode, update", CASES,
-                         ids=[f"cfg{c}-mode{m}" + ("" if u is None else f"-update{u}") for c, m, u in CASES])
-def test_sdre_pendubot_outputs_equal_the_python_fmus(native, fmu_paths, configuration, mode, update):
-    params = dict(configuration=configuration, mode=mode)
+FULL_CASES = ([("SdrePendubot", None, *case) for case in CASES]
+              + [("SdreRotaryPendulum", s, *case) for s in (None, 0, 1) for case in CASES])
+
+
+@pytest.mark.parametrize(
+    "name, parameter_set, configuration, mode, update", FULL_CASES,
+    ids=[f"{n}-set{s}-cfg{c}-mode{m}" + ("" if u is None else f"-update{u}") for n, s, c, m, u in FULL_CASES])
+def test_outputs_equal_the_python_fmus(native, fmu_paths, name, parameter_set, configuration,
+                                       mode, update):
+    params = dict(mode=mode)
+    if parameter_set is not None:  # before the configuration: it keeps its value
+        params["parameter_set"] = parameter_set
+    params["configuration"] = configuration
     if update is not None:
         params["online_update"] = update
-    ours, our_errors = _run(native / "SdrePendubot.fmu", params)
-    python, python_errors = _run(fmu_paths["SdrePendubot"], params)
+    _, inputs, outputs, _ = CONTROLLERS[name]
+    ours, our_errors = _run(native / f"{name}.fmu", params, inputs, outputs)
+    python, python_errors = _run(fmu_paths[name], params, inputs, outputs)
     assert our_errors == python_errors == []
     u_scale = np.max(np.abs(python[:, 0]))
-    tolerance = (2.0 * _relative_riccati_bound(configuration) + 1e-12) * u_scale
+    tolerance = (2.0 * _relative_u_bound(name, configuration, parameter_set) + 1e-12) * u_scale
     assert np.max(np.abs(ours[:, 0] - python[:, 0])) <= tolerance
-    np.testing.assert_array_equal(ours[:, 1], python[:, 1])  # e = r - q2
+    np.testing.assert_array_equal(ours[:, 1], python[:, 1])  # e
     np.testing.assert_allclose(ours[:, 2], python[:, 2], rtol=1e-9)  # controllability
     np.testing.assert_allclose(ours[:, 3], python[:, 3], rtol=tolerance / u_scale * 10)  # J
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+@pytest.mark.parametrize("order", [("configuration", "parameter_set"), ("parameter_set", "configuration")])
+def test_parameters_follow_the_configuration_as_the_python_fmus(native, fmu_paths, name, order):
+    values = dict(configuration=0, parameter_set=0, Q1=5.0)
+    if name != "SdreRotaryPendulum":
+        order = tuple(o for o in order if o != "parameter_set")
+    found = []
+    for path in (native / f"{name}.fmu", fmu_paths[name]):
+        with instance(path) as inst:
+            inst.slave.enterInitializationMode()
+            for key in (*order, "Q1"):
+                inst.set(**{key: values[key]})
+            inst.set(configuration=1)
+            inst.set(configuration=0)
+            reals = [v for v in inst.info.description.modelVariables
+                     if v.causality == "parameter" and v.type == "Real"]
+            integers = [v for v in inst.info.description.modelVariables
+                        if v.causality == "parameter" and v.type == "Integer"]
+            found.append((inst.slave.getReal([v.valueReference for v in reals]),
+                          inst.slave.getInteger([v.valueReference for v in integers])))
+    assert found[0] == found[1]
 
 
 def _variables(path: Path) -> list[dict]:
@@ -112,8 +175,9 @@ def _variables(path: Path) -> list[dict]:
     return found
 
 
-def test_sdre_pendubot_model_description_is_the_python_fmus(native, fmu_paths):
-    assert _variables(native / "SdrePendubot.fmu") == _variables(fmu_paths["SdrePendubot"])
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_model_description_is_the_python_fmus(native, fmu_paths, name):
+    assert _variables(native / f"{name}.fmu") == _variables(fmu_paths[name])
 
 
 # (start values, what happens): failures and refusals compared message for message
@@ -147,7 +211,7 @@ def _failing_run(path: Path, params: dict):
             inst.set(**params)
             inst.slave.exitInitializationMode()
             for k in range(20):
-                inst.set(**_inputs(k * step))
+                inst.set(**_pendubot_inputs(k * step))
                 rows.append(inst.get("tau", "controllability", "J"))
                 inst.slave.doStep(k * step, step)
         except Exception as err:  # noqa: BLE001  the FMU's refusal, compared by message

@@ -20,7 +20,9 @@ import sympy
 
 from fmus.models import pendubot as pb
 from fmus.models import sdc
-from fmus.models.control.catalog import PENDUBOT_SDC
+from fmus.models import motor_gearbox as mg
+from fmus.models import rotary_pendulum as rp
+from fmus.models.control.catalog import PENDUBOT_SDC, RIP_SDC
 from fmus.models.control.configuration import Configuration
 from fmus.models.control.modes import Mode
 from fmus.slaves import base, sdre_controllers
@@ -138,7 +140,61 @@ def sdre_pendubot_model() -> NativeModel:
                        controller=controller)
 
 
+def _configured_rip_sets(cls) -> tuple[dict[str, float], ...]:
+    """Rows configuration * 2 + parameter_set: the followers' values with parameter_set set
+    explicitly to that value; parameter_set's own entry is the configuration's choice."""
+    sets = []
+    for configuration in sorted(c.value for c in Configuration):
+        chosen = cls(instance_name="trace")
+        chosen.configuration = configuration
+        own = chosen.configured_values()["parameter_set"]
+        for parameter_set in sorted(sdre_controllers.RIP_SET_NAMES):
+            slave = cls(instance_name="trace")
+            slave.configuration = configuration
+            slave.followers.explicit.add("parameter_set")
+            slave.parameter_set = parameter_set
+            values = {n: float(value) for n, value in slave.configured_values().items()}
+            sets.append(values | {"parameter_set": float(own)})
+    return tuple(sets)
+
+
+def sdre_rotary_pendulum_model() -> NativeModel:
+    """SdreRotaryPendulum: the rotary pendulum on the SRV02 (the controller's view, u = V),
+    factorizations of both configurations (eq. 2.49 / F.3 and the project's), x = (theta,
+    alpha, theta', alpha'), reference (r, 0, dr, 0) of eq. 4.27."""
+    cls = sdre_controllers.SdreRotaryPendulum
+    names = _slave_variables(cls)
+    fake = _FakeSlave(cls, names)
+    with symbolic_modules(*MODEL_MODULES):
+        deltas = tuple(rp.grouped_inertias(*(v(n) for n in ("mp", "Lr", "Lp", "Jr", "Jp"))))
+    plant = types.SimpleNamespace(deltas=deltas, Br=v("Br"), Bp=v("Bp"), g=v("g"))
+    motor = types.SimpleNamespace(**{n: v(n) for n in sdre_controllers._MOTOR_MODEL})
+    motor.voltage_gain = mg.MotorGearboxParameters.voltage_gain.fget(motor)
+    motor.back_emf_damping = mg.MotorGearboxParameters.back_emf_damping.fget(motor)
+    n = len(cls.default_q)
+    entry = cls.entry()
+    controller = ControllerModel(
+        n=n,
+        factorizations={c.value: _factorization(lambda model, point, c=c: RIP_SDC[c](*model, point),
+                                                (plant, motor), n) for c in Configuration},
+        state=_traced(lambda: cls.state(fake)),
+        reference=_traced(lambda: cls.reference(fake)),
+        reference_rate=_traced(lambda: cls.reference_rate(fake)),
+        error=_traced(lambda: cls.e.fget(fake))[0],
+        c={c.value: entry.design(c).c for c in Configuration},
+        control=cls.control_name,
+        mode_labels=tuple(m.label for m in Mode))
+    # the cross-check RotaryPendulumParameters makes (D(q) positive definite)
+    checks = [Check("Jr", v("Jr"), _predicate(lambda: rp.inertia_positive_definite(*deltas)),
+                    rp.SINGULAR_EXPECTED)]
+    return NativeModel("SdreRotaryPendulum", "controller", _declared_rules(cls), slave=cls,
+                       checks=checks, parameter_sets=_configured_rip_sets(cls),
+                       selector="configuration", inner_selector="parameter_set",
+                       n_inner=len(sdre_controllers.RIP_SET_NAMES), controller=controller)
+
+
 #: The native controller FMUs: catalog name -> the function giving its model.
 CONTROLLER_MODELS: dict[str, Callable[[], NativeModel]] = {
     "SdrePendubot": sdre_pendubot_model,
+    "SdreRotaryPendulum": sdre_rotary_pendulum_model,
 }

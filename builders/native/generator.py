@@ -190,7 +190,7 @@ def generate(model: NativeModel, guid: str) -> str:
     out += ["", "static const UamsVariable VARIABLES[] = {"]
     states = dict(model.states)
     state_of_initial = {initial: output for output, initial in model.states}
-    members = set(model.parameter_sets[0]) if model.parameter_sets else set()
+    members = set().union(*model.parameter_sets) if model.parameter_sets else set()
     for var in variables:
         function, expected = rule_of.get(var.name, ("NULL", ""))
         n_choices, listing = _choices(var.description) if var.kind is Integer else (0, "")
@@ -285,6 +285,7 @@ def generate(model: NativeModel, guid: str) -> str:
     kind = {"plant": "UAMS_PLANT", "algebraic": "UAMS_ALGEBRAIC", "discrete": "UAMS_DISCRETE",
             "controller": "UAMS_CONTROLLER"}[model.kind]
     selector = str(index[model.selector]) if model.parameter_sets else "UAMS_NONE"
+    inner = str(index[model.inner_selector]) if model.inner_selector else "UAMS_NONE"
     out += [
         "const UamsModel UAMS_MODEL = {",
         f"    .identifier = {c_string(model.name)}, .guid = {c_string(guid)},",
@@ -301,6 +302,7 @@ def generate(model: NativeModel, guid: str) -> str:
         f"    .derive = {ref('derive')}, .check = {ref('check')},",
         f"    .set_selector_vr = {selector}, .n_sets = {len(model.parameter_sets)},",
         f"    .set_values = {'SET_VALUES' if model.parameter_sets else 'NULL'},",
+        f"    .inner_selector_vr = {inner}, .n_inner = {model.n_inner},",
         f"    .controller = {'&CONTROLLER' if model.controller is not None else 'NULL'},",
         "};", ""]
     return "\n".join(out)

@@ -87,7 +87,9 @@ class NativeModel:
     outputs only), "discrete" (``update`` of the states over a step ``h``) or "controller"
     (an SDRE law of the runtime, its plant part in ``controller``).
     ``parameter_sets``: the member values per value of the Integer parameter ``selector``
-    (``parameter_set``, or a controller's ``configuration``).
+    (``parameter_set``, or a controller's ``configuration``); with an ``inner_selector`` (a
+    member that selects too, of ``n_inner`` values) per (selector, inner selector) pair,
+    row selector * n_inner + inner.
     ``states``: (output, initial-value parameter) per state; ``initial_on_set``: setting the
     initial-value parameter sets the output during initialisation (plants).
     """
@@ -107,6 +109,8 @@ class NativeModel:
     slave: type | None = None
     parameter_sets: tuple[dict[str, float], ...] = ()
     selector: str = "parameter_set"
+    inner_selector: str | None = None
+    n_inner: int = 1
     controller: object | None = None  # a builders.native.controllers.ControllerModel
 
 

@@ -577,14 +577,25 @@ static const UamsVariable *lookup(UamsInstance *inst, fmi2ValueReference vr, Uam
     return var;
 }
 
-/* Give every member parameter not set explicitly its value in the selected set. */
-static void select_set(UamsInstance *inst, int set)
+/* Give every member parameter not set explicitly its value in the selected set (the inner
+   selector first, when there is one and it is not set explicitly: its value is the outer
+   selector's choice). */
+static void select_set(UamsInstance *inst)
 {
-    size_t vr;
+    const UamsModel *m = &UAMS_MODEL;
+    size_t vr, outer = (size_t)inst->v[m->set_selector_vr], inner = 0, row;
 
-    for (vr = 0; vr < UAMS_MODEL.n_variables; vr++) {
-        if (UAMS_MODEL.variables[vr].set_member && !inst->explicit_[vr]) {
-            inst->v[vr] = UAMS_MODEL.set_values[(size_t)set * UAMS_MODEL.n_variables + vr];
+    if (m->inner_selector_vr != UAMS_NONE) {
+        if (!inst->explicit_[m->inner_selector_vr]) {
+            inst->v[m->inner_selector_vr] =
+                m->set_values[outer * m->n_inner * m->n_variables + m->inner_selector_vr];
+        }
+        inner = (size_t)inst->v[m->inner_selector_vr];
+    }
+    row = outer * m->n_inner + inner;
+    for (vr = 0; vr < m->n_variables; vr++) {
+        if (m->variables[vr].set_member && !inst->explicit_[vr]) {
+            inst->v[vr] = m->set_values[row * m->n_variables + vr];
         }
     }
 }
@@ -629,8 +640,8 @@ static fmi2Status set_one(UamsInstance *inst, fmi2ValueReference vr, UamsType ty
     if (var->set_member) {
         inst->explicit_[vr] = 1;
     }
-    if (vr == UAMS_MODEL.set_selector_vr) {
-        select_set(inst, (int)value);
+    if (vr == UAMS_MODEL.set_selector_vr || vr == UAMS_MODEL.inner_selector_vr) {
+        select_set(inst);
     }
     if (var->sets_state != UAMS_NONE) {
         inst->v[var->sets_state] = value; /* during initialisation the state is x(0) */

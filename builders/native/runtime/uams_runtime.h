@@ -107,6 +107,11 @@ typedef struct {
     size_t set_selector_vr;
     size_t n_sets;
     const double *set_values;
+    /* a second selector that is itself a member of the first's sets (a controller's
+       parameter_set, which follows configuration): rows are indexed by
+       outer * n_inner + inner; UAMS_NONE and 1 when there is none */
+    size_t inner_selector_vr;
+    size_t n_inner;
 
     /* controllers: the plant-specific part of the law (NULL for other kinds) */
     const UamsController *controller;
