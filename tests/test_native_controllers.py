@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from fmus.models import pendubot as pb
-from fmus.models import sdc
+from fmus.models import designs, sdc
 from fmus.models import motor_gearbox as mg
 from fmus.models import rotary_pendulum as rp
 from fmus.models.control.catalog import LAWS, PENDUBOT_SDC, RIP_SDC
@@ -72,11 +72,25 @@ def _rip_problem(configuration: int, parameter_set: int | None, q: dict):
     return RIP_SDC[Configuration(configuration)](*_RIP_MODELS[int(chosen)], x)
 
 
-#: controller -> (law, inputs over time, outputs, A and B at the inputs)
+def _integral_problem(configuration: int, parameter_set: int | None, q: dict):
+    """A_a, B_a of eq. 3.41 (Phi's value does not enter them)."""
+    return riccati.with_integrator(*_pendubot_problem(configuration, parameter_set, q), 1)
+
+
+def _integral_design(configuration: int):
+    return riccati.augmented_design(LAWS["pendubot_sdre_integral"].design(configuration),
+                                    designs.PENDUBOT_QI)
+
+
+#: controller -> (its Riccati design per configuration, inputs over time, outputs, A and B at
+#: the inputs)
 CONTROLLERS = {
-    "SdrePendubot": ("pendubot_sdre", _pendubot_inputs, ("tau", "e", "controllability", "J"),
-                     _pendubot_problem),
-    "SdreRotaryPendulum": ("rip_sdre", _rip_inputs, ("V", "e", "controllability", "J"), _rip_problem),
+    "SdrePendubot": (LAWS["pendubot_sdre"].design, _pendubot_inputs,
+                     ("tau", "e", "controllability", "J"), _pendubot_problem),
+    "SdreRotaryPendulum": (LAWS["rip_sdre"].design, _rip_inputs,
+                           ("V", "e", "controllability", "J"), _rip_problem),
+    "SdreIntegralPendubot": (_integral_design, _pendubot_inputs,
+                             ("tau", "e", "controllability", "J", "Phi"), _integral_problem),
 }
 
 
@@ -96,8 +110,8 @@ def _run(path: Path, params: dict, inputs, outputs):
 def _relative_u_bound(name: str, configuration: int, parameter_set: int | None) -> float:
     """max over the run's states of (1 + cond(A_cl)) 2 ||Res(P)|| / (sep(A_cl) ||P||) for
     SLICOT's P: the relative error bound of u (module docstring)."""
-    law, inputs, _, problem = CONTROLLERS[name]
-    design = LAWS[law].design(configuration)
+    design_of, inputs, _, problem = CONTROLLERS[name]
+    design = design_of(configuration)
     worst = 0.0
     for k in range(0, N_STEPS, 10):
         a, b = problem(configuration, parameter_set, inputs(k * STEP))
@@ -105,7 +119,7 @@ def _relative_u_bound(name: str, configuration: int, parameter_set: int | None) 
         g, w = design.brb(b), design.ctqc
         acl = a - g @ p
         residual = np.linalg.norm(a.T @ p + p @ a - p @ g @ p + w)
-        eye = np.eye(4)
+        eye = np.eye(a.shape[0])
         sep = np.linalg.svd(np.kron(eye, acl.T) + np.kron(acl.T, eye), compute_uv=False)[-1]
         eps = 2.0 * residual / (sep * np.linalg.norm(p))
         worst = max(worst, (1.0 + np.linalg.cond(acl)) * eps)
@@ -113,6 +127,7 @@ def _relative_u_bound(name: str, configuration: int, parameter_set: int | None) 
 
 
 FULL_CASES = ([("SdrePendubot", None, *case) for case in CASES]
+              + [("SdreIntegralPendubot", None, *case) for case in CASES]
               + [("SdreRotaryPendulum", s, *case) for s in (None, 0, 1) for case in CASES])
 
 
@@ -137,6 +152,8 @@ def test_outputs_equal_the_python_fmus(native, fmu_paths, name, parameter_set, c
     np.testing.assert_array_equal(ours[:, 1], python[:, 1])  # e
     np.testing.assert_allclose(ours[:, 2], python[:, 2], rtol=1e-9)  # controllability
     np.testing.assert_allclose(ours[:, 3], python[:, 3], rtol=tolerance / u_scale * 10)  # J
+    if "Phi" in outputs:  # Euler sums of the inputs only
+        np.testing.assert_allclose(ours[:, 4], python[:, 4], rtol=1e-12, atol=1e-15)
 
 
 @pytest.mark.parametrize("name", list(CONTROLLERS))

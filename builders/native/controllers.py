@@ -39,6 +39,9 @@ class ControllerModel:
     ``factorizations``: per configuration value, the n*n entries of A (row-major) then the n
     of B; ``state``, ``reference``, ``reference_rate``: n expressions each; ``error``: the
     output e; ``c``: C (n x n) per configuration; ``control``: the name of the output u.
+    ``tracked``: with integral action (the runtime augments the problem to (Phi, x), eq.
+    3.38-3.44; P is then of order n + 1, ``c`` the identity), the index of the integrated
+    component of the state; None without.
     """
 
     n: int
@@ -50,6 +53,7 @@ class ControllerModel:
     c: dict[int, np.ndarray]
     control: str
     mode_labels: tuple[str, ...]
+    tracked: int | None = None
 
 
 #: numpy as the factorizations use it, on sympy objects during a trace.
@@ -140,6 +144,20 @@ def sdre_pendubot_model() -> NativeModel:
                        controller=controller)
 
 
+def sdre_integral_pendubot_model() -> NativeModel:
+    """SdreIntegralPendubot: SdrePendubot's plant part, with integral action on q2 (Theorem 4:
+    Phi' = q2 - r, Q_a = diag(Qi, Q), C_a = I)."""
+    model = sdre_pendubot_model()
+    cls = sdre_controllers.SdreIntegralPendubot
+    model.name, model.slave = "SdreIntegralPendubot", cls
+    model.params = _declared_rules(cls)
+    model.parameter_sets = _configured_sets(cls)
+    order = cls.riccati_order()
+    model.controller.tracked = cls.entry().build().tracked
+    model.controller.c = {c.value: np.eye(order) for c in Configuration}
+    return model
+
+
 def _configured_rip_sets(cls) -> tuple[dict[str, float], ...]:
     """Rows configuration * 2 + parameter_set: the followers' values with parameter_set set
     explicitly to that value; parameter_set's own entry is the configuration's choice."""
@@ -197,4 +215,5 @@ def sdre_rotary_pendulum_model() -> NativeModel:
 CONTROLLER_MODELS: dict[str, Callable[[], NativeModel]] = {
     "SdrePendubot": sdre_pendubot_model,
     "SdreRotaryPendulum": sdre_rotary_pendulum_model,
+    "SdreIntegralPendubot": sdre_integral_pendubot_model,
 }

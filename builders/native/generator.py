@@ -212,6 +212,8 @@ def generate(model: NativeModel, guid: str) -> str:
     computed = list(model.computed)
     if model.controller is not None:
         computed = [model.controller.control, "e", "controllability", "J"]
+        if model.controller.tracked is not None:
+            computed.append("Phi")
     if computed:
         out.append("static const size_t COMPUTED_VRS[] = {"
                    + ", ".join(str(index[c]) for c in computed) + "};")
@@ -314,7 +316,8 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
     the factorization of each configuration, the state, reference and error maps, and the
     UamsController table."""
     spec = model.controller
-    n = spec.n
+    n = spec.n  # the plant's order; P's is n + 1 with integral action
+    order = n if spec.tracked is None else n + 1
     out = []
     for configuration, entries in sorted(spec.factorizations.items()):
         out += [f"static void factorize_{configuration}(const UamsInstance *inst, "
@@ -342,13 +345,16 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
                + ", ".join(c_string(label) for label in spec.mode_labels) + "};")
     out.append("static const size_t Q_VRS[] = {"
                + ", ".join(str(index[f"Q{i}"]) for i in range(1, n + 1)) + "};")
-    p0 = [f"P0_{i}{j}" for i in range(1, n + 1) for j in range(i, n + 1)]
+    p0 = [f"P0_{i}{j}" for i in range(1, order + 1) for j in range(i, order + 1)]
     out.append("static const size_t P0_VRS[] = {" + ", ".join(str(index[p]) for p in p0) + "};")
     vr = {name: index[name] for name in (
         "configuration", "mode", "online_update", "on_failure", "min_controllability", "u_max",
         "max_substep", "online_speed", "P_max", "preview_omega", "P0_given", "R")}
     out += ["static const UamsController CONTROLLER = {",
-            f"    .n = {n}, .factorize = factorize, .state = state, .reference = reference,",
+            f"    .n = {order}, .factorize = factorize, .state = state, .reference = reference,",
+            f"    .tracked = {-1 if spec.tracked is None else spec.tracked},",
+            f"    .qi_vr = {index['Qi'] if spec.tracked is not None else 'UAMS_NONE'},",
+            f"    .phi0_vr = {index['Phi_0'] if spec.tracked is not None else 'UAMS_NONE'},",
             "    .reference_rate = reference_rate, .error = error, .c_matrices = C_MATRICES,",
             "    .mode_labels = MODE_LABELS,",
             f"    .configuration_vr = {vr['configuration']}, .mode_vr = {vr['mode']},",

@@ -128,14 +128,29 @@ static void closed_loop(const UamsLaw *law, int n, const double *a, const double
     }
 }
 
-/* riccati.steady_z: z = -(A_cl)^-T C^T Q r */
-static int steady_z(const UamsLaw *law, int n, const double *closed, const double *ref,
-                    double *z, Failure *failure)
+/* z - P d into z (the known input's part of the forcing, eq. 3.44); d NULL: none */
+static void minus_pd(int n, const double *p, const double *d, double *z, double factor)
+{
+    int i, k;
+    if (d == NULL) {
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < n; k++) {
+            z[i] -= factor * p[i * n + k] * d[k];
+        }
+    }
+}
+
+/* riccati.steady_z: z = -(A_cl)^-T (C^T Q r - P D) (known: D, or NULL) */
+static int steady_z(const UamsLaw *law, int n, const double *closed, const double *p,
+                    const double *ref, const double *known, double *z, Failure *failure)
 {
     double m[NN];
     int i, j;
 
     weights(law, n, ref, NULL, z);
+    minus_pd(n, p, known, z, 1.0);
     for (i = 0; i < n; i++) {
         for (j = 0; j < n; j++) {
             m[i * n + j] = closed[j * n + i];
@@ -152,19 +167,23 @@ static int steady_z(const UamsLaw *law, int n, const double *closed, const doubl
     return 0;
 }
 
-/* riccati.preview_z: z = Re(-(j omega I + A_cl^T)^-1 C^T Q (r - j r'/omega)), as the real
-   system [[A_cl^T, -omega I], [omega I, A_cl^T]] [x; y] = [C^T Q r; -C^T Q r'/omega] */
-static int preview_z(const UamsLaw *law, int n, const double *closed, const double *ref,
-                     const double *rate, double omega, double *z, Failure *failure)
+/* riccati.preview_z: z = Re(-(j omega I + A_cl^T)^-1 (C^T Q r_hat - P D_hat)), r_hat = r -
+   j r'/omega, D_hat = D - j D'/omega, as the real system [[A_cl^T, -omega I], [omega I,
+   A_cl^T]] [x; y] = [Re f; Im f] */
+static int preview_z(const UamsLaw *law, int n, const double *closed, const double *p,
+                     const double *ref, const double *rate, const double *known,
+                     const double *known_rate, double omega, double *z, Failure *failure)
 {
     double m[4 * NN], f[2 * N_MAX], fr[N_MAX], fi[N_MAX];
     int i, j, n2 = 2 * n;
 
     if (omega == 0.0) {
-        return steady_z(law, n, closed, ref, z, failure);
+        return steady_z(law, n, closed, p, ref, known, z, failure);
     }
     weights(law, n, ref, NULL, fr);
     weights(law, n, rate, NULL, fi);
+    minus_pd(n, p, known, fr, 1.0);
+    minus_pd(n, p, known_rate, fi, 1.0); /* Im f = -(C^T Q r' - P D') / omega */
     for (i = 0; i < n; i++) {
         f[i] = fr[i];
         f[n + i] = -fi[i] / omega;
@@ -188,7 +207,8 @@ static int preview_z(const UamsLaw *law, int n, const double *closed, const doub
 
 /* riccati._rates: the time-reversed eq. 3.8-3.9 */
 static void rates(int n, const double *p, const double *z, const double *a, const double *g,
-                  const double *w, const double *forcing, double *dp, double *dz)
+                  const double *w, const double *forcing, const double *known, double *dp,
+                  double *dz)
 {
     double pg[NN], closed[NN];
     int i, j, k;
@@ -218,6 +238,7 @@ static void rates(int n, const double *p, const double *z, const double *a, cons
             dz[i] += closed[k * n + i] * z[k];
         }
     }
+    minus_pd(n, p, known, dz, 1.0);
 }
 
 static void symmetrise(int n, double *p)
@@ -232,7 +253,70 @@ static void symmetrise(int n, double *p)
 }
 
 /* ---------------------------------------------------------------------------------------- */
-/* The tracker (tracker.py)                                                                 */
+/* The tracker (tracker.py) and integral action (integral_action.py)                        */
+
+/* the known input D of an evaluation, NULL without integral action */
+#define KNOWN(ev) (spec()->tracked >= 0 ? (ev)->known : NULL)
+
+/* A(s), B(s) of the Riccati problem at s: the plant's, or with integral action A_a, B_a of
+   eq. 3.41 at s = (Phi, x) (riccati.with_integrator) */
+static void factorize_at(const UamsInstance *inst, const double *s, double *a, double *b)
+{
+    const UamsController *c = spec();
+    double ap[NN], bp[N_MAX];
+    int n = c->n, m = n - 1, i, j;
+
+    if (c->tracked < 0) {
+        c->factorize(inst, s, a, b);
+        return;
+    }
+    c->factorize(inst, s + 1, ap, bp);
+    memset(a, 0, sizeof(double) * (size_t)(n * n));
+    a[1 + c->tracked] = 1.0;
+    for (i = 0; i < m; i++) {
+        for (j = 0; j < m; j++) {
+            a[(i + 1) * n + j + 1] = ap[i * m + j];
+        }
+    }
+    b[0] = 0.0;
+    for (i = 0; i < m; i++) {
+        b[i + 1] = bp[i];
+    }
+}
+
+/* the state, reference and known input of the Riccati problem (IntegralAction.evaluate:
+   x_a = (Phi, x), r_a = (0, r), D = (-r_tracked, 0)); rate and known_rate when not NULL */
+static void problem(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation *ev,
+                    double *rate, double *known_rate)
+{
+    const UamsController *c = spec();
+    int n = c->n, i;
+
+    if (c->tracked < 0) {
+        c->state(inst, ev->x);
+        c->reference(inst, ev->ref);
+        if (rate != NULL) {
+            c->reference_rate(inst, rate);
+        }
+        return;
+    }
+    c->state(inst, ev->x + 1);
+    c->reference(inst, ev->ref + 1);
+    ev->x[0] = law->phi;
+    ev->ref[0] = 0.0;
+    for (i = 0; i < n; i++) {
+        ev->known[i] = 0.0;
+    }
+    ev->known[0] = -ev->ref[1 + c->tracked];
+    if (rate != NULL) {
+        c->reference_rate(inst, rate + 1);
+        rate[0] = 0.0;
+        for (i = 0; i < n; i++) {
+            known_rate[i] = 0.0;
+        }
+        known_rate[0] = -rate[1 + c->tracked];
+    }
+}
 
 static int ipow_mode(const UamsInstance *inst)
 {
@@ -246,13 +330,15 @@ static int build_law(const UamsInstance *inst, UamsLaw *law, Failure *failure)
     int n = s->n, i, configuration = (int)value(inst, s->configuration_vr);
     double origin[N_MAX] = {0.0};
 
-    for (i = 0; i < n; i++) {
-        law->q[i] = value(inst, s->q_vrs[i]);
+    for (i = 0; i < n; i++) { /* Q_a = diag(Qi, Q) with integral action (eq. 3.42) */
+        law->q[i] = s->tracked < 0 ? value(inst, s->q_vrs[i])
+                    : i == 0 ? value(inst, s->qi_vr) : value(inst, s->q_vrs[i - 1]);
     }
+    law->phi = s->tracked < 0 ? 0.0 : value(inst, s->phi0_vr);
     law->r = value(inst, s->r_vr);
     memcpy(law->c, s->c_matrices + (size_t)configuration * (size_t)(n * n),
            sizeof(double) * (size_t)(n * n));
-    s->factorize(inst, origin, law->a0, law->b0);
+    factorize_at(inst, origin, law->a0, law->b0);
     if (algebraic(law, n, law->a0, law->b0, law->p0, failure) != 0) {
         return 1;
     }
@@ -278,20 +364,19 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
 {
     const UamsController *s = spec();
     int n = s->n, mode = ipow_mode(inst), i, j;
-    double p_alg[NN], closed[NN], z_alg[N_MAX], rate[N_MAX], e[N_MAX];
+    double p_alg[NN], closed[NN], z_alg[N_MAX], rate[N_MAX], known_rate[N_MAX], e[N_MAX];
     char xt[256];
     const double *p, *z;
     double u, cost, min_c = value(inst, s->min_controllability_vr);
 
-    s->state(inst, ev->x);
-    s->reference(inst, ev->ref);
+    problem(inst, law, ev, mode == MODE_PREVIEW ? rate : NULL, known_rate);
     if (mode == MODE_LQR) {
         memcpy(ev->a, law->a0, sizeof ev->a);
         memcpy(ev->b, law->b0, sizeof ev->b);
         ev->measure = law->measure0;
     } else {
         int finite = 1;
-        s->factorize(inst, ev->x, ev->a, ev->b);
+        factorize_at(inst, ev->x, ev->a, ev->b);
         for (i = 0; i < n * n; i++) {
             finite &= isfinite(ev->a[i]) != 0;
         }
@@ -317,7 +402,7 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
         z = law->z;
     } else if (mode == MODE_LQR) {
         p = law->p0;
-        if (steady_z(law, n, law->closed0, ev->ref, z_alg, failure) != 0) {
+        if (steady_z(law, n, law->closed0, p, ev->ref, KNOWN(ev), z_alg, failure) != 0) {
             return 1;
         }
         z = z_alg;
@@ -327,12 +412,12 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
         }
         closed_loop(law, n, ev->a, ev->b, p_alg, closed);
         if (mode == MODE_PREVIEW) {
-            s->reference_rate(inst, rate);
-            if (preview_z(law, n, closed, ev->ref, rate, value(inst, s->preview_omega_vr),
+            if (preview_z(law, n, closed, p_alg, ev->ref, rate, KNOWN(ev),
+                          s->tracked < 0 ? NULL : known_rate, value(inst, s->preview_omega_vr),
                           z_alg, failure) != 0) {
                 return 1;
             }
-        } else if (steady_z(law, n, closed, ev->ref, z_alg, failure) != 0) {
+        } else if (steady_z(law, n, closed, p_alg, ev->ref, KNOWN(ev), z_alg, failure) != 0) {
             return 1;
         }
         p = p_alg;
@@ -375,6 +460,15 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
     return 0;
 }
 
+/* IntegralAction.advance: Phi by explicit Euler after the tracker */
+static void advance_integral(UamsLaw *law, const UamsEvaluation *ev, double h)
+{
+    int i = 1 + spec()->tracked;
+    if (spec()->tracked >= 0) {
+        law->phi += h * (ev->x[i] - ev->ref[i]);
+    }
+}
+
 /* Tracker.advance; 0, 1 (a ControllerFailure in failure) or 2 (TooManySubsteps in failure) */
 static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation *ev, double h,
                    Failure *failure)
@@ -388,6 +482,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
 
     law->cost += h * ev->stage_cost;
     if (ipow_mode(inst) != MODE_ONLINE) {
+        advance_integral(law, ev, h);
         return 0;
     }
     brb(n, ev->b, law->r, g);
@@ -396,7 +491,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
     memcpy(z, law->z, sizeof z);
     if ((int)value(inst, s->online_update_vr) == UPDATE_EULER) { /* riccati.euler_online */
         double dp[NN], dz[N_MAX];
-        rates(n, p, z, ev->a, g, w, forcing, dp, dz);
+        rates(n, p, z, ev->a, g, w, forcing, KNOWN(ev), dp, dz);
         for (i = 0; i < n * n; i++) {
             p[i] += hf * dp[i];
         }
@@ -439,7 +534,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
         for (j = 0; j < steps; j++) {
             double kp[4][NN], kz[4][N_MAX], pt[NN], zt[N_MAX];
             static const double stage[3] = {0.5, 0.5, 1.0};
-            rates(n, p, z, ev->a, g, w, forcing, kp[0], kz[0]);
+            rates(n, p, z, ev->a, g, w, forcing, KNOWN(ev), kp[0], kz[0]);
             for (k = 0; k < 3; k++) {
                 for (i = 0; i < n * n; i++) {
                     pt[i] = p[i] + stage[k] * dt * kp[k][i];
@@ -447,7 +542,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
                 for (i = 0; i < n; i++) {
                     zt[i] = z[i] + stage[k] * dt * kz[k][i];
                 }
-                rates(n, pt, zt, ev->a, g, w, forcing, kp[k + 1], kz[k + 1]);
+                rates(n, pt, zt, ev->a, g, w, forcing, KNOWN(ev), kp[k + 1], kz[k + 1]);
             }
             for (i = 0; i < n * n; i++) {
                 p[i] += dt / 6.0 * (kp[0][i] + 2 * kp[1][i] + 2 * kp[2][i] + kp[3][i]);
@@ -480,6 +575,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
     }
     memcpy(law->p, p, sizeof p);
     memcpy(law->z, z, sizeof z);
+    advance_integral(law, ev, h);
     return 0;
 }
 
@@ -660,6 +756,9 @@ fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out)
     out[1] = spec()->error(inst);
     out[2] = output.measure;
     out[3] = law->built ? law->cost : 0.0;
+    if (spec()->tracked >= 0) {
+        out[4] = law->built ? law->phi : value(inst, spec()->phi0_vr);
+    }
     return fmi2OK;
 }
 

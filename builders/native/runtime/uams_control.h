@@ -17,14 +17,18 @@
 typedef struct UamsInstance UamsInstance;
 
 #define UAMS_MAX_SUBSTEPS_ONLINE 10000 /* riccati.MAX_SUBSTEPS */
-#define UAMS_N_CONTROL_OUTPUTS 4       /* u, e, controllability, J (computed_vrs order) */
+#define UAMS_N_CONTROL_OUTPUTS 5       /* u, e, controllability, J, Phi (computed_vrs order) */
 
 /* The plant-specific part of a controller, from the model file. */
 typedef struct {
-    int n;                       /* order of P */
+    int n;                       /* order of P (the plant's order + 1 with integral action) */
+    int tracked;                 /* integral action (integral_action.py): the index in the
+                                    plant's state of the integrated component; -1: none */
+    size_t qi_vr, phi0_vr;       /* integral action: its weight Qi and Phi(0) */
     /* A(s), B(s) of the configuration's SDC factorization (the generated code reads
        configuration and the controller's model parameters from the instance) */
     void (*factorize)(const UamsInstance *inst, const double *s, double *a, double *b);
+    /* (the plant's A(s), B(s); with integral action the runtime augments them, eq. 3.41) */
     void (*state)(const UamsInstance *inst, double *x);        /* from the inputs */
     void (*reference)(const UamsInstance *inst, double *ref);  /* from r, dr */
     void (*reference_rate)(const UamsInstance *inst, double *rate); /* preview mode */
@@ -41,7 +45,7 @@ typedef struct {
 /* One evaluation of the law (tracker.Evaluation with its HeldProblem). */
 typedef struct {
     double u, measure, stage_cost;
-    double x[UAMS_MAX_ORDER], ref[UAMS_MAX_ORDER];
+    double x[UAMS_MAX_ORDER], ref[UAMS_MAX_ORDER], known[UAMS_MAX_ORDER];
     double a[UAMS_MAX_ORDER * UAMS_MAX_ORDER], b[UAMS_MAX_ORDER];
 } UamsEvaluation;
 
@@ -59,7 +63,7 @@ typedef struct {
     double q[UAMS_MAX_ORDER], r, c[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
     double a0[UAMS_MAX_ORDER * UAMS_MAX_ORDER], b0[UAMS_MAX_ORDER], measure0;
     double p0[UAMS_MAX_ORDER * UAMS_MAX_ORDER], closed0[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
-    double p[UAMS_MAX_ORDER * UAMS_MAX_ORDER], z[UAMS_MAX_ORDER], cost;
+    double p[UAMS_MAX_ORDER * UAMS_MAX_ORDER], z[UAMS_MAX_ORDER], cost, phi;
     double last_u;
     int warned, diverged, have_cache, have_delivered;
     char divergence[1024];
@@ -68,7 +72,7 @@ typedef struct {
 
 /* Hooks the runtime calls for a UAMS_CONTROLLER model. */
 fmi2Status uams_controller_initialize(UamsInstance *inst);
-/* out[UAMS_N_CONTROL_OUTPUTS]; deliver: how many of u and controllability were asked for
+/* out[UAMS_N_CONTROL_OUTPUTS] (Phi: integral action only); deliver: how many of u and controllability were asked for
    (the outputs count as read: SdreController._read; a failure is reported once per each, as
    the Python FMU's getters report it) */
 fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out);
