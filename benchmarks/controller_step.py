@@ -11,7 +11,11 @@ step with SLICOT) measure it; the last line the Riccati solver alone (SLICOT, wh
 against scipy's). Costs are the process's CPU time (time.process_time; the FMUs run in this
 process too), so that other load on a shared machine does not count in them.
 Usage: python benchmarks/controller_step.py [--steps 2000] [--fmus build/fmus]
-(needs scipy: pip install -e ".[test]"; --fmus also times the controller FMUs in FMPy)
+                                           [--native build/native]
+(needs scipy: pip install -e ".[test]"; --fmus also times the controller FMUs in FMPy;
+--native times the native controller FMUs (cosim build --native) in FMPy and in a plain C
+host, tests/native_host/step_timer.c: set the six inputs, get u, fmi2DoStep, with no Python
+in the loop)
 """
 from __future__ import annotations
 
@@ -130,14 +134,15 @@ FMU_LAWS = {  # FMU: (its law, (input names, their values at a benchmark state x
 }
 
 
-def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
+def fmu_steps(fmu_dir: Path, xs: np.ndarray, laws: dict | None = None) -> None:
     """The same steps through the controller FMUs in FMPy: set the six inputs, get the
-    output, fmi2DoStep; the cost an importer sees at each 1 ms sample."""
+    output, fmi2DoStep; the cost an importer sees at each 1 ms sample (every FMU of
+    :data:`FMU_LAWS`, or of ``laws``)."""
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
     from cosim.fmu_info import read_fmu
-    for name, (law, (inputs, values), output) in FMU_LAWS.items():
+    for name, (law, (inputs, values), output) in (FMU_LAWS if laws is None else laws).items():
         info = read_fmu(fmu_dir / f"{name}.fmu")
         md = info.description
         refs = [info.variable(n).valueReference for n in inputs]
@@ -164,12 +169,57 @@ def fmu_steps(fmu_dir: Path, xs: np.ndarray) -> None:
         print(f"{name}.fmu: " + ", ".join(f"{m.label} {1e6 * c:.0f} us/step" for m, c in cost.items()), flush=True)
 
 
+def native_steps(native_dir: Path, steps: int) -> None:
+    """The native controller FMUs: the FMPy loop of :func:`fmu_steps`, then the same step in
+    a plain C host (process CPU time per step)."""
+    import subprocess
+    import tempfile
+    import zipfile
+
+    from builders.native.compiler import FMI_HEADERS
+    from cosim.fmu_info import read_fmu
+    available = {n: law for n, law in FMU_LAWS.items() if (native_dir / f"{n}.fmu").exists()}
+    print("native FMUs in FMPy:")
+    fmu_steps(native_dir, states(steps), available)
+    timer_source = Path(__file__).resolve().parents[1] / "tests" / "native_host" / "step_timer.c"
+    with tempfile.TemporaryDirectory(prefix="uams_step_timer_") as work:
+        work = Path(work)
+        timer = work / "step_timer"
+        subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", f"-I{FMI_HEADERS}",
+                        "-o", str(timer), str(timer_source), "-ldl", "-lm"], check=True)
+        print("native FMUs in a C host (set inputs, get u, fmi2DoStep):")
+        for name, (law, (inputs, _), output) in available.items():
+            info = read_fmu(native_dir / f"{name}.fmu")
+            library = work / f"{name}.so"
+            with zipfile.ZipFile(info.path) as fmu:
+                library.write_bytes(fmu.read(f"binaries/linux64/{name}.so"))
+            ins = ",".join(str(info.variable(n).valueReference) for n in inputs)
+            cost = {}
+            for mode in LAWS[law].modes:
+                run = subprocess.run([str(timer), str(library), info.description.guid,
+                                      str(info.variable("mode").valueReference), str(int(mode)),
+                                      str(steps), str(info.variable(output).valueReference), ins,
+                                      "rip" if LAWS[law].plant != "Pendubot" else "pendubot"],
+                                     capture_output=True, text=True, check=True)
+                cost[mode] = float(run.stdout)
+            print(f"{name}.fmu (native, C host): "
+                  + ", ".join(f"{m.label} {c:.2f} us/step" for m, c in cost.items()), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--fmus", type=Path, default=None,
                         help="folder of built FMUs (cosim build): also time the controller FMUs")
+    parser.add_argument("--native", type=Path, default=None,
+                        help="folder of native FMUs (cosim build --native): time their "
+                        "controllers in FMPy and in a C host")
+    parser.add_argument("--native-only", action="store_true",
+                        help="time the native controllers only (with --native)")
     args = parser.parse_args()
+    if args.native_only:
+        native_steps(args.native, args.steps)
+        return
     xs = states(args.steps)
     print("improved configuration, every mode:")
     for name, entry in LAWS.items():
@@ -181,6 +231,8 @@ def main() -> None:
     print(riccati_solvers(xs))
     if args.fmus is not None:
         fmu_steps(args.fmus, xs)
+    if args.native is not None:
+        native_steps(args.native, args.steps)
 
 
 if __name__ == "__main__":

@@ -200,8 +200,8 @@ def test_cosim_build_native_writes_the_native_fmu(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == [str(tmp_path / "Sine.fmu")]
     assert not _description(tmp_path / "Sine.fmu").coSimulation.needsExecutionTool
-    unknown = cosim("build", "--native", "--only", "SdrePendubot", "--out", str(tmp_path))
-    assert unknown.returncode == 1 and "no native build of 'SdrePendubot'" in unknown.stderr
+    unknown = cosim("build", "--native", "--only", "SmcPendubot", "--out", str(tmp_path))
+    assert unknown.returncode == 1 and "no native build of 'SmcPendubot'" in unknown.stderr
 
 
 # -- the same numbers in a Python-free host -----------------------------------------------

@@ -201,7 +201,7 @@ double uams_spectral_radius(int n, const double *m)
             roots[k] -= delta;
             change = fmax(change, cabs(delta) / fmax(1.0, cabs(roots[k])));
         }
-        if (change < 1e-15) {
+        if (change < 1e-12) { /* the radius sets a sub-step count: ample */
             break;
         }
     }
