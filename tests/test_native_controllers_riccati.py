@@ -43,6 +43,7 @@ def linalg(tmp_path_factory) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(library))
     lib.uams_controllability.restype = ctypes.c_double
     lib.uams_spectral_radius.restype = ctypes.c_double
+    lib.uams_spectral_radius_bound.restype = ctypes.c_double
     return lib
 
 
@@ -120,6 +121,9 @@ def test_controllability_and_spectral_radius_equal_numpys(linalg, name):
         # characteristic polynomial move by ~sqrt(eps) of its coefficients' round-off; the
         # radius only chooses the online flow's sub-step count, ceil(2 rho h / 2.5)
         assert radius == pytest.approx(np.max(np.abs(np.linalg.eigvals(acl))), rel=1e-5)
+        # the cheap bound that spares the eigenvalues when it cannot change the count
+        bound = linalg.uams_spectral_radius_bound(4, _ptr(acl))
+        assert radius * (1 - 1e-9) <= bound <= np.linalg.norm(acl)
 
 
 def test_riccati_without_a_stabilising_solution_is_refused(linalg):

@@ -503,7 +503,17 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
         double closed[NN], rho, stable, ratio, dt, max_sub = gamma * value(inst, s->max_substep_vr);
         long steps, j;
         closed_loop(law, n, ev->a, ev->b, p, closed);
-        rho = uams_spectral_radius(n, closed);
+        ratio = hf / max_sub;
+        steps = (long)ceil(ratio - 1e-9);
+        if (steps < 1) {
+            steps = 1;
+        }
+        /* the eigenvalues only when a cheap bound on rho does not already show that
+           stability needs no more sub-steps than max_substep gives (the same count) */
+        rho = uams_spectral_radius_bound(n, closed);
+        if (!(2.0 * rho * hf / 2.5 <= (double)steps) || !(ratio - 1e-9 <= UAMS_MAX_SUBSTEPS_ONLINE)) {
+            rho = uams_spectral_radius(n, closed);
+        }
         stable = 2.0 * rho * hf / 2.5;
         if (!(stable <= UAMS_MAX_SUBSTEPS_ONLINE)) {
             snprintf(failure->text, sizeof failure->text, "the Riccati state is too stiff to "
@@ -511,7 +521,6 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
                      "in %g s, more than %d", rho, stable, hf, UAMS_MAX_SUBSTEPS_ONLINE);
             return 1;
         }
-        ratio = hf / max_sub;
         if (!(ratio - 1e-9 <= UAMS_MAX_SUBSTEPS_ONLINE)) {
             char ht[40], mt[40];
             uams_repr(ht, sizeof ht, hf / gamma);
@@ -522,10 +531,6 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
                      ht, mt, (hf / gamma) / value(inst, s->max_substep_vr),
                      UAMS_MAX_SUBSTEPS_ONLINE);
             return 2;
-        }
-        steps = (long)ceil(ratio - 1e-9);
-        if (steps < 1) {
-            steps = 1;
         }
         if ((double)steps < ceil(stable)) {
             steps = (long)ceil(stable);

@@ -211,6 +211,50 @@ double uams_spectral_radius(int n, const double *m)
     return radius;
 }
 
+double uams_spectral_radius_bound(int n, const double *m)
+{
+    double b[UAMS_MAX_ORDER * UAMS_MAX_ORDER], c[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
+    double norm = 0.0, log_scale;
+    int i, j, k, step;
+
+    for (i = 0; i < n * n; i++) {
+        norm += m[i] * m[i];
+    }
+    norm = sqrt(norm);
+    if (!isfinite(norm)) {
+        return NAN;
+    }
+    if (norm == 0.0) {
+        return 0.0;
+    }
+    for (i = 0; i < n * n; i++) {
+        b[i] = m[i] / norm;
+    }
+    log_scale = log(norm); /* M^(2^step) = exp(log_scale) B with ||B||_F = 1 */
+    for (step = 0; step < 4; step++) {
+        double size = 0.0;
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) {
+                double s = 0.0;
+                for (k = 0; k < n; k++) {
+                    s += b[i * n + k] * b[k * n + j];
+                }
+                c[i * n + j] = s;
+                size += s * s;
+            }
+        }
+        size = sqrt(size);
+        if (size == 0.0) {
+            return 0.0; /* nilpotent */
+        }
+        for (i = 0; i < n * n; i++) {
+            b[i] = c[i] / size;
+        }
+        log_scale = 2.0 * log_scale + log(size);
+    }
+    return exp(log_scale / 16.0);
+}
+
 /* inverse of the N x N matrix m into out (0 on success) */
 static int invert(int n, const double *m, double *out)
 {

@@ -37,6 +37,10 @@ double uams_controllability(int n, const double *a, const double *b);
    LeVerrier recursion, the roots by the Durand-Kerner iteration); NaN when M is not finite. */
 double uams_spectral_radius(int n, const double *m);
 
+/* An upper bound on the spectral radius of M: ||M^16||_F^(1/16) (four squarings, rescaled
+   against overflow; every consistent norm of M^k bounds rho^k). */
+double uams_spectral_radius_bound(int n, const double *m);
+
 /* The stabilising solution P of A^T P + P A - P G P + W = 0 (header comment): 0 on success,
    1 when the sign iteration does not converge (H has eigenvalues on or near the imaginary
    axis: no stabilising solution), 2 when the subspace gives no P (singular) or P is not
