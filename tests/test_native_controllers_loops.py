@@ -9,13 +9,15 @@ within 1e-6 relative.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cosim import scenario as scenarios
 from cosim.master import run
 from fmus.models import metrics
-from tests.closed_loop import rms_after, upright_after
+from tests.closed_loop import compare_with_libcosim, rms_after, upright_after
 from tests.native_host.fixtures import native_dir
 
 # the LQR baseline loses the Pendubot at t = 4.45-4.49 s on both builds (a fall whose
@@ -47,3 +49,19 @@ def test_closed_loop_on_native_fmus_tracks_as_on_python_ones(fmu_dir, name, mode
     for signal in signals:
         np.testing.assert_allclose(ours[signal], python[signal], rtol=0, atol=1e-7)
     np.testing.assert_allclose(found[0], found[1], rtol=1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["pendubot_sdre", "rip_sdre"])
+def test_libcosim_gives_our_masters_results_on_the_native_controllers(tmp_path, name):
+    pytest.importorskip("libcosimpy")
+    loaded = scenarios.load(scenarios.find(name), fmu_dir=native_dir())
+    every_step = replace(loaded, record_interval=None).with_overrides(stop_time=1.0,
+                                                                     algorithm="jacobi")
+    ours, theirs = compare_with_libcosim(every_step, tmp_path / f"{name}.ssp")
+    assert np.ptp(ours[:, 1:], axis=0).max() > 1e-3
+    # libcosim's fmi2DoStep steps are double(t + h) - double(t) of its nanosecond clock (h
+    # +- 1 ulp), carried by the loop's gains: the tolerance of the Python controllers' test
+    # (tests/test_controllers_in_libcosim.py, online mode), scaled by each column's size
+    scale = np.maximum(1.0, np.max(np.abs(ours), axis=0))
+    assert np.max(np.abs(ours - theirs) / scale) < 1e-9

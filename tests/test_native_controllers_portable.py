@@ -15,6 +15,7 @@ import pytest
 
 from builders.native.compiler import FMI_HEADERS
 from builders.native.controllers import CONTROLLER_MODELS
+from tests.closed_loop import cosim
 from tests.native_host.fixtures import linux_host, native_dir, windows_host
 from tests.test_native_fmus import _binary, _host_arguments, _parse, _run_fmpy
 
@@ -105,3 +106,9 @@ def test_win64_binary_under_wine_gives_fmpys_numbers(native, tmp_path, name):
     # solve amplifies that by its conditioning (tests/test_native_controllers.py)
     np.testing.assert_allclose(_parse(result.stdout.replace("\r", "")),
                                _run_fmpy(path, RUNS[name]), rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmpy_validation_passes(native, name):
+    result = cosim("validate", str(native / f"{name}.fmu"))
+    assert result.returncode == 0, result.stdout + result.stderr
