@@ -1,9 +1,13 @@
 """Build native FMUs: generate the model file, compile it with the runtime, pack the FMU.
 
-For each FMU of :data:`builders.native.specs.NATIVE_MODELS`, ``build/native/<Name>.fmu``
+For each FMU of :data:`ALL_MODELS` (the plants, blocks and references of
+:data:`builders.native.specs.NATIVE_MODELS` and the controllers of
+:data:`builders.native.controllers.CONTROLLER_MODELS`), ``build/native/<Name>.fmu``
 holds modelDescription.xml (:mod:`builders.native.model_description`),
 ``binaries/linux64/<Name>.so``, ``binaries/win64/<Name>.dll`` when mingw-w64 is installed
-(else the build says it skips win64 and why) and the C sources under ``sources/``.
+(else the build says it skips win64 and why) and the C sources under ``sources/`` (the
+generated model file and every runtime file: ``uams_runtime``, ``uams_control``,
+``uams_linalg``).
 """
 from __future__ import annotations
 
