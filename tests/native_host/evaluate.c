@@ -46,3 +46,10 @@ void test_update(double *v, double *d, double h, const double *x, double *next)
     UamsInstance inst = view(v, d);
     UAMS_MODEL.update(&inst, h, x, next);
 }
+
+/* controllers: A(x), B(x) of the configuration in v (the plant's, row-major) */
+void test_factorize(double *v, double *d, const double *x, double *a, double *b)
+{
+    UamsInstance inst = view(v, d);
+    UAMS_MODEL.controller->factorize(&inst, x, a, b);
+}
