@@ -318,7 +318,7 @@ static void problem(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
     }
 }
 
-static int ipow_mode(const UamsInstance *inst)
+static int mode_of(const UamsInstance *inst)
 {
     return (int)value(inst, spec()->mode_vr);
 }
@@ -345,7 +345,7 @@ static int build_law(const UamsInstance *inst, UamsLaw *law, Failure *failure)
     law->measure0 = uams_controllability(n, law->a0, law->b0);
     closed_loop(law, n, law->a0, law->b0, law->p0, law->closed0);
     memcpy(law->p, law->p0, sizeof law->p);
-    if (ipow_mode(inst) == MODE_ONLINE && value(inst, s->p0_given_vr) != 0.0) {
+    if (mode_of(inst) == MODE_ONLINE && value(inst, s->p0_given_vr) != 0.0) {
         int j, k = 0;
         for (i = 0; i < n; i++) {
             for (j = i; j < n; j++) {
@@ -363,7 +363,7 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
                     Failure *failure)
 {
     const UamsController *s = spec();
-    int n = s->n, mode = ipow_mode(inst), i, j;
+    int n = s->n, mode = mode_of(inst), i, j;
     double p_alg[NN], closed[NN], z_alg[N_MAX], rate[N_MAX], known_rate[N_MAX], e[N_MAX];
     char xt[256];
     const double *p, *z;
@@ -481,7 +481,7 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
     char xt[256];
 
     law->cost += h * ev->stage_cost;
-    if (ipow_mode(inst) != MODE_ONLINE) {
+    if (mode_of(inst) != MODE_ONLINE) {
         advance_integral(law, ev, h);
         return 0;
     }
@@ -638,7 +638,7 @@ fmi2Status uams_controller_initialize(UamsInstance *inst)
     const UamsController *s = spec();
     UamsLaw *law = inst->law;
     Failure failure;
-    int n = s->n, mode = ipow_mode(inst);
+    int n = s->n, mode = mode_of(inst);
 
     if (value(inst, s->p0_given_vr) != 0.0 && mode != MODE_ONLINE) {
         uams_warn(inst, "P0_given ignored: P(0) is used by the online mode only, mode = %d "
