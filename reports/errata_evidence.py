@@ -929,7 +929,7 @@ def _e31(ev: Evidence) -> None:
 def _e32(ev: Evidence) -> None:
     ev.quote(r"0 & 0 & 10 \end{bmatrix}, \quad R = [1]. \quad (4.26)")
     ev.quote("q1 = 100000; q2 = 1/(0.5*abs(ref-x2)+1); q3 = 1;", "appendix F.1.1")
-    ev.check("text and code differ (10 and 1)", True)
+    ev.say("the listing's third weight is 1, eq. 4.26's 10 (the quotes are the checks)")
 
 
 @entry(55, "appendix F.1.2: the output e is never assigned, the input ei never used")
@@ -950,12 +950,15 @@ def _e55(ev: Evidence) -> None:
 @entry(56, "appendix B, eq. B.4: the nominal system written with z")
 def _e56(ev: Evidence) -> None:
     ev.quote(r"\dot{x} = [A(x) - B(x)R^{-1}B^T(x)P(x)]z \quad (\text{B.4})")
-    ev.say("B.3 without its forcing term (z = 0) is x' = (A - B R^-1 B'P) x; B.4 as printed is x' = 0 for z = 0 "
-           "and B.7 differentiates x'Px along (A - B R^-1 B'P) x")
     s = _error_analysis_matrices()
-    nominal = s["abar"] @ s["eps"]
-    printed = s["abar"] @ np.zeros_like(s["eps"])
-    ev.check("with z = 0, B.4 as printed is not B.3's nominal part", np.linalg.norm(nominal - printed) > 1e-6)
+    x, z, p, abar = s["eps"], s["z"], s["p"], s["abar"]
+    b7 = (x.T @ (p @ abar + abar.T @ p) @ x).item()  # B.7's bracket: P A + A'P - 2 P B R^-1 B'P = P Abar + Abar' P
+    along_x = (x.T @ p @ (abar @ x) + (abar @ x).T @ p @ x).item()
+    along_z = (x.T @ p @ (abar @ z) + (abar @ z).T @ p @ x).item()
+    ev.say(f"random matrices: B.7's x'(P Abar + Abar'P)x = {b7:.6f}; x'P x' + x''P x with x' = Abar x: {along_x:.6f}, "
+           f"with B.4's x' = Abar z: {along_z:.6f}")
+    ev.check("B.7 follows from x' = Abar x", abs(b7 - along_x) < 1e-9 * max(1.0, abs(b7)))
+    ev.check("not from B.4 as printed", abs(b7 - along_z) > 1e-6)
 
 
 @entry(57, "appendix A, eq. A.6, A.11-A.12: a quadratic form without its x")
@@ -1059,7 +1062,8 @@ def _e15(ev: Evidence) -> None:
 
 @entry(60, "definition 13: 'the kinetic energy P ... = m g h'")
 def _e60(ev: Evidence) -> None:
-    ev.quote(r"in classical mechanics the kinetic energy \mathcal{P} of an object is defined as $$\mathcal{P} = mgh")
+    ev.quote(r"in classical mechanics the kinetic energy \mathcal{P} of an object is defined as")
+    ev.quote(r"$$\mathcal{P} = mgh \quad (2.29)$$", "eq. 2.29")
     ev.check("the definition is of the potential energy (its title)", "Potential energy for a n -link robotic chain" in thesis_text())
 
 
