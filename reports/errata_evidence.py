@@ -433,9 +433,10 @@ def _e10(ev: Evidence) -> None:
     ev.quote("q3 = 1; q4 = 10;", "appendix F.1.2")
     from reports.errata_measurements import fig_4_2_q_choice
     for line, ok in fig_4_2_q_choice():
-        ev.say(line)
-        if ok is not None:
-            ev.check(line.split(":")[0], ok)
+        if ok is None:
+            ev.say(line)
+        else:
+            ev.check(line, ok)
 
 
 @entry(11, "eq. 4.29: two intervals overlap")
@@ -1074,9 +1075,10 @@ def _e34(ev: Evidence) -> None:
     ev.quote(r"action with $Q_i = 80$ and the nonlinear optimal tracking control for the Pendubot's link 2")
     from reports.errata_measurements import integral_online_claim
     for line, ok in integral_online_claim():
-        ev.say(line)
-        if ok is not None:
-            ev.check(line.split(":")[0], ok)
+        if ok is None:
+            ev.say(line)
+        else:
+            ev.check(line, ok)
 
 
 @entry(35, "chapter 1 and conclusions: the cost of the online form against an algebraic solve", slow=True)
@@ -1087,9 +1089,10 @@ def _e35(ev: Evidence) -> None:
              "without a great computational effort", "conclusions")
     from reports.errata_measurements import online_form_cost
     for line, ok in online_form_cost():
-        ev.say(line)
-        if ok is not None:
-            ev.check(line.split(":")[0], ok)
+        if ok is None:
+            ev.say(line)
+        else:
+            ev.check(line, ok)
 
 
 # --- command line -----------------------------------------------------------------------------------

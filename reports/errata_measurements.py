@@ -134,6 +134,23 @@ def fig_4_2_q_choice() -> list[tuple[str, bool | None]]:
                 None))
     out.append(("eq. 4.3's Q loses the Fig. 4.2 case with the thesis's A(x)", lost_4_3 is not None))
     out.append(("the listing's Q tracks it", lost_code is None))
+    from fmus.models.closed_loops import run_pendubot_law, tracking_metrics
+    from fmus.models.control.catalog import LAWS
+    from fmus.models.control.modes import Mode
+    from fmus.models.control.riccati import Design
+    entry = LAWS["pendubot_sdre"]
+    rows = run_pendubot_law(entry.build(Mode.ONLINE, configuration="thesis"), AMPLITUDE, 20.0)
+    rms_project = tracking_metrics(rows)[0]
+    out.append((f"the project's thesis configuration (LAWS['pendubot_sdre'], configuration='thesis', its default "
+                f"Q = diag{entry.design('thesis').q}): rms {rms_project:.5f} rad against {rms_code:.5f} here", None))
+    out.append(("the project's thesis configuration agrees with this implementation to 1e-4 rad",
+                len(rows) == round(20.0 / STEP) and abs(rms_project - rms_code) < 1e-4))
+    rows = run_pendubot_law(entry.build(Mode.ONLINE, configuration="thesis",
+                                        design=Design((2000.0, 1.0, 10.0, 1.0), 1.0, np.eye(4))), AMPLITUDE, 20.0)
+    far = np.flatnonzero(np.abs(rows[:, 2] + rows[:, 3] - math.pi / 2) > LOST)
+    out.append((f"the project's thesis configuration with eq. 4.3's Q: link 2 lost at "
+                f"{rows[far[0], 0] if len(far) else float('nan'):.2f} s", None))
+    out.append(("the project's thesis configuration loses it too", len(far) > 0))
     done = subprocess.run([sys.executable, str(ROOT / "reports" / "q_choice.py")], capture_output=True,
                           text=True, cwd=ROOT, timeout=900)
     out.append(("improved configuration (our A(x), RK4 online flow): $ python reports/q_choice.py", None))
@@ -154,6 +171,11 @@ def integral_online_claim() -> list[tuple[str, bool | None]]:
     from fmus.models.closed_loops import run_pendubot_law, tracking_metrics
     from fmus.models.control.catalog import LAWS
     from fmus.models.control.modes import Mode
+    rows = run_pendubot_law(LAWS["pendubot_sdre_integral"].build(Mode.ONLINE, configuration="thesis"), AMPLITUDE, 20.0)
+    far = np.flatnonzero(np.abs(rows[:, 2] + rows[:, 3] - math.pi / 2) > LOST)
+    out.append((f"the project's thesis configuration (LAWS['pendubot_sdre_integral'], configuration='thesis'): "
+                f"{'link 2 lost at %.2f s' % rows[far[0], 0] if len(far) else 'tracks 20 s'}", None))
+    out.append(("the project's thesis configuration loses it too", len(far) > 0))
     rows = run_pendubot_law(LAWS["pendubot_sdre_integral"].build(Mode.ONLINE), AMPLITUDE, 20.0)
     lost_at = rows[-1, 0] if len(rows) < round(20.0 / STEP) or abs(rows[-1, 2] + rows[-1, 3] - math.pi / 2) > LOST else None
     far = np.flatnonzero(np.abs(rows[:, 2] + rows[:, 3] - math.pi / 2) > LOST)
