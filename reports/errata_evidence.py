@@ -231,6 +231,21 @@ def _e3(ev: Evidence) -> None:
     code_a, _ = d.pendubot_sdcf_f_1_2()
     ev.check("appendix F.1.2's A(x) x = f(x) (its det is the corrected alpha)",
              residual(code_a * xs - f, values, scale=f) < ROUNDING)
+    a, b = d.pendubot_sdcf_eq_2_42(alpha_as_printed=False)
+    measures = {}
+    for name, point in (("origin", (1e-9, 1e-9)), ("x1 = -pi/2, x2 = pi/2", (-math.pi / 2, math.pi / 2)),
+                        ("x1 = pi/2, x2 = pi/2", (math.pi / 2, math.pi / 2)), ("x1 = pi, x2 = pi", (math.pi, math.pi)),
+                        ("x1 = -pi, x2 = -pi", (-math.pi, -math.pi))):
+        am, bm = at(a, values, [*point, 0, 0]), at(b, values, [*point, 0, 0])
+        cols = [bm[:, 0]]
+        for _ in range(3):
+            cols.append(am @ cols[-1])
+        m = np.column_stack([c / np.linalg.norm(c) for c in cols])
+        measures[name] = float(np.linalg.svd(m, compute_uv=False)[-1])
+    ev.say("eq. 4.1 with the corrected eq. 2.42 (no erratum): smallest singular value of the column-normalised "
+           "controllability matrix: " + ", ".join(f"{k} {v:.1e}" for k, v in measures.items()))
+    ev.check("eq. 4.1's four configurations are uncontrollable for the corrected eq. 2.42",
+             all(v < 1e-12 for k, v in measures.items() if k != "origin") and measures["origin"] > 1e-3)
 
 
 @entry(4, "eq. 2.49: a42's trailing terms in cos(x1) and x4^2 after an unbalanced parenthesis")
