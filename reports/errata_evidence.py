@@ -405,6 +405,37 @@ def _e40(ev: Evidence) -> None:
     ev.check("the upright alpha = 0 of eq. 2.44-2.50 is controllable", rank == 4)
 
 
+@entry(61, "eq. 2.39: the Pendubot's internal dynamics without gravity")
+def _e61(ev: Evidence) -> None:
+    ev.quote(r"\ddot{q}_1 = -\frac{J_3 \sin(q_2)}{J_2 + J_3 \cos(q_2)} \dot{q}_1^2. \quad (2.39)")
+    mass, bias = d.pendubot_grouped()
+    acc = sp.Symbol("acc1")
+    row = (mass[1, 0] * acc + bias[1]).subs(d.x4, 0)  # q2 held: q2'' = q2' = 0 (eq. 2.41, second row)
+    derived = sp.solve(row, acc)[0]
+    printed = -d.th3 * sp.sin(d.x2) / (d.th2 + d.th3 * sp.cos(d.x2)) * d.x3 ** 2  # J2 = th2, J3 = th3 (2.38 vs 2.41)
+    ev.say(f"eq. 2.41's second row with q2 held: q1'' = {sp.simplify(derived)}; minus eq. 2.39: "
+           f"{sp.simplify(derived - printed)}")
+    ev.check("eq. 2.39 misses the gravity term -g th5 cos(q1 + q2)/D12 (it holds for g = 0 only)",
+             sp.simplify(derived - printed + d.g * d.th5 * sp.cos(d.x1 + d.x2) / (d.th2 + d.th3 * sp.cos(d.x2))) == 0
+             and sp.simplify(derived - printed) != 0)
+
+
+@entry(62, "section 2.4.4: the rotary pendulum's zero dynamics 'theta'' = 2 cos(alpha) theta'^2'")
+def _e62(ev: Evidence) -> None:
+    ev.quote(r"the zero dynamics are $\ddot{\theta} = 2\cos(\alpha)\dot{\theta}^2$")
+    mass, bias = d.rip_grouped(d.Br)
+    acc = sp.Symbol("acc1")
+    row = (mass[1, 0] * acc + bias[1]).subs(d.x4, 0)  # alpha held: alpha'' = alpha' = 0
+    derived = sp.simplify(sp.solve(row, acc)[0])
+    printed = 2 * sp.cos(d.x2) * d.x3 ** 2
+    values = rip_values()
+    point = {d.x2: 0.3, d.x3: 1.0}
+    ev.say(f"eq. 2.44-2.45 with alpha held: theta'' = {derived}; at alpha = 0.3 rad, theta' = 1 rad/s: "
+           f"{float(derived.subs(values).subs(point)):+.3f} against the printed {float(printed.subs(point)):+.3f} rad/s^2")
+    ev.check("the printed zero dynamics do not follow from eq. 2.44-2.45",
+             abs(float((derived - printed).subs(values).subs(point))) > 1e-3)
+
+
 @entry(41, "Table 4.1: the unit of mu1, mu2")
 def _e41(ev: Evidence) -> None:
     ev.quote(r"μ_1	$0.00545Ns/rad$".replace("\t", " "), "Table 4.1")
@@ -748,6 +779,20 @@ def _e33(ev: Evidence) -> None:
 
 # --- the regular form (section 4.1.5) -------------------------------------------------------------
 
+@entry(63, "section 4.1.1: the order of eq. 4.1's configurations in the text")
+def _e63(ev: Evidence) -> None:
+    ev.quote(r"1) \quad x_1 = \pm\pi \quad \wedge \quad x_2 = \pm\pi \tag{4.1}")
+    ev.quote("The first uncontrollable configuration of the Pendubot corresponds with the first link being "
+             "completely horizontal")
+    heights = {x1: math.sin(x1 + math.pi / 2) for x1 in (math.pi, -math.pi, math.pi / 2, -math.pi / 2)}
+    ev.say("height of link 1's tip (sin q1, q1 = x1 + pi/2): " + ", ".join(f"x1 = {k:+.3f}: {v:+.0f}" for k, v in heights.items())
+           + ": configuration 1) of eq. 4.1 has link 1 hanging, 2) has it horizontal; the text describes them the "
+           "other way round")
+    ev.check("x1 = +-pi is link 1 hanging, x1 = +-pi/2 horizontal",
+             all(abs(heights[k] + 1) < 1e-12 for k in (math.pi, -math.pi))
+             and all(abs(heights[k]) < 1e-12 for k in (math.pi / 2, -math.pi / 2)))
+
+
 @entry(21, "eq. 4.7: g3 g4^-1 = D22 D12^-1")
 def _e21(ev: Evidence) -> None:
     ev.quote(r"with $g_3 g_4^{-1} = D_{22} D_{12}^{-1}$")
@@ -907,7 +952,8 @@ def _e29(ev: Evidence) -> None:
     ref_x3r = (-dchi) - k.subs(d.x2, chi) * dchi  # x3' = x3 - k x4 on x = (-chi, chi, -chi', chi')
     factor = sp.simplify(-ref_x3r / dchi)
     at0 = float(factor.subs(chi, 0).subs(pendubot_values()))
-    ev.say(f"x3' reference on (-chi, chi, -chi', chi'): -({factor}) chi'; at chi = 0 the factor is {at0:.3f}, not 1")
+    ev.say(f"x3' reference on (-chi, chi, -chi', chi'): -({factor}) chi'; at chi = 0 the factor is {at0:.3f}, not 1; "
+           "the listing's reference is the geometric one (eq. 4.2), not the FIB series of eq. 4.22-4.25 and Table 4.2")
     ev.check("the code's -chi' is not the x3' reference", abs(at0 - 1) > 0.1)
 
 
