@@ -541,7 +541,7 @@ def _riccati_rate(s):
     return (-s["C"].T * s["Q"] * s["C"] + s["P"] * brb * s["P"] - s["A"].T * s["P"] - s["P"] * s["A"])
 
 
-@entry(17, "eq. 3.8-3.9: a backward-time problem that appendix F integrates forward, negated")
+@entry(17, "eq. 3.8-3.9: a backward-time problem that appendix F integrates forward, negated", slow=True)
 def _e17(ev: Evidence) -> None:
     ev.quote(r"with boundary conditions $P(x(\infty)) = 0$, $z(x(\infty)) = 0$")
     ev.quote("Pd = C'*Q*C-P*B*inv(R)*B'*P+A'*P+P*A; zd = (A-B*inv(R)*B'*P)'*z+C'*Q*r;", "appendix F.1.2")
@@ -566,6 +566,12 @@ def _e17(ev: Evidence) -> None:
            f"closed loop A - B R^-1 B'P has an eigenvalue with real part {loop:+.1f} 1/s")
     ev.check("the negated (forward) flow converges to the stabilising algebraic solution", rel < 1e-6)
     ev.check("eq. 3.8 integrated forward as printed gives a destabilising P", top < 0 and loop > 0)
+    from reports.errata_measurements import fig_4_2_error_is_lag
+    for line, ok in fig_4_2_error_is_lag():
+        if ok is None:
+            ev.say(line)
+        else:
+            ev.check(line, ok)
 
 
 @entry(18, "eq. 4.4: A_a's first row")

@@ -196,3 +196,21 @@ def online_form_cost() -> list[tuple[str, bool | None]]:
     out += [(line, None) for line in done.stdout.splitlines() if line.strip()]
     out.append(("the benchmark ran", done.returncode == 0))
     return out
+
+
+def fig_4_2_error_is_lag() -> list[tuple[str, bool | None]]:
+    """Entry 17: the Fig. 4.2 case in the thesis configuration, z online (lagging), from the
+    algebraic equation at each step (frozen reference), and from its backward-time equation
+    over the known reference (preview): the rms of chi - q2 after 5 s."""
+    from fmus.models.closed_loops import run_pendubot_law, tracking_metrics
+    from fmus.models.control.catalog import LAWS
+    from fmus.models.control.modes import Mode
+    rms = {}
+    for mode in (Mode.ONLINE, Mode.ALGEBRAIC, Mode.PREVIEW):
+        rows = run_pendubot_law(LAWS["pendubot_sdre"].build(mode, configuration="thesis"), AMPLITUDE, 20.0)
+        rms[mode] = tracking_metrics(rows)[0] if len(rows) == round(20.0 / STEP) else math.nan
+    out = [(f"thesis configuration, Fig. 4.2 case, rms of chi - q2 after 5 s: online {rms[Mode.ONLINE]:.4f} rad, "
+            f"algebraic {rms[Mode.ALGEBRAIC]:.4f} rad, preview {rms[Mode.PREVIEW]:.1e} rad", None)]
+    out.append(("the error falls by more than 100x when z follows the known reference (preview)",
+                rms[Mode.PREVIEW] * 100 < rms[Mode.ONLINE]))
+    return out
