@@ -873,6 +873,37 @@ def _e54(ev: Evidence) -> None:
     ev.check("the duplicate would change eq. 4.23", extra != 0)
 
 
+@entry(64, "section 4.1.5: the FIB expansion point and a0 are in q1, not in the shifted x1")
+def _e64(ev: Evidence) -> None:
+    ev.quote(r"around the equilibrium point $x = (\frac{\pi}{2}, 0, 0, 0)^T$")
+    ev.quote(r"(x_1 \ x_2 \ x_3 \ x_4)^T = (q_1 + \frac{\pi}{2} \ q_2 \ \dot{q}_1 \ \dot{q}_2)^T$ as the state vector, "
+             r"with $u = \tau$ as the control input and x_2 as the system output, the system can be represented into the form (2.6)",
+             "section 4.1.5")
+    f, _ = pendubot_f()  # x1 = q1 - pi/2 (entry 2)
+    values = pendubot_values()
+    at_origin = np.max(np.abs(at(f, values, [0, 0, 0, 0])))
+    at_printed = np.max(np.abs(at(f, values, [math.pi / 2, 0, 0, 0])))
+    ev.say(f"in section 4.1.5's (shifted) state, |f| = {at_origin:.1e} at x = 0 (upright) and {at_printed:.1f} at "
+           "x = (pi/2, 0, 0, 0) (link 1 horizontal, not an equilibrium): the printed point and Table 4.2's "
+           "a0 = 1.570757 are q1 = pi/2; in x1 the series starts at a0 = 0")
+    ev.check("x = (pi/2, 0, 0, 0) is not an equilibrium of the shifted state, x = 0 is",
+             at_origin < 1e-12 and at_printed > 1.0)
+
+
+@entry(65, "the output matrix: eq. 2.42 and 3.41 against eq. 4.2, 4.4 and appendix F.1.2")
+def _e65(ev: Evidence) -> None:
+    ev.quote(r"y = \begin{bmatrix} 0 & 1 & 0 & 0 \end{bmatrix}", "eq. 2.42")
+    ev.quote(r"C_a(x_a) &= \begin{bmatrix} 0 & C(x) \end{bmatrix}", "eq. 3.41")
+    ev.quote(r"C_a(x_a) &= \begin{bmatrix} 0 & 0 & 0 & 0 & 0 \\ 0 & 1 & 0 & 0 & 0 \\", "eq. 4.4")
+    ev.quote("C = [1,0,0,0;0,1,0,0;0,0,1,0;0,0,0,1];", "appendix F.1.2")
+    c = sp.Matrix([[0, 1, 0, 0]])
+    ca = sp.Matrix.hstack(sp.zeros(1, 1), c)
+    ev.say(f"eq. 3.41 with eq. 2.42's C gives C_a = {ca.tolist()} ({ca.shape[0]} x {ca.shape[1]}); eq. 4.4 prints a 5 x 5 "
+           "diag(0, 1, 1, 1, 1), and Theorem 3 is applied with the full-state reference of eq. 4.2 and C = I (F.1.2): "
+           "the design weighs the whole state, not the output x2 of eq. 2.42")
+    ev.check("eq. 3.41's C_a is one row, eq. 4.4's five", ca.shape == (1, 5))
+
+
 @entry(25, "eq. 4.24: B of the first block")
 def _e25(ev: Evidence) -> None:
     ev.quote(r"\begin{bmatrix} 0 \\ b_2 \\ b_3 \end{bmatrix} x'_2 \quad (4.24)")
