@@ -167,6 +167,33 @@ def at(expr, values: dict, x) -> np.ndarray:
                       dtype=float)
 
 
+def listing_constants(start: str, end: str) -> dict[str, float]:
+    """``name = number;`` assignments of an appendix F listing (the last one of a name wins, as
+    in MATLAB), from the heading ``start`` to ``end``."""
+    listing = thesis_text().split(start)[1].split(end)[0]
+    return {name: float(value) for name, value in
+            re.findall(r"(?<![\w.])([A-Za-z]\w*) = ([-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?);", listing)}
+
+
+def table_values(caption: str, labels: dict[str, str]) -> dict[str, float]:
+    """The numbers of a thesis table (from its caption to the next 'Table' or section), by the
+    printed parameter label (``labels`` maps our names to the thesis's)."""
+    block = thesis_text().split(caption)[1][:700]
+    out = {}
+    for name, label in labels.items():
+        m = re.search(re.escape(label) + r" \$?([-+]?\d+\.?\d*)(?:e\^\{(-?\d+)\}|x10\^\{(-?\d+)\})?", block)
+        if m:
+            exponent = m.group(2) or m.group(3)
+            out[name] = float(m.group(1)) * (10.0 ** int(exponent) if exponent else 1.0)
+    return out
+
+
+TABLE_4_1_LABELS = dict(l1="l_1", lc1="l_{c1}", l2="l_2", lc2="l_{c2}", m1="m_1", m2="m_2", I1="I_1", I2="I_2",
+                        mu1="μ_1", mu2="μ_2", g="g")
+TABLE_4_3_LABELS = dict(mp="m_p", Lr="L_r", Lp="L_p", Jr="J_r", Jp="J_p", Br="B_r", Bp="B_p", eta_g="η_g",
+                        eta_m="η_m", Kg="K_g", kt="k_t", km="k_m", Rm="R_m")
+
+
 def pendubot_f(shift=-sp.pi / 2):
     return d.pendubot_shifted_dynamics(shift)
 
@@ -460,6 +487,11 @@ def _e8(ev: Evidence) -> None:
     implied = code[d.th2] - d.TABLE_4_1["m2"] * d.TABLE_4_1["lc2"] ** 2
     ev.say(f"holding m2 and lc2, appendix F's th2 implies I2 = {implied:.5f} kg m^2 (Table 4.1: 0.0041); "
            f"g: 9.81 in Table 4.1, 9.8 in the code")
+    listed = listing_constants("F.1.2. Nonlinear Optimal Controller based on SDCF", "F.2. RIP")
+    printed = table_values("Table 4.1: Pendubot simulation parameters", TABLE_4_1_LABELS)
+    ev.check("the transcribed Table 4.1 is the thesis's", printed == d.TABLE_4_1)
+    ev.check("the transcribed appendix F.1 constants are the F.1.2 listing's",
+             all(listed[k] == v for k, v in d.APPENDIX_F1.items()))
     ev.check("th2 differs by more than 30 %", table[d.th2] / code[d.th2] > 1.3)
     ev.check("th1, th3, th4, th5 agree within 1.5 %",
              all(abs(table[s] / code[s] - 1) < 0.015 for s in (d.th1, d.th3, d.th4, d.th5)))
@@ -488,7 +520,10 @@ def _e10(ev: Evidence) -> None:
 @entry(11, "eq. 4.29: two intervals overlap")
 def _e11(ev: Evidence) -> None:
     ev.quote(r"0 \text{ rad if } 62.6s < t < 63s \\ 1.1\sin(0.2t) \text{ rad if } 62.6s < t < 111.67s")
-    overlap = (max(62.6, 62.6), min(63.0, 111.67))
+    bounds = [tuple(float(v) for v in m) for m in
+              re.findall(r"\\text\{ rad if \} ([\d.]+)s < t < ([\d.]+)s", thesis_text())]
+    zero, sine = bounds[-2], bounds[-1]  # eq. 4.29's "0 rad if 62.6s < t < 63s", "1.1 sin(0.2t) ... 111.67s"
+    overlap = (max(zero[0], sine[0]), min(zero[1], sine[1]))
     ev.say(f"both lines hold on {overlap[0]} s < t < {overlap[1]} s; read: the sine starts at 63 s")
     ev.check("the intervals overlap", overlap[1] > overlap[0])
 
@@ -508,7 +543,15 @@ def _e42(ev: Evidence) -> None:
     ev.say(f"arm damping: F.3 mu1 + Kg^2 kt km/Rm = {beq_code:.4f}, B_eq of eq. 2.49 = {beq_text:.4f} N m s/rad "
            f"(ratio {beq_code / beq_text:.1f}); F.3 mu1 = 0.5 vs Br = 0.0024, mu2 = 0.0005 vs Bp = 0.0024; "
            "kt = km = 0.0077 vs 7.68e-3; g assigned 9.8 then 9.81; Jt, Dr, Dp unused")
-    ev.check("F.3 leaves eta_g eta_m out of the input gain", abs(lam_code / lam_text - 1 / (t43["eta_g"] * t43["eta_m"]) * f3["kt"] / t43["kt"]) < 1e-9)
+    listing = thesis_text().split("F.3. Nonlinear Optimal Controller based on SDCF")[1].split("Appendix G")[0]
+    ev.check("the F.3 listing has no efficiency (eta) anywhere", "eta" not in listing)
+    printed = table_values("Table 4.3: Rotary Inverted Pendulum parameters", TABLE_4_3_LABELS)
+    ev.check("the transcribed Table 4.3 is the thesis's",
+             set(printed) == set(t43) and all(math.isclose(printed[k], v, rel_tol=1e-12) for k, v in t43.items()))
+    listed = listing_constants("F.3. Nonlinear Optimal Controller based on SDCF", "Appendix G")
+    ev.check("the transcribed F.3 constants are the listing's (g: its last assignment)",
+             all(listed[k] == v for k, v in f3.items()))
+    ev.check("F.3's input gain is not eq. 2.48's with Table 4.3", abs(lam_code / lam_text - 1) > 0.1)
     ev.check("F.3's arm damping is several times B_eq", beq_code / beq_text > 5)
 
 
@@ -748,10 +791,11 @@ def _e49(ev: Evidence) -> None:
 @entry(50, "eq. 3.51: the reaching time is a bound")
 def _e50(ev: Evidence) -> None:
     ev.quote(r"t_s = \frac{|\sigma(x(0))|}{\eta}. \quad (3.51)")
-    eta, sigma0 = 1.0, 2.0
-    # sigma' = -2 eta sign(sigma) satisfies eq. 3.49 (sigma sigma' = -2 eta |sigma| <= -eta |sigma|)
-    reach = sigma0 / (2 * eta)
-    ev.say(f"sigma' = -2 eta sign(sigma) satisfies eq. 3.49 and reaches sigma = 0 at {reach} s < "
+    eta, sigma0, h = 1.0, 2.0, 1e-4
+    sigma, reach = sigma0, 0.0
+    while sigma > 0:  # sigma' = -2 eta sign(sigma): sigma sigma' = -2 eta |sigma| <= -eta |sigma| (eq. 3.49)
+        sigma, reach = sigma - h * 2 * eta, reach + h
+    ev.say(f"sigma' = -2 eta sign(sigma) satisfies eq. 3.49 and reaches sigma = 0 at {reach:.3f} s < "
            f"|sigma(0)|/eta = {sigma0 / eta} s: eq. 3.50 gives t_s <= |sigma(0)|/eta")
     ev.check("a motion satisfying eq. 3.49 reaches earlier than eq. 3.51", reach < sigma0 / eta)
 
