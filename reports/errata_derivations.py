@@ -213,6 +213,19 @@ def rip_deltas(s):
             th5: s["mp"] * s["Lp"] / 2}
 
 
+def rip_eq_2_44_2_45(s):
+    """The two rows of eq. 2.44-2.45 as printed, as 'right side - left side', in the physical
+    symbols ``s`` of :func:`rip_lagrangian`, with torque tau and accelerations acc1, acc2."""
+    tau, a1, a2 = sp.symbols("tau acc1 acc2")
+    mp, Lr, Lp, Jr, Jp = (s[k] for k in ("mp", "Lr", "Lp", "Jr", "Jp"))
+    c, sn = sp.cos(x2), sp.sin(x2)
+    row1 = ((mp * Lr ** 2 + mp * Lp ** 2 / 4 - mp * Lp ** 2 * c ** 2 / 4 + Jr) * a1 - (mp * Lp * Lr * c / 2) * a2
+            + (mp * Lp * Lr * sn / 2) * x4 ** 2 + (mp * Lp ** 2 * sn * c / 2) * x3 * x4) - (tau - Br * x3)
+    row2 = (-mp * Lp * Lr * c * a1 / 2 - mp * Lp * g * sn / 2 + (Jp + mp * Lp ** 2 / 4) * a2
+            - mp * Lp ** 2 * c * sn * x3 ** 2 / 4) - (-Bp * x4)
+    return sp.Matrix([row1, row2]), (tau, a1, a2)
+
+
 def rip_grouped(arm_friction):
     """D, h of the text after eq. 2.45 in Delta1..Delta5 (named th1..th5 here), F1 = the given
     arm friction times theta'."""

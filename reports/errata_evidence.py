@@ -329,6 +329,13 @@ def _e6(ev: Evidence) -> None:
     ev.say(f"slender-rod Lagrangian D minus the thesis's D: {extra.tolist()}")
     ev.check("the thesis's D is the Lagrangian's without the rod's rotation about the vertical",
              sp.simplify(without - mass.subs(d.rip_deltas(s))) == sp.zeros(2, 2))
+    _, bias_l, _ = d.rip_lagrangian(False)
+    _, bias_t = d.rip_grouped(d.Br)
+    ev.check("the thesis's C, G, F after eq. 2.45 (F1 = B_r) are the Lagrangian's",
+             sp.simplify(bias_l - bias_t.subs(d.rip_deltas(s))) == sp.zeros(2, 1))
+    rows, (tau, a1, a2) = d.rip_eq_2_44_2_45(s)
+    ev.check("eq. 2.44-2.45 as printed are D q'' + h - (tau, 0) of that Lagrangian",
+             sp.simplify(rows - (without * sp.Matrix([a1, a2]) + bias_l - sp.Matrix([tau, 0]))) == sp.zeros(2, 1))
     ev.check("the neglected term is Jp sin^2 alpha in D11 only",
              sp.simplify(extra - sp.Matrix([[s["Jp"] * sp.sin(d.x2) ** 2, 0], [0, 0]])) == sp.zeros(2, 2))
     v = rip_values()
