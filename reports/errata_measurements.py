@@ -190,9 +190,9 @@ def integral_online_claim() -> list[tuple[str, bool | None]]:
 def online_form_cost() -> list[tuple[str, bool | None]]:
     """Entry 35: runs benchmarks/controller_step.py once and reports its lines (no timing is
     asserted: speed belongs to benchmarks/)."""
-    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "controller_step.py"), "--steps", "500"],
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "controller_step.py"), "--steps", "1000"],
                           capture_output=True, text=True, cwd=ROOT, timeout=900)
-    out = [(f"$ python benchmarks/controller_step.py --steps 500 (exit {done.returncode})", None)]
+    out = [(f"$ python benchmarks/controller_step.py --steps 1000 (exit {done.returncode})", None)]
     out += [(line, None) for line in done.stdout.splitlines() if line.strip()]
     out.append(("the benchmark ran", done.returncode == 0))
     return out
