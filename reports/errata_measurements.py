@@ -213,4 +213,16 @@ def fig_4_2_error_is_lag() -> list[tuple[str, bool | None]]:
             f"algebraic {rms[Mode.ALGEBRAIC]:.4f} rad, preview {rms[Mode.PREVIEW]:.1e} rad", None)]
     out.append(("the error falls by more than 100x when z follows the known reference (preview)",
                 rms[Mode.PREVIEW] * 100 < rms[Mode.ONLINE]))
+    from fmus.models.control.riccati import Design
+    weighted = {}
+    for q2 in (10.0, 100.0):
+        design = Design((2000.0, q2, 1.0, 10.0), 1.0, np.eye(4))
+        rows = run_pendubot_law(LAWS["pendubot_sdre"].build(Mode.ONLINE, design=design, configuration="thesis"),
+                                AMPLITUDE, 20.0)
+        weighted[q2] = tracking_metrics(rows)[0] if len(rows) == round(20.0 / STEP) else math.nan
+    out.append((f"section 4.1.3's 'larger values of the entries of matrix Q do not allow a decrease of the error' (thesis "
+                f"configuration, online): q2 = 1, 10, 100 give rms {rms[Mode.ONLINE]:.4f}, {weighted[10.0]:.4f}, "
+                f"{weighted[100.0]:.4f} rad", None))
+    out.append(("a larger weight on the tracked angle does not reduce the online error (the lag is z's, not Q's)",
+                all(v >= 0.99 * rms[Mode.ONLINE] for v in weighted.values())))
     return out
