@@ -248,7 +248,7 @@ def rip_sdcf_eq_2_49(as_printed: bool):
     """A(x), B(x) of eq. 2.49 (th_i read as Delta_i). As printed, a42 carries the two terms
     after its bracket closes (the final parenthesis closes nothing and is dropped) and a44 has
     B_eq in its second and third terms; corrected, a42 ends with its bracket and a44 has B_p."""
-    s, c = sp.sin(x2), sp.cos(x2)
+    c = sp.cos(x2)
     gam = 1 / ((th1 + th2) * th4 - (th3 ** 2 + th2 * th4) * c ** 2)
     a32 = gam * sinc(x2) * (-th3 * th4 * x4 ** 2 + g * th3 * th5 * c - 2 * th2 * th4 * x3 * x4 * c
                             + th2 * th3 * x3 ** 2 * c ** 2)

@@ -76,6 +76,7 @@ class Evidence:
     checks: list[tuple[str, bool]] = field(default_factory=list)
 
     def say(self, text: str) -> None:
+        """Print a line of the evidence."""
         self.lines.append(text)
 
     def quote(self, text: str, where: str = "printed") -> None:
@@ -84,15 +85,20 @@ class Evidence:
         self.check(f"the thesis prints {text[:60]!r}", " ".join(text.split()) in thesis_text())
 
     def check(self, label: str, passed: bool) -> None:
+        """Record a check: ``label`` says what holds when ``passed``."""
         self.checks.append((label, bool(passed)))
 
     @property
     def passed(self) -> bool:
+        """Every check passed (and there was at least one)."""
         return all(ok for _, ok in self.checks) and bool(self.checks)
 
 
 @dataclass(frozen=True)
 class Entry:
+    """Errata entry ``number`` of reports/errata.md: its title, its evidence function and
+    whether that is a slow measurement."""
+
     number: int
     title: str
     run: Callable[[Evidence], None]
@@ -195,6 +201,7 @@ TABLE_4_3_LABELS = dict(mp="m_p", Lr="L_r", Lp="L_p", Jr="J_r", Jp="J_p", Br="B_
 
 
 def pendubot_f(shift=-sp.pi / 2):
+    """f(x), g(x) of the Pendubot in x = (q1 + shift, q2, q1', q2') (default: upright at 0)."""
     return d.pendubot_shifted_dynamics(shift)
 
 
@@ -203,7 +210,7 @@ def pendubot_f(shift=-sp.pi / 2):
 @entry(1, "eq. 2.41: G1 carries an undefined th6 term")
 def _e1(ev: Evidence) -> None:
     ev.quote(r"G_1 = \theta_4 g \cos(q_1) + \theta_5 g \cos(q_1 + q_2) + \theta_6 \cos(q_1)")
-    mass, bias, s = d.pendubot_lagrangian()
+    _, bias, s = d.pendubot_lagrangian()
     _, grouped = d.pendubot_grouped()
     diff = sp.simplify(bias - grouped.subs(d.pendubot_grouping(s)))
     ev.say(f"Lagrangian h(q, q') minus eq. 2.41 without th6: {list(diff)}")
@@ -220,7 +227,7 @@ def _e2(ev: Evidence) -> None:
     ev.quote(r"(x_1 \ x_2 \ x_3 \ x_4)^T = (q_1 + \frac{\pi}{2} \ q_2 \ \dot{q}_1 \ \dot{q}_2)^T")
     ev.quote(r"in the transformed coordinates system $q_1 + q_2 = 0$", "section 4.1.2")
     values = pendubot_values()
-    a, b = d.pendubot_sdcf_eq_2_42(alpha_as_printed=False)
+    a, _ = d.pendubot_sdcf_eq_2_42(alpha_as_printed=False)
     xs = sp.Matrix(d.X)
     for shift, name in ((-sp.pi / 2, "x1 = q1 - pi/2"), (sp.pi / 2, "x1 = q1 + pi/2")):
         f, _ = pendubot_f(shift)
@@ -826,7 +833,7 @@ def _e52(ev: Evidence) -> None:
 def _e33(ev: Evidence) -> None:
     ev.quote(r"D &= \begin{bmatrix} \mathcal{X}_{ref} \\ 0 \\ 0 \\ 0 \\ 0 \end{bmatrix}")
     ev.quote(r"D_a = \begin{bmatrix} -r \\ 0 \end{bmatrix}", "eq. 3.41")
-    phi, chi = sp.symbols("Phi chi")
+    chi = sp.Symbol("chi")
     row = d.x2  # A_a's first row times x_a, corrected (entry 18)
     for sign, name in ((1, "+chi (printed)"), (-1, "-chi")):
         ev.say(f"D1 = {name}: Phi' = {row + sign * chi}; steady state (Phi' = 0) at x2 = {-sign * chi}")
@@ -1052,7 +1059,7 @@ def _e30(ev: Evidence) -> None:
     ev.quote("X = [x1;x2;x3];", "appendix F.1.1")
     values = pendubot_values()
     code_a, code_b = d.first_block_f_1_1()
-    rates, k = d.first_block_rates()
+    rates, _ = d.first_block_rates()
     small = [1e-9] * 4
     a_right = at(sp.Matrix([d.sinc(d.x1) * d.g * d.th5 * sp.cos(d.x2) / (d.th2 + d.th3 * sp.cos(d.x2))]), values, small)
     ev.say(f"at the origin: code a31 = {at(code_a, values, small)[2, 0]:+.1f}, b3 = {at(code_b, values, small)[2, 0]:+.4f}; "

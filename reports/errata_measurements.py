@@ -19,6 +19,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import scipy.linalg as sl
@@ -36,6 +37,7 @@ LOST = 1.0
 
 
 def _values() -> dict:
+    """sympy substitutions of the appendix F.1 constants (plant and controller model)."""
     v = d.APPENDIX_F1
     return {**{s: v[f"th{i + 1}"] for i, s in enumerate(d.TH)}, d.mu1: v["mu1"], d.mu2: v["mu2"], d.g: v["g"]}
 
@@ -44,11 +46,12 @@ def _values() -> dict:
 class _Functions:
     """Numeric f(x), g(x) of the plant and A(x), B(x) of appendix F.1.2, x = (q1 - pi/2, ...)."""
 
-    plant: callable
-    sdcf: callable
+    plant: Callable
+    sdcf: Callable
 
 
 def _functions() -> _Functions:
+    """Lambdified plant f(x) + g(x) u and appendix F.1.2's A(x), B(x)."""
     values = _values()
     f, gcol = d.pendubot_shifted_dynamics(-sp.pi / 2)
     a, b = d.pendubot_sdcf_f_1_2()
@@ -57,7 +60,8 @@ def _functions() -> _Functions:
     return _Functions(plant, sdcf)
 
 
-def _rk4(fun, x, u, h):
+def _rk4(fun: Callable, x, u: float, h: float) -> np.ndarray:
+    """One classical Runge-Kutta step of x' = fun(x, u) over h [s] with u held."""
     x = np.asarray(x, float)
     k1 = np.array(fun(x, u))
     k2 = np.array(fun(x + h / 2 * k1, u))
