@@ -1217,6 +1217,31 @@ def _e15(ev: Evidence) -> None:
     ev.check("the voltage is Figure 4.14", "Figure 4.14: Applied voltage" in thesis_text())
 
 
+@entry(66, "eq. 2.26-2.27: J_omega and J_v named for 'the angular acceleration and velocity'")
+def _e66(ev: Evidence) -> None:
+    ev.quote("are the corresponding Jacobian matrices for the angular acceleration and velocity respectively")
+    ev.quote(r"v_i = J_{vi}(q)\dot{q} \quad \omega_i = J_{\omega i}(q)\dot{q}", "eq. 2.27")
+    q1, q2, l1 = sp.Function("q1")(d.t), sp.Function("q2")(d.t), sp.Symbol("l1")
+    tip = sp.Matrix([l1 * sp.cos(q1), l1 * sp.sin(q1)])
+    jv = tip.jacobian([q1, q2])
+    ok = sp.simplify(tip.diff(d.t) - jv * sp.Matrix([q1.diff(d.t), q2.diff(d.t)])) == sp.zeros(2, 1)
+    ev.say("J_v q' is a point's linear velocity (as eq. 2.27 defines it) and J_omega q' the angular velocity: "
+           "neither Jacobian gives an acceleration")
+    ev.check("J_v maps q' to the linear velocity (a link tip, sympy)", ok)
+
+
+@entry(67, "definition 14: underactuation as rank(tau_k) < n")
+def _e67(ev: Evidence) -> None:
+    ev.quote(r"otherwise, if $\text{rank}(\tau_k) < n$ it is said that the system is underactuated")
+    tau1, tau2 = sp.symbols("tau1 tau2")
+    fully = sp.Matrix([tau1, tau2])  # a fully actuated 2-DOF arm
+    inputs = sp.eye(2)  # its input matrix M of eq. 2.35
+    pendubot = sp.Matrix([1, 0])  # the Pendubot's M (tau_k = M tau)
+    ev.say(f"a fully actuated 2-DOF arm: rank(tau_k) = {fully.rank()} < n = 2, rank(M) = {inputs.rank()}; "
+           f"the Pendubot: rank(M) = {pendubot.rank()}: the test is rank(M) < n (M of eq. 2.35)")
+    ev.check("rank(tau_k) < n holds for a fully actuated system too", fully.rank() < 2 and inputs.rank() == 2)
+
+
 @entry(60, "definition 13: 'the kinetic energy P ... = m g h'")
 def _e60(ev: Evidence) -> None:
     ev.quote(r"in classical mechanics the kinetic energy \mathcal{P} of an object is defined as")
