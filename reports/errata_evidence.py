@@ -1305,6 +1305,10 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"no errata entry {unknown[0]}: the entries are {sorted(ENTRIES)}")
     numbers = args.entry or [n for n in sorted(ENTRIES) if not (args.fast and ENTRIES[n].slow)]
+    try:
+        thesis_text()
+    except ThesisTextMissing as err:
+        parser.error(str(err))
     failed = []
     for n in numbers:
         print(f"--- entry {n}: {ENTRIES[n].title}")

@@ -49,6 +49,19 @@ def test_an_unknown_entry_is_refused(capsys):
     assert "no errata entry 999" in capsys.readouterr().err
 
 
+def test_a_missing_thesis_text_is_one_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("THESIS_TEXT", str(tmp_path / "absent.txt"))
+    evidence.thesis_text.cache_clear()
+    try:
+        with pytest.raises(SystemExit) as stop:
+            evidence.main(["--entry", "21"])
+    finally:
+        monkeypatch.undo()
+        evidence.thesis_text.cache_clear()
+    assert stop.value.code == 2
+    assert f"{tmp_path / 'absent.txt'}: the thesis text is not there" in capsys.readouterr().err
+
+
 def test_the_command_line_prints_an_entry_and_its_checks(capsys):
     assert evidence.main(["--entry", "21"]) == 0
     out = capsys.readouterr().out
