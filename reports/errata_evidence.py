@@ -882,6 +882,17 @@ def _e22(ev: Evidence) -> None:
     r_fixed = residual(sp.Matrix([rates[2] - printed - missing]), values, scale=sp.Matrix([rates[2]]))
     ev.say(f"d/dt x3' along the plant vs the printed f3: max rel. residual {r_printed:.1e}; "
            f"with -k'(x2) x4^2 added: {r_fixed:.1e}")
+    ev.quote(r"p_3 = \frac{D_{12}}{D_{22}}(C_2 + G_2 + F_2) - C_1 - G_1 - F_1$, "
+             r"$p_4 = \frac{D_{11}}{D_{12}}(C_2 + G_2 + F_2) - C_1 - G_1 - F_1", "eq. 4.5")
+    u = sp.Symbol("u")
+    h = bias.subs(d.x1, d.x1 + sp.pi / 2)
+    inv = mass.inv()
+    acc = inv * (sp.Matrix([u, 0]) - h)
+    g3, g4 = d.pendubot_input_gains()
+    p3 = d12 / d22 * h[1] - h[0]  # eq. 4.5
+    p4 = d11 / d12 * h[1] - h[0]
+    ev.check("eq. 4.5 (no erratum): q1'' = g3 (p3 + u), q2'' = g4 (p4 + u)",
+             sp.simplify(acc[0] - g3 * (p3 + u)) == 0 and sp.simplify(acc[1] - g4 * (p4 + u)) == 0)
     ev.check("the printed f3 misses a term", r_printed > 1e-3)
     ev.check("f3 = Theta1 (...) Theta2 - k'(x2) x4^2", r_fixed < ROUNDING)
 
