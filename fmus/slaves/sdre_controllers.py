@@ -14,7 +14,10 @@ explicitly keeps its value, whether it is set before or after ``configuration``.
 
 Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
 Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
-that holds the last input or outputs zero, with one warning. Non-finite diagnostics are not
+that holds the last input or outputs zero, with one warning. Once entered, the safe mode
+holds until fmi2Reset: a law that failed does not come back by itself (its P and z were not
+advanced over the failure, and the input they would give on its return is not the law's).
+Non-finite diagnostics are not
 covered by the safe modes: like every output of our FMUs (:mod:`fmus.slaves.base`), a
 non-finite e, controllability, J, sigma or Phi makes the call that would return it fail
 with fmi2Error, whatever ``on_failure`` is. A safe mode replaces the input of a law that
@@ -103,6 +106,7 @@ class SdreController(UamsSlave):
         self.law: Law | None = None
         self._provisional_law: Law | None = None
         self._cache: _Output | None = None
+        self._delivered: _Output | None = None  # the outputs last read since the last step
         self._last_u = 0.0
         self._warned = False
         self._diverged: ControllerFailure | None = None
@@ -244,7 +248,7 @@ class SdreController(UamsSlave):
             self.law = self.make_law()
         except ControllerFailure as err:
             raise SlaveError(f"cannot design the controller at the operating point: {err}") from None
-        self._cache = None
+        self._cache = self._delivered = None
 
     def make_law(self) -> Law:
         """The law of the catalog in the current mode, with the current model and parameters."""
@@ -275,6 +279,7 @@ class SdreController(UamsSlave):
                 if self.law is None:
                     return _NO_LAW
                 evaluation, u, measure, sigma = None, self._safe_mode(err), 0.0, 0.0
+                self._diverged = err  # the safe mode holds from now on
             if self.u_max > 0.0:
                 u = min(max(u, -self.u_max), self.u_max)
             output = _Output(u, measure, sigma, evaluation)
@@ -309,9 +314,21 @@ class SdreController(UamsSlave):
             self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
         return self._last_u if self.on_failure == 1 else 0.0
 
+    def _read(self) -> _Output:
+        """The outputs at the present inputs; once the law exists, kept as the ones delivered."""
+        output = self._evaluate()
+        if self.law is not None:
+            self._delivered = output
+        return output
+
     def step_evaluation(self) -> Evaluation | None:
-        """The evaluation fmi2DoStep advances the law with: the one at the present inputs."""
-        return self._evaluate().evaluation
+        """The evaluation fmi2DoStep advances the law with: the one whose outputs were last
+        read since the previous step (the input the plant received over this step), else the
+        one at the present inputs. So the law's update pairs with the input it gave: in a
+        Gauss-Seidel run (plant, then controller) the loop is the sampled-data loop, not one
+        whose update sees the step's end state (reports/sliding_band.md)."""
+        delivered, self._delivered = self._delivered, None
+        return self._evaluate().evaluation if delivered is None else delivered.evaluation
 
     def step(self, t: float, h: float) -> None:
         evaluation = self.step_evaluation()
@@ -326,9 +343,9 @@ class SdreController(UamsSlave):
         self._cache = None
 
     def output_u(self) -> float:
-        return self._evaluate().u
+        return self._read().u
 
-    controllability = computed(lambda self: self._evaluate().controllability)
+    controllability = computed(lambda self: self._read().controllability)
     J = computed(lambda self: self.law.cost if self.law else 0.0)
 
 
@@ -476,7 +493,11 @@ class SmcPendubot(SdrePendubot):
     block (weights Q1..Q3, R; mode as SdrePendubot) gives the pseudo-control v* = q2' *
     (output pseudo_control, Fig. 4.9), and super-twisting (gains k1 on the root term, k2 on
     the integral) drives the sliding variable sigma = v* - q2' (output sigma, Fig. 4.8) to
-    zero. The redesign's gains act on the normalised sigma' = nu + phi (k1 = 30, k2 = 120).
+    zero. configuration: 0 = thesis (A1 of eq. 4.24, Q(x) of eq. 4.26 / F.1.1, which
+    Q1..Q3, R replace only when set explicitly, gains on the torque: k1 = 0.8, k2 = 10 as
+    F.1.1 applies them, Euler update), 1 = improved (the default: the redesign's A1, Q1..Q3 =
+    2000, 1, 10, gains on the normalised sigma' = nu + phi: k1 = 30, k2 = 120, RK4); k1 and k2
+    follow the configuration unless set explicitly.
 
     fmi2DoStep advances the law with the evaluation whose outputs were last read since the
     previous step (the tau the plant received), or, if none was read, with the one at the
@@ -493,22 +514,16 @@ class SmcPendubot(SdrePendubot):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._delivered: _Output | None = None
         self.real_output("sigma", "rad/s", "sliding variable v* - q2' (eq. 3.59)")
         self.real_output("pseudo_control", "rad/s",
                          "pseudo-control v* = q2' *, the first block's optimal input (eq. 3.55)")
-        self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma)", POSITIVE)
-        self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma)", POSITIVE)
+        self.real_parameter("k1", sm.DEFAULT_K1, None, "super-twisting gain on |sigma|^1/2 sign(sigma) "
+                            "(thesis: on the torque [N.m.(s/rad)^1/2]; improved: on sigma' [rad^1/2/s^3/2]; "
+                            "default: the configuration's)", POSITIVE, self.followers.on_set("k1"))
+        self.real_parameter("k2", sm.DEFAULT_K2, None, "super-twisting integral gain on sign(sigma) "
+                            "(thesis: on the torque [N.m/s]; improved: on sigma' [rad/s^3]; default: the "
+                            "configuration's)", POSITIVE, self.followers.on_set("k2"))
 
-    def _read(self) -> _Output:
-        """The outputs at the present inputs, kept as delivered once the law exists."""
-        output = self._evaluate()
-        if self.law is not None:
-            self._delivered = output
-        return output
-
-    tau = computed(lambda self: self._read().u)
-    controllability = computed(lambda self: self._read().controllability)
     sigma = computed(lambda self: self._read().sigma)
     pseudo_control = computed(lambda self: self._pseudo_control())
 
@@ -517,15 +532,9 @@ class SmcPendubot(SdrePendubot):
         evaluation = self._read().evaluation
         return 0.0 if evaluation is None else evaluation.pseudo_control
 
-    def initialize(self) -> None:
-        super().initialize()
-        self._delivered = None
-
-    def step_evaluation(self) -> Evaluation | None:
-        """The evaluation of the outputs last read since the previous step, else the one at
-        the present inputs."""
-        delivered, self._delivered = self._delivered, None
-        return super().step_evaluation() if delivered is None else delivered.evaluation
+    def configured_values(self) -> dict:
+        k1, k2 = sm.GAINS[Configuration(self.configuration)]
+        return super().configured_values() | {"k1": k1, "k2": k2}
 
     def law_options(self) -> dict:
         return super().law_options() | dict(k1=self.k1, k2=self.k2)
