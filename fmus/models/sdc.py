@@ -6,7 +6,7 @@ Two factorizations of each plant, both exact, giving different SDRE controllers:
   described below;
 * the thesis's (``pendubot_thesis``: eq. 2.42 with the corrected alpha, the same as the
   appendix F.1.2 code; ``rotary_pendulum_thesis``: eq. 2.49 / the appendix F.3 code with the
-  typos of errata entry 4 fixed; the *thesis* configuration), written entry by entry as the
+  typos of errata entries 4 and 36 fixed; the *thesis* configuration), written entry by entry as the
   thesis prints them, in their docstrings.
 
 The project's own: both plants are written D(q) q'' + H(x) x = [u_1, 0]^T with the bias
@@ -165,7 +165,8 @@ def pendubot_thesis(p: PendubotParameters, x) -> tuple[np.ndarray, np.ndarray]:
 def rotary_pendulum_thesis(p: RotaryPendulumParameters, m: MotorGearboxParameters,
                            x) -> tuple[np.ndarray, np.ndarray]:
     """A(x), B(x) of the rotary pendulum driven by the voltage as the thesis factors it:
-    eq. 2.49, in the form of the appendix F.3 code, with the typos of errata entry 4 fixed.
+    eq. 2.49, in the form of the appendix F.3 code, with the typos of errata entries 4 and 36
+    fixed.
 
     With c = cos x2, s2 = sin(x2)/x2 (1 at 0), th1..th5 = Delta1..Delta5 of ``p`` (section
     2.4.4), B_eq = B_r + eta_g eta_m Kg^2 kt km / Rm, Lambda = eta_g Kg eta_m kt / Rm
@@ -181,7 +182,7 @@ def rotary_pendulum_thesis(p: RotaryPendulumParameters, m: MotorGearboxParameter
         a43 = -Gamma B_eq th3 c               a44 = Gamma (-B_p th1 - B_p th2 + B_p th2 c^2)
         b3 = Lambda Gamma th4                 b4 = Lambda Gamma th3 c
 
-    Errata 4 fixed as the F.3 code has it: a42 without the printed trailing
+    Errata 4 and 36 fixed as the F.3 code has it: a42 without the printed trailing
     ``- th3^2 x4^2 cos(x2) + g th3 th5 cos(x1) cos(x2))`` (a repeated term and an x1 the
     dynamics do not contain), and a44 with B_p where eq. 2.49 prints B_eq in two of its terms.
     The F.3 code adds the back-emf part of B_eq and Lambda after building A and B
