@@ -49,9 +49,10 @@ def sha256(path: Path, member: str | None = None) -> str:
         return hashlib.sha256(z.read(member)).hexdigest()
 
 
-def versions() -> dict[str, str]:
+def versions(extra: tuple[str, ...] = ()) -> dict[str, str]:
+    """Python's version and those of the packages a run uses (and of ``extra`` packages)."""
     out = {"python": platform.python_version()}
-    for name in PACKAGES:
+    for name in (*PACKAGES, *extra):
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:

@@ -8,13 +8,12 @@ import os
 import platform
 import subprocess
 from dataclasses import dataclass
-from importlib import metadata
 
 from cosim.locations import CHECKOUT
 from cosim.results import versions
 
 #: Packages the report itself uses, beside those a run records (:data:`cosim.results.PACKAGES`).
-REPORT_PACKAGES = ("matplotlib", "markdown")
+REPORT_PACKAGES: tuple[str, ...] = ("matplotlib", "markdown")
 
 
 @dataclass(frozen=True)
@@ -50,13 +49,7 @@ def commit() -> Commit:
 
 def package_versions() -> dict[str, str]:
     """Python and the versions of the packages the runs and the report use."""
-    out = versions()
-    for name in REPORT_PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
+    return versions(REPORT_PACKAGES)
 
 
 def machine() -> dict[str, str]:

@@ -4,13 +4,11 @@ from __future__ import annotations
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ..models import motor_gearbox as model
-from ..models.params import resolve
 
 from .base import UamsSlave, computed
-from .plant import Followers
+from .plant import declare_parameter_sets
 
 #: parameter_set value -> set name, in the model's order (0: the default set).
-SET_NAMES: dict[int, str] = dict(enumerate(model.PARAMETER_SETS))
 
 
 class MotorGearbox(UamsSlave):
@@ -28,20 +26,12 @@ class MotorGearbox(UamsSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.params: model.MotorGearboxParameters | None = None
-        self.followers = Followers(self, lambda: resolve(
-            model.PARAMETERS, model.PARAMETER_SETS[SET_NAMES[self.parameter_set]], {}))
         self.real_input("V", "V", "commanded motor voltage")
         self.real_input("omega", "rad/s", "load-shaft angular velocity")
         self.real_output("tau", "N.m", "torque on the load shaft")
         self.real_output("I_m", "A", "armature current")
         self.real_output("V_applied", "V", "voltage applied after the amplifier's limit")
-        self.integer_parameter(
-            "parameter_set", 0, SET_NAMES,
-            "named parameter set supplying every model parameter not set explicitly; "
-            + "; ".join(f"{s.name}: {s.source}" for s in model.PARAMETER_SETS.values()),
-            on_set=lambda value: self.followers.follow())
-        for param in model.PARAMETERS.values():
-            self.parameter(param, on_set=self.followers.on_set(param.name))
+        self.followers = declare_parameter_sets(self, model.PARAMETERS, model.PARAMETER_SETS)
 
     tau = computed(lambda self: model.load_torque(self._parameters(), self.V, self.omega))
     I_m = computed(lambda self: model.armature_current(self._parameters(), self.V, self.omega))

@@ -7,11 +7,30 @@ import math
 from typing import Any, Callable, Mapping, Sequence
 
 from ..models.integration import MAX_SUBSTEP, TooManySubsteps, integrate
-from ..models.params import Param, StateVariable
+from ..models.params import Param, ParameterSet, StateVariable, resolve
 
 from .base import SlaveError, UamsSlave
 
 Derivative = Callable[[Sequence[float]], tuple[float, ...]]
+
+
+def declare_parameter_sets(slave: UamsSlave, parameters: Mapping[str, Param],
+                           sets: Mapping[str, ParameterSet]) -> Followers:
+    """Declare the Integer parameter ``parameter_set`` (value k selects the k-th of ``sets``)
+    and every one of ``parameters``, each following the selected set unless set explicitly.
+
+    Returns the :class:`Followers`, which the slave keeps as ``slave.followers``.
+    """
+    names = dict(enumerate(sets))
+    followers = Followers(slave, lambda: resolve(parameters, sets[names[slave.parameter_set]], {}))
+    slave.integer_parameter(
+        "parameter_set", 0, names,
+        "named parameter set supplying every model parameter not set explicitly; "
+        + "; ".join(f"{s.name}: {s.source}" for s in sets.values()),
+        on_set=lambda value: followers.follow())
+    for param in parameters.values():
+        slave.parameter(param, on_set=followers.on_set(param.name))
+    return followers
 
 
 class Followers:

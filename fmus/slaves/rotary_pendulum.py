@@ -4,12 +4,10 @@ from __future__ import annotations
 from pythonfmu.default_experiment import DefaultExperiment
 
 from ..models import rotary_pendulum as model
-from ..models.params import resolve
 
-from .plant import Followers, PlantSlave
+from .plant import PlantSlave, declare_parameter_sets
 
 #: parameter_set value -> set name, in the model's order (0: the default set).
-SET_NAMES: dict[int, str] = dict(enumerate(model.PARAMETER_SETS))
 
 
 class RotaryPendulum(PlantSlave):
@@ -28,18 +26,10 @@ class RotaryPendulum(PlantSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.followers = Followers(self, lambda: resolve(
-            model.PARAMETERS, model.PARAMETER_SETS[SET_NAMES[self.parameter_set]], {}))
         self.real_input("tau", "N.m", "torque applied to the arm at the pivot")
         self.real_input("tau_d", "N.m", "disturbance torque at the arm pivot")
         self.declare_state()
-        self.integer_parameter(
-            "parameter_set", 0, SET_NAMES,
-            "named parameter set supplying every model parameter not set explicitly; "
-            + "; ".join(f"{s.name}: {s.source}" for s in model.PARAMETER_SETS.values()),
-            on_set=lambda value: self.followers.follow())
-        for param in model.PARAMETERS.values():
-            self.parameter(param, on_set=self.followers.on_set(param.name))
+        self.followers = declare_parameter_sets(self, model.PARAMETERS, model.PARAMETER_SETS)
 
     def build(self) -> model.RotaryPendulumParameters:
         return model.RotaryPendulumParameters(**{n: getattr(self, n) for n in model.PARAMETERS})
