@@ -51,7 +51,7 @@ import numpy as np
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from . import fmi_calls
+from . import compiled_loop, fmi_calls
 from .csv_recorder import CsvRecorder
 from .errors import InputError, Interrupted, RunError, TimeLimit
 from .fmi_calls import C_TYPES, VR, array
@@ -128,6 +128,8 @@ class RunningInstance:
                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
                   if t != "Real" and self.outputs[t]]
         do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
+        self.copies, self.scaled, self.setters, self.step = copies, scaled, setters, step
+        self.getters = ([("Real", get_real, real_refs, real_values, n_real)] if n_real else []) + others
         clock, timing = time.perf_counter, self.step_timing
 
         def set_inputs(t):
@@ -205,7 +207,7 @@ class Recorded:
 
 def run(scenario: Scenario, out_dir: str | Path | None = None,
         progress: Callable[[int, int], None] | None = None, echo_log: bool = False,
-        deadline: float | None = None) -> Result:
+        deadline: float | None = None, loop: str | None = None) -> Result:
     """Run ``scenario``, recording to ``out_dir`` (results.csv, run.json) when given.
 
     Parameters
@@ -221,6 +223,10 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     deadline : float, optional
         A ``time.perf_counter()`` value: past it, the run ends between two steps with
         :class:`cosim.errors.TimeLimit` (status "time limit").
+    loop : {"python", "compiled"}, optional
+        The stepping loop: the compiled one (:mod:`cosim.compiled_loop`, the default when
+        it is built) or the pure-Python reference; ``$COSIM_LOOP`` chooses when not given.
+        Both give the same results, bit for bit, and the same errors.
 
     Returns
     -------
@@ -239,14 +245,17 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
         :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
+    ValueError
+        ``loop`` is not "python" or "compiled", or the compiled loop is not built.
     """
+    loop = compiled_loop.choice(loop)
     timing = check_experiment(scenario)
     started = datetime.now(timezone.utc).isoformat(timespec="seconds")
     folder = RunFolder(Path(out_dir)) if out_dir is not None else None
     sink = LogSink(echo=echo_log)
     meta = {"status": "starting", "pid": os.getpid(), "started": started,
             "scenario": scenario_dict(scenario), "versions": versions(),
-            "algorithm": scenario.algorithm, "fmus": {}}
+            "algorithm": scenario.algorithm, "loop": loop, "fmus": {}}
     instances: dict[str, RunningInstance] = {}
     opened: dict[str, tuple[FmuInfo, Path]] = {}
     recorder: CsvRecorder | None = None
@@ -287,7 +296,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 write_metadata(folder.staging / METADATA, meta | {"status": "running"})
                 recorder = CsvRecorder(folder.staging / RESULTS, columns, units, kinds)
             rows, stop = _execute(scenario, timing, instances, order, starts, record, recorder,
-                                  sink, progress, guard, deadline)
+                                  sink, progress, guard, deadline, loop)
             for running in instances.values():
                 _call(sink, running.name, "fmi2Terminate", running.fmu.terminate)
             meta["status"] = COMPLETED if stop is None else STOPPED
@@ -532,8 +541,8 @@ class _Schedule:
 def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningInstance],
              order_names: list[str], starts: dict, record: list[Recorded],
              recorder: CsvRecorder | None, sink: LogSink, progress, guard: Guard,
-             deadline: float | None):
-    """The stepping loop; returns (rows kept in memory, why an FMU stopped it or None).
+             deadline: float | None, loop: str = "python"):
+    """Initialise, then step; returns (rows kept in memory, why an FMU stopped it or None).
 
     Outputs of an instance become visible to the others when the global time reaches the end
     of its step: at once (Gauss-Seidel, to the instances after it in the order) or from the
@@ -541,23 +550,43 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
     therefore published at the start (Gauss-Seidel) or the end (Jacobi) of the (m-1)-th base
     step after the one it stepped in; until then the others, and the recorder, see its
     previous values. With a recorder, rows go to disk only. An FMU ending the simulation
-    stops the loop: the second value is then (its message, the communication point reached)."""
+    stops the loop: the second value is then (its message, the communication point reached).
+    ``loop`` "python" steps in :func:`_step_python` (the reference), "compiled" in
+    :func:`_step_compiled` (the same steps in C)."""
     order = [instances[n] for n in order_names]
     _initialise(scenario, instances, order, starts, sink)
-    h, t0, n_steps, every = scenario.step, scenario.start_time, timing.n_steps, timing.record_every
     rows: list[list[float]] = []
     keep = rows.append if recorder is None else recorder.write
-    keep(_sample(t0, record, sink, fresh=True))
+    keep(_sample(scenario.start_time, record, sink, fresh=True))
+    stepper = _step_compiled if loop == "compiled" else _step_python
+    try:
+        stepper(scenario, timing, order, record, keep, sink, progress, guard, deadline)
+    except _StoppedByFmu as stop:
+        return rows, stop.args  # (message, communication point reached)
+    _interrupted(guard, scenario.start_time + timing.n_steps * scenario.step)  # a signal during the last step is not lost
+    return rows, None
+
+
+def _time_limit(scenario: Scenario, t: float) -> TimeLimit:
+    return TimeLimit(f"wall-clock deadline passed at t = {t:.9g} s of {scenario.stop_time:.9g} s")
+
+
+def _step_python(scenario: Scenario, timing: Timing, order: list[RunningInstance],
+                 record: list[Recorded], keep, sink: LogSink, progress, guard: Guard,
+                 deadline: float | None) -> None:
+    """The base steps in Python (the reference loop); an FMU ending the simulation raises
+    :class:`_StoppedByFmu` (message, communication point reached)."""
+    h, t0, n_steps, every = scenario.step, scenario.start_time, timing.n_steps, timing.record_every
     jacobi = scenario.algorithm == "jacobi"
     schedule = _Schedule(order, record)
+    t = t0
     try:
         for k in range(n_steps):
             t = t0 + k * h
             if guard.signal is not None:
                 _interrupted(guard, t)
             if deadline is not None and time.perf_counter() > deadline:
-                raise TimeLimit(f"wall-clock deadline passed at t = {t:.9g} s of "
-                                f"{scenario.stop_time:.9g} s")
+                raise _time_limit(scenario, t)
             due, fast, publish = schedule[k]
             if jacobi:
                 for s in due:
@@ -579,9 +608,73 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
             if progress and (k + 1) % 1000 == 0:
                 progress(k + 1, n_steps)
     except _StoppedByFmu as stop:
-        return rows, (str(stop), t)
-    _interrupted(guard, t0 + n_steps * h)  # a signal during the last step is not lost
-    return rows, None
+        raise _StoppedByFmu(str(stop), t) from None
+
+
+def _step_compiled(scenario: Scenario, timing: Timing, order: list[RunningInstance],
+                   record: list[Recorded], keep, sink: LogSink, progress, guard: Guard,
+                   deadline: float | None) -> None:
+    """The base steps of :func:`_step_python` in C (:mod:`cosim.compiled_loop`): Python
+    writes the buffered rows and calls ``progress`` at the loop's pauses, and raises at its
+    events the error the Python loop raises, with the same message."""
+    c = compiled_loop._fastloop
+    loop, rows = compiled_loop.build(order, record, scenario.algorithm == "jacobi",
+                                     scenario.start_time, scenario.step, timing.n_steps,
+                                     timing.record_every, progress is not None, guard, deadline)
+    k = 0
+    try:
+        while True:
+            code, k, index, kind, status, t = loop.run(k)
+            for row in rows[:loop.n_rows].tolist():
+                keep(row)
+            loop.clear_rows()
+            if code == c.DONE:
+                return
+            if code == c.PAUSE:
+                if progress and k % 1000 == 0:
+                    progress(k, timing.n_steps)
+                continue
+            _raise_event(scenario, order, record, sink, guard, code, index, kind, status, t)
+    finally:
+        for s, (seconds, calls) in zip(order, loop.step_timing()):
+            s.step_timing[0] += seconds
+            s.step_timing[1] += calls
+
+
+def _raise_event(scenario: Scenario, order: list[RunningInstance], record: list[Recorded],
+                 sink: LogSink, guard: Guard, code: int, index: int, kind: int, status: int,
+                 t: float) -> None:
+    """Raise what the Python loop raises at the C loop's event ``code``."""
+    c = compiled_loop._fastloop
+    type_name = compiled_loop.KIND_NAMES[kind]
+    if code == c.SIGNAL:
+        _interrupted(guard, t)
+    if code == c.DEADLINE:
+        raise _time_limit(scenario, t)
+    if code == c.STEP_FAILED:
+        s = order[index]
+        if status == fmi_calls.DISCARD:
+            try:
+                s._discarded(sink, t)
+            except _StoppedByFmu as stop:
+                raise _StoppedByFmu(str(stop), t) from None
+        raise RunError(_failure(sink, s.name, "fmi2DoStep", _status_name(status), t))
+    if code == c.SET_FAILED:
+        raise RunError(_failure(sink, order[index].name, f"fmi2Set{type_name}", "Error", t))
+    if code == c.GET_FAILED:
+        raise RunError(_failure(sink, order[index].name, f"fmi2Get{type_name}", "Error", t))
+    if code == c.OUTPUT_NOT_FINITE:
+        s = order[index]
+        _check_finite(s.name, s.outputs["Real"], s.out_values["Real"], len(s.outputs["Real"]),
+                      t, "output")
+    if code == c.RECORD_GET_FAILED:
+        r = record[index]
+        raise RunError(_failure(sink, r.instance.name, f"fmi2Get{type_name} (recording)", "Error", t))
+    if code == c.RECORD_NOT_FINITE:
+        r = record[index]
+        _check_finite(r.instance.name, r.names, r.values, r.n, t, "recorded output")
+    raise RuntimeError(f"compiled loop: event {code} at base step of t = {t:.9g} s was not "
+                       f"turned into an error (instance or entry {index})")
 
 
 def _status_name(status: int) -> str:

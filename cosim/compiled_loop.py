@@ -1,0 +1,103 @@
+"""The master's stepping loop compiled: builds a :class:`cosim._fastloop.Loop` over a run.
+
+The C loop (``cosim/_fastloop.c``) calls each FMU's fmi2DoStep, fmi2Get<Type> and
+fmi2Set<Type> through their addresses in the loaded library (the ctypes functions of
+:mod:`cosim.fmi_calls`) on the very arrays the pure-Python loop uses
+(:meth:`cosim.master.RunningInstance.bind`), so the two loops move the same values with the
+same floating-point operations; :func:`cosim.master._execute` drives it and turns its events
+into the pure-Python loop's errors.
+
+Which loop a run uses (:func:`choice`): ``"compiled"`` when the extension is importable,
+else ``"python"``; the environment variable ``COSIM_LOOP=python`` (or ``compiled``) or the
+``loop`` argument of :func:`cosim.master.run` chooses.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+
+import numpy as np
+
+try:
+    from . import _fastloop
+except ImportError as err:  # not built: the pure-Python loop only
+    _fastloop = None
+    IMPORT_ERROR: str | None = str(err)
+else:
+    IMPORT_ERROR = None
+
+LOOPS = ("python", "compiled")
+#: Rows the C loop buffers before Python writes them.
+ROW_CAPACITY = 512
+#: Variable type codes of the C loop.
+KINDS = {"Real": 0, "Integer": 1, "Boolean": 2}
+KIND_NAMES = {code: name for name, code in KINDS.items()}
+
+
+def available() -> bool:
+    """Whether the compiled loop was built (``pip install -e .`` builds it)."""
+    return _fastloop is not None
+
+
+def choice(loop: str | None) -> str:
+    """The loop a run uses: ``loop`` if given, else ``$COSIM_LOOP``, else the compiled loop
+    when it is available.
+
+    Raises
+    ------
+    ValueError
+        ``loop`` (or ``$COSIM_LOOP``) is not "python" or "compiled", or "compiled" is asked
+        for and the extension is not importable.
+    """
+    where = "the loop argument"
+    if loop is None and os.environ.get("COSIM_LOOP"):
+        loop, where = os.environ["COSIM_LOOP"], "COSIM_LOOP"
+    if loop is None:
+        return "compiled" if available() else "python"
+    if loop not in LOOPS:
+        raise ValueError(f"{where} = {loop!r}: expected one of {', '.join(LOOPS)}")
+    if loop == "compiled" and not available():
+        raise ValueError(f"{where} = 'compiled' but cosim._fastloop cannot be imported "
+                         f"({IMPORT_ERROR}); reinstall with pip install -e .")
+    return loop
+
+
+def _address(obj) -> int:
+    return ctypes.cast(obj, ctypes.c_void_p).value
+
+
+def _transfer(kind: str, call, refs, values, n: int) -> tuple:
+    return (_address(call), ctypes.addressof(refs), ctypes.addressof(values), n, KINDS[kind])
+
+
+def _element(array, position: int) -> int:
+    return ctypes.addressof(array) + position * ctypes.sizeof(array._type_)
+
+
+def _instance(s) -> tuple:
+    """The C loop's description of a bound :class:`cosim.master.RunningInstance`."""
+    sources = []
+    for dst, j, src, pos in s.copies:
+        kind = KINDS["Real"] if dst._type_ is ctypes.c_double else KINDS["Integer"]
+        sources.append((_element(dst, j), kind, _element(src, pos), kind, 0, 1.0, 0.0))
+    for dst, j, src, pos, factor, offset in s.scaled:
+        src_kind = KINDS["Real"] if src._type_ is ctypes.c_double else KINDS["Integer"]
+        sources.append((_element(dst, j), KINDS["Real"], _element(src, pos), src_kind, 1,
+                        float(factor), float(offset)))
+    return (s.calls.component, _address(s.calls.do_step), s.period, s.step,
+            sources, [_transfer(*x) for x in s.setters], [_transfer(*x) for x in s.getters])
+
+
+def build(order: list, record: list, jacobi: bool, t0: float, h: float, n_steps: int,
+          every: int, progress: bool, guard, deadline: float | None):
+    """A C loop over the bound instances ``order`` (the master's order) and the recorded
+    entries ``record`` (:class:`cosim.master.Recorded`); returns (loop, row buffer)."""
+    index = {id(s): i for i, s in enumerate(order)}
+    entries = [(index[id(r.instance)], _transfer(r.kind, r.instance.calls.get[r.kind], r.refs,
+                                                 r.values, r.n)) for r in record]
+    columns = 1 + sum(r.n for r in record)
+    rows = np.zeros((ROW_CAPACITY, columns))
+    loop = _fastloop.Loop([_instance(s) for s in order], entries, jacobi, t0, h, n_steps, every,
+                          rows.ctypes.data, ROW_CAPACITY, progress, guard, deadline)
+    return loop, rows
+
