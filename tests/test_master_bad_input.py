@@ -17,6 +17,7 @@ from cosim.wiring import check_links
 from cosim.scenario import from_dict, load
 from tests.closed_loop import cosim, overflowing_loop
 from tests.fake_fmus import make_fmu, model_description
+from tests.loops import each_loop  # noqa: F401 (a fixture)
 
 HERE = Path(__file__).parent
 
@@ -182,6 +183,7 @@ def _read_rows(folder):
     return (folder / "results.csv").read_text().splitlines()[1:]
 
 
+@pytest.mark.usefixtures("each_loop")
 def test_do_step_error_stops_the_run_and_keeps_the_results(fmu_paths, tmp_path):
     s = overflowing_loop(fmu_paths)
     message = _expect(RunError, lambda: run(s, tmp_path / "out"),
@@ -203,6 +205,7 @@ def _source_into_lag(misbehaving, fmu_paths, kind):
         "record": {"variables": ["lag.y"]}}, source=f"{kind}.toml")
 
 
+@pytest.mark.usefixtures("each_loop")
 def test_foreign_fmu_nan_output_fails_the_run(misbehaving, fmu_paths, tmp_path):
     s = _source_into_lag(misbehaving, fmu_paths, "nan")
     _expect(RunError, lambda: run(s, tmp_path / "nan"), "instance source", "output y became nan",
@@ -210,6 +213,7 @@ def test_foreign_fmu_nan_output_fails_the_run(misbehaving, fmu_paths, tmp_path):
     assert 45 <= len(_read_rows(tmp_path / "nan")) <= 52
 
 
+@pytest.mark.usefixtures("each_loop")
 def test_foreign_fmu_discard_with_terminated_stops_the_run_cleanly(misbehaving, fmu_paths, tmp_path):
     """pythonfmu answers fmi2Discard from a do_step returning False, with fmi2Terminated set:
     the run ends at the last communication point before the refused step, as in FMPy."""
@@ -262,6 +266,7 @@ def test_run_length_must_be_a_multiple_of_every_instance_step(fmu_paths):
             "stop_time - start_time = 0.1 s is not an integer multiple of instance p's step 0.03 s")
 
 
+@pytest.mark.usefixtures("each_loop")
 def test_failed_run_writes_run_json_and_replaces_stale_results(fmu_paths, tmp_path):
     """An FMU refusing a start value fails the run after instantiation: run.json says so and
     a results.csv of unknown origin (no run.json beside it) does not survive next to it."""
@@ -276,6 +281,7 @@ def test_failed_run_writes_run_json_and_replaces_stale_results(fmu_paths, tmp_pa
     assert (out / "results.csv").read_text() != "old"
 
 
+@pytest.mark.usefixtures("each_loop")
 def test_non_finite_recorded_output_fails_even_when_unconnected(misbehaving, tmp_path):
     """A recorded output that no connection reads is checked as a connected one is."""
     s = from_dict({"experiment": {"stop_time": 0.2, "step": 1e-3},

@@ -18,6 +18,9 @@ from fmus.models import pendubot as pb
 from fmus.models.linear import state_feedback
 from tests.c_fmu.build_c_fmu import build_first_order_lag
 from tests.closed_loop import PLANT, STATE, X0, pendubot_loop, pendubot_lqr
+from tests.loops import each_loop  # noqa: F401 (a fixture)
+
+pytestmark = pytest.mark.usefixtures("each_loop")  # every test with both stepping loops
 
 
 def _monolithic(t_eval):

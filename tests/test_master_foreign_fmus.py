@@ -15,6 +15,9 @@ from cosim.scenario import from_dict
 from cosim.interop.ssp_import import import_ssp
 from tests.closed_loop import cosim
 from tests.foreign_fmus import RING_SSD, build_all
+from tests.loops import each_loop  # noqa: F401 (a fixture)
+
+pytestmark = pytest.mark.usefixtures("each_loop")  # every test with both stepping loops
 
 
 @pytest.fixture(scope="module")

@@ -18,6 +18,9 @@ from cosim.errors import InputError, RunError
 from cosim.results import load_results
 from cosim.scenario import from_dict
 from tests.closed_loop import overflowing_loop
+from tests.loops import each_loop  # noqa: F401 (a fixture)
+
+pytestmark = pytest.mark.usefixtures("each_loop")  # every test with both stepping loops
 
 
 def _sine(fmu_paths, stop_time=0.1, **parameters):
