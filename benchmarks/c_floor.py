@@ -78,9 +78,10 @@ def _config(scenario: Scenario, ids: dict[str, str], guids: dict[str, str], vari
     return "".join(text)
 
 
-def build_c_floor(scenario: Scenario, folder: Path) -> tuple[Path, list[str]]:
+def build_c_floor(scenario: Scenario, folder: Path, runtime: Path = RUNTIME) -> tuple[Path, list[str]]:
     """Compile the floor program of ``scenario`` (one rate, Jacobi, native FMUs named by
-    their model) in ``folder``; returns (program, its column names)."""
+    their model) in ``folder`` with the native runtime in the folder ``runtime`` (the
+    product's by default); returns (program, its column names)."""
     if any(i.step not in (None, scenario.step) for i in scenario.instances):
         raise ValueError("the C floor steps every instance at the base step")
     ids, guids, variables = {}, {}, {}
@@ -95,7 +96,7 @@ def build_c_floor(scenario: Scenario, folder: Path) -> tuple[Path, list[str]]:
         for n, m in ids.items():
             if m == model:
                 guids[n] = guid
-        objects.append(str(_prefixed_object(cc, model, source, folder / model)))
+        objects.append(str(_prefixed_object(cc, model, source, folder / model, runtime)))
     (folder / "floor_config.h").write_text(_config(scenario, ids, guids, variables))
     program = folder / "rip_c_floor"
     _compile([cc, "-std=c99", "-O2", f"-I{FMI_HEADERS}", f"-I{folder}", "-o", str(program),
@@ -106,16 +107,16 @@ def build_c_floor(scenario: Scenario, folder: Path) -> tuple[Path, list[str]]:
     return program, columns
 
 
-def _prefixed_object(cc: str, model: str, source: str, work: Path) -> Path:
+def _prefixed_object(cc: str, model: str, source: str, work: Path, runtime: Path) -> Path:
     """The model file and the runtime as one relocatable object whose global symbols carry
     the prefix ``<model>_`` (FMPy's fmi2Functions.h ignores FMI2_FUNCTION_PREFIX, so the
     symbols are renamed in the object: ``ld -r``, then ``objcopy --redefine-syms``)."""
     work.mkdir(parents=True, exist_ok=True)
     (work / "model.c").write_text(source)
     parts = []
-    for name, path in (("model", work / "model.c"), ("runtime", RUNTIME / "uams_runtime.c")):
+    for name, path in (("model", work / "model.c"), ("runtime", runtime / "uams_runtime.c")):
         parts.append(str(work / f"{name}.o"))
-        _compile([cc, "-std=c99", "-O2", "-c", f"-I{FMI_HEADERS}", f"-I{RUNTIME}", "-o", parts[-1], str(path)])
+        _compile([cc, "-std=c99", "-O2", "-c", f"-I{FMI_HEADERS}", f"-I{runtime}", "-o", parts[-1], str(path)])
     combined = work / f"{model}.o"
     _compile(["ld", "-r", "-o", str(combined), *parts])
     symbols = _compile(["nm", "-g", "--defined-only", "--format=posix", str(combined)])

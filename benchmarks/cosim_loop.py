@@ -42,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(1, str(Path(__file__).resolve().parents[1]))  # tests.c_fmu, the C lag FMU
 
 from c_floor import build_c_floor, run_c_floor  # noqa: E402
+from builders.native.compiler import RUNTIME  # noqa: E402
 from fmu_container import build_container, run_container_apart  # noqa: E402
 
 from cosim import scenario as scenarios  # noqa: E402
@@ -97,6 +98,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs for each")
     parser.add_argument("--native-dir", type=Path, default=ROOT / "build" / "native")
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
+    parser.add_argument("--runtime", type=Path, default=RUNTIME,
+                        help="the native runtime the C floor is built with (the one of --native-dir's FMUs)")
     args = parser.parse_args()
 
     native = one_rate(args.native_dir, args.stop_time)
@@ -120,7 +123,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="uams_bench_") as tmp:
         container = build_container(native_jacobi, Path(tmp) / "container")
         t["fmucontainer, native, by FMPy"], r["fc"] = run_container_apart(container, native_jacobi, repeat)
-        program, floor_columns = build_c_floor(native_jacobi, Path(tmp) / "floor")
+        program, floor_columns = build_c_floor(native_jacobi, Path(tmp) / "floor", args.runtime)
         t["C floor (static, Jacobi)"], (floor_loop, r["floor"]) = best_of(
             repeat, lambda: run_c_floor(program, floor_columns))
     lag = ROOT / "build" / "bench" / "FirstOrderLagC.fmu"
