@@ -18,6 +18,8 @@ import os
 
 import numpy as np
 
+from .errors import InputError
+
 try:
     from . import _fastloop
 except ImportError as err:  # not built: the pure-Python loop only
@@ -45,7 +47,7 @@ def choice(loop: str | None) -> str:
 
     Raises
     ------
-    ValueError
+    InputError
         ``loop`` (or ``$COSIM_LOOP``) is not "python" or "compiled", or "compiled" is asked
         for and the extension is not importable.
     """
@@ -55,9 +57,9 @@ def choice(loop: str | None) -> str:
     if loop is None:
         return "compiled" if available() else "python"
     if loop not in LOOPS:
-        raise ValueError(f"{where} = {loop!r}: expected one of {', '.join(LOOPS)}")
+        raise InputError(f"{where} = {loop!r}: expected one of {', '.join(LOOPS)}")
     if loop == "compiled" and not available():
-        raise ValueError(f"{where} = 'compiled' but cosim._fastloop cannot be imported "
+        raise InputError(f"{where} = 'compiled' but cosim._fastloop cannot be imported "
                          f"({IMPORT_ERROR}); reinstall with pip install -e .")
     return loop
 

@@ -14,7 +14,10 @@ Each instance steps every ``m`` base steps (``m`` = its step / the base step) wi
 and holds its inputs over that step (zero-order hold); its outputs reach the others when the
 global time reaches the end of its step (see :func:`_execute`). Real, Integer and Boolean
 values move with their own fmi2Get/fmi2Set calls (:mod:`cosim.fmi_calls`) through arrays
-allocated once; no allocation, name lookup or dict building per step.
+allocated once; no allocation, name lookup or dict building per step. The base steps run in
+C (:mod:`cosim.compiled_loop`, ``cosim/_fastloop.c``) over the same arrays and FMU functions,
+with Python only at record flushes, progress points and events; the pure-Python loop
+(``loop="python"`` or ``COSIM_LOOP=python``) is the reference it is tested against, bit for bit.
 
 How a run ends (``run.json`` ``status``):
 
@@ -72,7 +75,8 @@ COMPLETED, STOPPED, INTERRUPTED, TIME_LIMIT, FAILED = (
 
 
 class _StoppedByFmu(Exception):
-    """Control flow: an instance ended the simulation (fmi2Discard + fmi2Terminated)."""
+    """Control flow: an instance ended the simulation (fmi2Discard + fmi2Terminated);
+    ``args`` (message, the communication point reached)."""
 
 
 @dataclass
@@ -238,15 +242,14 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     Raises
     ------
     InputError
-        A bad scenario, FMU file, connection, start value, recorded variable or result folder;
-        raised before any FMU is instantiated.
+        A bad scenario, FMU file, connection, start value, recorded variable or result folder,
+        or a ``loop`` that is not "python" or "compiled" (or not built); raised before any FMU
+        is instantiated.
     RunError
         The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
         call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
         :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
-    ValueError
-        ``loop`` is not "python" or "compiled", or the compiled loop is not built.
     """
     loop = compiled_loop.choice(loop)
     timing = check_experiment(scenario)

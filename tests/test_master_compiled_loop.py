@@ -16,7 +16,7 @@ import pytest
 from pythonfmu.builder import FmuBuilder
 
 from cosim import compiled_loop, master, scenario as scenarios
-from cosim.errors import CosimError, TimeLimit
+from cosim.errors import CosimError, InputError, TimeLimit
 from cosim.scenario import from_dict
 from tests.closed_loop import overflowing_loop
 from tests.foreign_fmus import build_all as build_foreign
@@ -190,9 +190,9 @@ def test_loop_choice(monkeypatch):
     assert compiled_loop.choice(None) == "python"
     assert compiled_loop.choice("compiled") == "compiled"  # the argument wins
     monkeypatch.setenv("COSIM_LOOP", "fast")
-    with pytest.raises(ValueError, match="COSIM_LOOP = 'fast': expected one of python, compiled"):
+    with pytest.raises(InputError, match="COSIM_LOOP = 'fast': expected one of python, compiled"):
         compiled_loop.choice(None)
-    with pytest.raises(ValueError, match="the loop argument = 'c'"):
+    with pytest.raises(InputError, match="the loop argument = 'c'"):
         compiled_loop.choice("c")
 
 
@@ -201,7 +201,7 @@ def test_without_the_extension_compiled_is_refused_and_python_is_the_default(mon
     monkeypatch.setattr(compiled_loop, "_fastloop", None)
     monkeypatch.setattr(compiled_loop, "IMPORT_ERROR", "No module named 'cosim._fastloop'")
     assert compiled_loop.choice(None) == "python"
-    with pytest.raises(ValueError, match="cannot be imported .No module named"):
+    with pytest.raises(InputError, match="cannot be imported .No module named"):
         compiled_loop.choice("compiled")
 
 
