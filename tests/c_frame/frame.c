@@ -470,17 +470,19 @@ static fmi2Status set_one(Instance *inst, const char *function, fmi2ValueReferen
     if (var == NULL) {
         return fmi2Error;
     }
-    format_value(text, sizeof text, type, value);
     if (var->causality == CAUSALITY_OUTPUT) {
+        format_value(text, sizeof text, type, value); /* only to refuse: hot path */
         return fail(inst, "%s refused: output %s = %s cannot be set (it is calculated by the "
                     "FMU)", function, var->name, text);
     }
     if (var->causality == CAUSALITY_PARAMETER && !(inst->state & BEFORE_INIT_END)) {
+        format_value(text, sizeof text, type, value);
         return fail(inst, "%s refused: parameter %s = %s is fixed and can only be set before "
                     "fmi2ExitInitializationMode (now in %s)", function, var->name, text,
                     state_name(inst->state));
     }
     if (var->causality == CAUSALITY_INPUT && !(inst->state & INPUTS_SETTABLE)) {
+        format_value(text, sizeof text, type, value);
         return fail(inst, "%s refused: input %s = %s cannot be set in %s", function,
                     var->name, text, state_name(inst->state));
     }
@@ -489,10 +491,12 @@ static fmi2Status set_one(Instance *inst, const char *function, fmi2ValueReferen
         if (var->unit != NULL) {
             snprintf(unit, sizeof unit, " [%s]", var->unit);
         }
+        format_value(text, sizeof text, type, value);
         return fail(inst, "%s refused: %s %s = %s, expected a finite value%s", function,
                     CAUSALITY_NAMES[var->causality], var->name, text, unit);
     }
     if (type == TYPE_BOOLEAN && value.boolean != fmi2True && value.boolean != fmi2False) {
+        format_value(text, sizeof text, type, value);
         return fail(inst, "%s refused: %s %s = %s, expected fmi2True (1) or fmi2False (0)",
                     function, CAUSALITY_NAMES[var->causality], var->name, text);
     }

@@ -557,27 +557,32 @@ static fmi2Status set_one(UamsInstance *inst, fmi2ValueReference vr, UamsType ty
     if (var == NULL) {
         return fmi2Error;
     }
-    repr_typed(number, sizeof number, type, value);
     if (var->causality == UAMS_OUTPUT) {
+        repr_typed(number, sizeof number, type, value); /* formatted only to refuse: fmi2Set* is on
+                                                            every step's path */
         return fail(inst, "output %s = %s refused: an output is computed by the FMU; only "
                     "inputs and parameters can be set", var->name, number);
     }
     if (var->causality == UAMS_PARAMETER && inst->initialized) {
+        repr_typed(number, sizeof number, type, value);
         return fail(inst, "parameter %s = %s refused: it is fixed and can only be set before "
                     "fmi2ExitInitializationMode", var->name, number);
     }
     if (type == UAMS_REAL) {
         const char *kind = CAUSALITY_NAMES[var->causality];
         if (!isfinite(value)) {
+            repr_typed(number, sizeof number, type, value);
             return fail(inst, "%s %s = %s%s refused: expected a finite value", kind,
                         var->name, number, bracketed_unit(var, unit, sizeof unit));
         }
         if (var->rule != NULL && !var->rule(value)) {
+            repr_typed(number, sizeof number, type, value);
             return fail(inst, "%s %s = %s%s refused: expected %s", kind, var->name, number,
                         bracketed_unit(var, unit, sizeof unit), var->expected);
         }
     } else if (type == UAMS_INTEGER && var->n_choices > 0 &&
                !(value >= 0 && value < var->n_choices)) {
+        repr_typed(number, sizeof number, type, value);
         return fail(inst, "parameter %s = %s refused: expected one of %s", var->name, number,
                     var->choices);
     }
