@@ -8,6 +8,8 @@ State x = (q1 - pi/2, q2, q1', q2') (upright at x = 0, :mod:`fmus.models.sdc`).
   singular value of [B AB A^2B A^3B] with its columns scaled to unit length, the measure the
   SDRE controllers refuse to run below) of a factorization's (A(x), B(x)) on a grid of
   (x1, x2) at given velocities (x3, x4).
+* :func:`determinant_sign_map` and :func:`sign_changes`: where det [B AB A^2B A^3B] changes
+  sign between grid points: the curves of uncontrollable x that a grid's points miss.
 * :func:`linearization`: the Jacobian of the Pendubot's f(x) + g(x) u by central differences
   of :func:`fmus.models.pendubot.derivative`, at zero velocity and the shoulder torque
   u* = G1(q) (:func:`holding_torque`). At an equilibrium (link 2 vertical, x1 + x2 = 0 or pi:
@@ -71,6 +73,34 @@ def measure_map(factorize: Factorization, x1: np.ndarray, x2: np.ndarray,
     for i, b in enumerate(x2):
         for j, a in enumerate(x1):
             out[i, j] = controllability(*factorize(np.array([a, b, *velocities])))
+    return out
+
+
+def determinant_sign_map(factorize: Factorization, x1: np.ndarray, x2: np.ndarray,
+                         velocities: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """sign det [B AB A^2B A^3B] of (A(x), B(x)) on the grid of :func:`measure_map` (-1, 0 or
+    1): the determinant is continuous in x, so a sign change between neighbouring grid points
+    means a zero of it (an uncontrollable x) between them (:func:`sign_changes`)."""
+    out = np.empty((len(x2), len(x1)))
+    for i, b in enumerate(x2):
+        for j, a in enumerate(x1):
+            am, bm = factorize(np.array([a, b, *velocities]))
+            cols = [bm[:, 0]]
+            for _ in range(am.shape[0] - 1):
+                cols.append(am @ cols[-1])
+            out[i, j] = np.sign(np.linalg.det(np.column_stack(cols)))
+    return out
+
+
+def sign_changes(signs: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> list[tuple[float, float]]:
+    """Midpoints (x1, x2) [rad] of the grid edges (neighbours along x1 or x2) across which
+    ``signs`` (from :func:`determinant_sign_map`) goes from -1 to 1 or back: points within
+    half a grid step of the zero set of the determinant."""
+    out = []
+    rows, cols = np.nonzero(signs[:, :-1] * signs[:, 1:] < 0)
+    out += [(float(0.5 * (x1[j] + x1[j + 1])), float(x2[i])) for i, j in zip(rows, cols)]
+    rows, cols = np.nonzero(signs[:-1, :] * signs[1:, :] < 0)
+    out += [(float(x1[j]), float(0.5 * (x2[i] + x2[i + 1]))) for i, j in zip(rows, cols)]
     return out
 
 
