@@ -16,12 +16,13 @@ import numpy as np
 from cosim.report.section import Claim, Curve, MapData, Plot, Section, SectionResult
 from fmus.models import controllability_map as cm
 from fmus.models import pendubot as pb
-from fmus.models import sdc
+from fmus.models.control.catalog import PENDUBOT_SDC
 
 #: The controller model the maps use (the catalog's default, the thesis's appendix F code).
 PLANT = pb.PendubotParameters.appendix_f()
 FRICTIONLESS = dataclasses.replace(PLANT, mu1=0.0, mu2=0.0)
-FACTORIZATIONS = {"thesis": sdc.pendubot_thesis, "improved": sdc.pendubot}
+#: configuration label -> the Pendubot's SDC factorization (thesis: eq. 2.42, alpha corrected)
+FACTORIZATIONS = {c.label: f for c, f in PENDUBOT_SDC.items()}
 #: Grid points per axis: (points - 1) divisible by 4 puts 0, +-pi/2, +-pi on the grid.
 POINTS, VELOCITY_POINTS = 241, 121
 #: Velocities (x3, x4) [rad/s] of the map that shows whether velocities matter.

@@ -81,8 +81,8 @@ def build(results) -> SectionResult:
     metrics = []
     for k, (i, j) in enumerate(fi.MONOMIALS):
         metrics.append({"quantity": f"a{k}", "multiplies": _monomial(i, j), "unit": f"rad^{1 - i - j}",
-                        "thesis (Table 4.2)": fi.TABLE_4_2[k],
-                        **{f"derived ({name})": s.coefficients[k] for name, s in derived.items()}})
+                        "thesis (Table 4.2)": f"{fi.TABLE_4_2[k]:.7g}",  # as printed, not rounded to 4 digits
+                        **{f"derived ({name})": f"{s.coefficients[k]:.7g}" for name, s in derived.items()}})
     for n, a in enumerate(AMPLITUDES):
         metrics.append({"quantity": f"max |pi1 error|, A = {a} rad", "unit": "rad",
                         "thesis (Table 4.2)": table["Table 4.2"][n],
