@@ -1,15 +1,25 @@
 """Tracking range of the Pendubot controllers: the largest amplitude A of
-chi_ref = A sin(0.2 t) that a controller tracks with link 2 upright (thesis claim: 1.2 rad).
+chi_ref = A sin(0.2 t) that a controller tracks with link 2 upright (thesis claim: +-70 deg).
 
 "Tracks" means: the run lasts one full period of the reference (31.4 s) with finite states,
 link 2 stays within 0.05 rad of upright after 5 s (|q1 + q2 - pi/2| < 0.05) and the rms of
 q2 - chi after 5 s is below 25 % of A. The largest such A is found by bisection between
-0.05 and 3 rad to 0.01 rad (assuming a single pass/fail boundary). Plant and controller use the appendix F model;
-controllers: SDRE (Theorem 3, eq. 4.3 weights), SDRE with integral action (Theorem 4,
-Qi = 80), optimal sliding mode (section 4.1.5, first-block weights (2000, 1, 10)), each in
-the modes it offers.
-Run: python reports/tracking_range.py [--controllers sdre integral smc] [--modes online ...]
-[--online-speed 3]
+0.05 and 3 rad to 0.01 rad (assuming a single pass/fail boundary). The plant is the appendix F
+model; the controllers (SDRE of Theorem 3, SDRE with integral action of Theorem 4, the optimal
+sliding mode of section 4.1.5, each in the modes it offers) are built in a configuration
+(``--configuration``): ``thesis`` (its SDC factorization eq. 2.42, the appendix F weights
+Q = diag(2000, 1, 1, 10), the explicit-Euler online update, the thesis's sliding-mode design)
+or ``improved`` (the project's factorization, eq. 4.3's Q = diag(2000, 1, 10, 1), RK4, the
+sliding-mode redesign); see fmus/models/control/catalog.py.
+
+``--failures`` also runs each law just above its range (the bisection's first failing
+amplitude) and reports where the run fails: the time link 2 leaves the upright band, the
+reference's phase there, and the controllability measure of the configuration's A(x), B(x)
+along the run (fmus/models/control/riccati.py: controllability).
+
+Run: python reports/tracking_range.py [--configuration thesis|improved]
+[--controllers sdre integral smc] [--modes online ...] [--online-speed 1] [--held start|end]
+[--failures]
 """
 from __future__ import annotations
 
@@ -19,13 +29,23 @@ prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
 import math  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+from functools import lru_cache  # noqa: E402
 
+import numpy as np  # noqa: E402
 
 from fmus.models.closed_loops import run_pendubot_law, tracking_metrics  # noqa: E402
-from fmus.models.control.catalog import LAWS  # noqa: E402
+from fmus.models.control.catalog import LAWS, PENDUBOT_SDC  # noqa: E402
+from fmus.models.control.configuration import Configuration  # noqa: E402
 from fmus.models.control.modes import Mode  # noqa: E402
+from fmus.models.control.riccati import controllability  # noqa: E402
+from fmus.models.pendubot import PendubotParameters  # noqa: E402
+from fmus.models.sdc import pendubot_to_sdc_state  # noqa: E402
 
-PERIOD = 2 * math.pi / 0.2
+OMEGA = 0.2
+PERIOD = 2 * math.pi / OMEGA
+STEP = 1e-3
 CONTROLLERS = {"sdre": LAWS["pendubot_sdre"], "integral": LAWS["pendubot_sdre_integral"],
                "smc": LAWS["pendubot_sliding_mode"]}
 #: "Tracks": |q1 + q2 - pi/2| below UPRIGHT [rad] and rms(q2 - chi) below RELATIVE_RMS x A,
@@ -33,31 +53,85 @@ CONTROLLERS = {"sdre": LAWS["pendubot_sdre"], "integral": LAWS["pendubot_sdre_in
 UPRIGHT, RELATIVE_RMS, AFTER = 0.05, 0.25, 5.0
 
 
-def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0,
-           held: str = "start") -> tuple[bool, float, float]:
-    rows = run_pendubot_law(CONTROLLERS[controller].build(mode, online_speed=speed), amplitude, PERIOD,
-                            held=held)
-    if len(rows) < round(PERIOD / 1e-3):
+@lru_cache(maxsize=16)  # the bisection's last runs are asked for again by main
+def run(controller: str, mode: Mode, amplitude: float, speed: float = 1.0, held: str = "start",
+        configuration: Configuration = Configuration.IMPROVED) -> np.ndarray:
+    """The FMI-free loop's rows (t, chi, q1, q2, u) for one law and amplitude [rad]."""
+    law = CONTROLLERS[controller].build(mode, configuration=configuration, online_speed=speed)
+    return run_pendubot_law(law, amplitude, PERIOD, STEP, OMEGA, held=held)
+
+
+def judge(rows: np.ndarray, amplitude: float) -> tuple[bool, float, float]:
+    """(tracks, largest upright deviation [rad], rms error [rad]) of a run (module docstring)."""
+    if len(rows) < round(PERIOD / STEP):
         return False, math.inf, math.inf
     rms, upright = tracking_metrics(rows, AFTER)
     return upright < UPRIGHT and rms < RELATIVE_RMS * amplitude, upright, rms
 
 
+def tracks(controller: str, mode: Mode, amplitude: float, speed: float = 1.0, held: str = "start",
+           configuration: Configuration = Configuration.IMPROVED) -> tuple[bool, float, float]:
+    """:func:`judge` of :func:`run`."""
+    return judge(run(controller, mode, amplitude, speed, held, configuration), amplitude)
+
+
 def tracking_range(controller: str, mode: Mode, speed: float = 1.0, low: float = 0.05, high: float = 3.0,
-                   tol: float = 0.01, held: str = "start") -> float:
-    if not tracks(controller, mode, low, speed, held)[0]:
-        return 0.0
-    if tracks(controller, mode, high, speed, held)[0]:
-        return high
+                   tol: float = 0.01, held: str = "start",
+                   configuration: Configuration = Configuration.IMPROVED) -> tuple[float, float]:
+    """(largest amplitude that tracks, smallest that fails) [rad], bisected to ``tol``; (0, low)
+    if even ``low`` fails, (high, inf) if ``high`` tracks."""
+    def ok(a: float) -> bool:
+        return tracks(controller, mode, a, speed, held, configuration)[0]
+
+    if not ok(low):
+        return 0.0, low
+    if ok(high):
+        return high, math.inf
     while high - low > tol:
         mid = 0.5 * (low + high)
-        low, high = (mid, high) if tracks(controller, mode, mid, speed, held)[0] else (low, mid)
-    return low
+        low, high = (mid, high) if ok(mid) else (low, mid)
+    return low, high
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Where a failing run leaves the upright band (:func:`failure`)."""
+
+    fall_time: float          # first t > AFTER with |q1 + q2 - pi/2| >= UPRIGHT [s] (nan: never)
+    end_time: float           # the run's last row [s]
+    chi_at_fall: float        # the reference there [rad]
+    phase_at_fall: float      # omega t modulo 2 pi there [rad] (pi/2, 3 pi/2: the sine's peaks)
+    measure_at_fall: float    # controllability of (A(x), B(x)) there [-]
+    least_measure: float      # its smallest value over t <= fall_time [-]
+    least_measure_time: float  # where [s]
+
+
+def failure(rows: np.ndarray, configuration: Configuration,
+            model: PendubotParameters | None = None) -> Failure:
+    """Where the run ``rows`` of :func:`run` leaves the upright band, and the controllability
+    measure of the configuration's factorization (of the controller model ``model``, default
+    appendix F) along it, with the velocities from central differences of the recorded angles."""
+    model = model or PendubotParameters.appendix_f()
+    t, chi, q1, q2 = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
+    deviation = np.abs(q1 + q2 - math.pi / 2)
+    out = np.nonzero((t > AFTER) & (deviation >= UPRIGHT))[0]
+    k = int(out[0]) if out.size else len(t) - 1
+    dq1, dq2 = np.gradient(q1, t), np.gradient(q2, t)
+    factorize = PENDUBOT_SDC[configuration]
+    measure = np.array([controllability(*factorize(model, np.array(pendubot_to_sdc_state(
+        (q1[i], q2[i], dq1[i], dq2[i]))))) for i in range(k + 1)])
+    least = int(np.argmin(measure))
+    return Failure(float(t[k]) if out.size else math.nan, float(t[-1]), float(chi[k]),
+                   float((OMEGA * t[k]) % (2 * math.pi)), float(measure[k]), float(measure[least]),
+                   float(t[least]))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
+    parser.add_argument("--configuration", choices=[c.label for c in Configuration],
+                        default=Configuration.IMPROVED.label,
+                        help="whose controller design (default improved, the project's)")
+    parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS), choices=list(CONTROLLERS))
     parser.add_argument("--modes", nargs="*", default=[m.label for m in Mode], choices=[m.label for m in Mode])
     parser.add_argument("--online-speed", type=float, default=1.0,
                         help="online mode's flow speed gamma (1: the thesis's form)")
@@ -65,13 +139,26 @@ def main() -> None:
                         help="what the law's advance over a step holds: the state at its start "
                              "(the sampled-data loop) or at its end (as a Gauss-Seidel "
                              "co-simulation hands it to the controller FMU)")
+    parser.add_argument("--failures", action="store_true",
+                        help="also analyse the first failing amplitude of each range")
     args = parser.parse_args()
+    configuration = Configuration.parse(args.configuration)
     for controller in args.controllers:
         for mode in (m for m in CONTROLLERS[controller].modes if m.label in args.modes):
-            a = tracking_range(controller, mode, args.online_speed, held=args.held)
-            ok, upright, rms = tracks(controller, mode, a, args.online_speed, args.held)
-            print(f"{controller:<9} {mode.label:<10} range A = {a:.2f} rad ({math.degrees(a):.0f} deg): at that A "
-                  f"upright deviation {upright:.4f} rad, rms error {rms:.4f} rad", flush=True)
+            start = time.perf_counter()
+            a, failing = tracking_range(controller, mode, args.online_speed, held=args.held,
+                                        configuration=configuration)
+            ok, upright, rms = tracks(controller, mode, a, args.online_speed, args.held, configuration)
+            print(f"{configuration.label:<8} {controller:<9} {mode.label:<10} range A = {a:.2f} rad "
+                  f"({math.degrees(a):.0f} deg): at that A upright deviation {upright:.4f} rad, rms "
+                  f"error {rms:.4f} rad ({time.perf_counter() - start:.0f} s)", flush=True)
+            if args.failures and math.isfinite(failing):
+                f = failure(run(controller, mode, failing, args.online_speed, args.held, configuration),
+                            configuration)
+                print(f"    fails at A = {failing:.3f} rad: link 2 leaves the band at t = {f.fall_time:.2f} s "
+                      f"(run ends {f.end_time:.2f} s), chi = {f.chi_at_fall:.3f} rad, phase "
+                      f"{math.degrees(f.phase_at_fall):.0f} deg; measure there {f.measure_at_fall:.3g}, "
+                      f"least before {f.least_measure:.3g} at t = {f.least_measure_time:.2f} s", flush=True)
 
 
 if __name__ == "__main__":

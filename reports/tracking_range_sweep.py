@@ -13,13 +13,16 @@ Each bisection round is one sweep per controller FMU whose runs are zipped pairs
 (``controller.mode``, ``reference.A``): the current midpoint of every (controller, mode)
 still open, so the modes of a controller run in parallel on the cluster. The runs are FMU
 co-simulations of the Pendubot (the appendix F set, ``parameter_set = 1``), the controller FMU
-(its default weights: eq. 4.3, Qi = 80, the sliding mode's first block and super-twisting
-gains) and the Sine reference, at 1 ms, recorded every 1 ms. Every run is kept in
-``results/sweeps/tracking_range/<FMU>/`` under its run key, so an interrupted study resumes
-where it stopped.
+in the chosen ``configuration`` (its Integer parameter: thesis 0, improved 1; the weights, the
+controller model and the online update are then the configuration's defaults: for improved
+eq. 4.3, Qi = 80, the sliding mode's redesign, RK4; for thesis the appendix F weights, Euler,
+the thesis's sliding-mode design) and the Sine reference, at 1 ms, recorded every 1 ms. Every
+run is kept in ``results/sweeps/tracking_range/<FMU>-<configuration>-speed<gamma>/`` under its
+run key, so an interrupted study resumes where it stopped.
 
-Run: ``python reports/tracking_range_sweep.py [--controllers sdre integral smc]
-[--modes online algebraic lqr preview] [--online-speed 1] [--workers 2] [--tol 0.01]``.
+Run: ``python reports/tracking_range_sweep.py [--configuration thesis|improved]
+[--controllers sdre integral smc] [--modes online algebraic lqr preview] [--online-speed 1]
+[--workers 2] [--tol 0.01]``.
 """
 from __future__ import annotations
 
@@ -34,6 +37,7 @@ from pathlib import Path  # noqa: E402
 from cosim import sweep  # noqa: E402
 from cosim.sweep_file import from_dict  # noqa: E402
 from fmus.models.control.catalog import LAWS  # noqa: E402
+from fmus.models.control.configuration import Configuration  # noqa: E402
 from fmus.models.control.modes import Mode  # noqa: E402
 from tracking_range import AFTER, RELATIVE_RMS, UPRIGHT  # noqa: E402  (reports/, beside this file)
 
@@ -58,7 +62,7 @@ parameters = { A = 1.0, omega = 0.2 }
 
 [instances.controller]
 fmu = "@FMU@"
-parameters = { online_speed = @SPEED@ }
+parameters = { online_speed = @SPEED@, configuration = @CONFIGURATION@ }
 
 [instances.plant]
 fmu = "Pendubot"
@@ -98,12 +102,14 @@ def tracks(row: dict) -> bool:
 
 
 def round_of(fmu: str, points: list[tuple[str, float]], folder: Path, speed: float,
-             workers: int | None) -> dict[tuple[str, float], dict]:
+             workers: int | None, configuration: Configuration = Configuration.IMPROVED
+             ) -> dict[tuple[str, float], dict]:
     """Run ``points`` (mode, A) of controller ``fmu`` as one zipped sweep; rows by point."""
     folder.mkdir(parents=True, exist_ok=True)
     scenario_file = folder / "scenario.toml"
     scenario_file.write_text(SCENARIO.replace("@PERIOD@", repr(PERIOD)).replace("@FMU@", fmu)
-                             .replace("@SPEED@", repr(float(speed))))
+                             .replace("@SPEED@", repr(float(speed)))
+                             .replace("@CONFIGURATION@", str(configuration.value)))
     spec = from_dict({
         "scenario": str(scenario_file), "combine": "zip", "time_limit": 3600.0,
         "factors": {"controller.mode": {"values": [int(Mode.parse(m)) for m, _ in points]},
@@ -120,7 +126,9 @@ def round_of(fmu: str, points: list[tuple[str, float]], folder: Path, speed: flo
 
 def tracking_ranges(controllers: list[str], modes: list[str], speed: float, workers: int | None,
                     low: float = 0.05, high: float = 3.0, tol: float = 0.01,
-                    out: Path = Path("results/sweeps/tracking_range")) -> dict[tuple[str, str], tuple[float, dict]]:
+                    out: Path = Path("results/sweeps/tracking_range"),
+                    configuration: Configuration = Configuration.IMPROVED
+                    ) -> dict[tuple[str, str], tuple[float, dict]]:
     """The range A of every (controller, mode) and the row of its run at that A."""
     pairs = [(c, m) for c in controllers for m in CONTROLLERS[c][1] if m in modes]
     bounds = {p: [low, high] for p in pairs}
@@ -131,7 +139,8 @@ def tracking_ranges(controllers: list[str], modes: list[str], speed: float, work
             mine = [(m, a) for cc, m, a in points if cc == c]
             if mine:
                 fmu = CONTROLLERS[c][0]
-                for (m, a), row in round_of(fmu, mine, out / f"{fmu}-speed{speed:g}", speed, workers).items():
+                folder = out / f"{fmu}-{configuration.label}-speed{speed:g}"
+                for (m, a), row in round_of(fmu, mine, folder, speed, workers, configuration).items():
                     rows[(c, m, a)] = row
 
     run([(c, m, a) for c, m in pairs for a in (low, high)])
@@ -155,6 +164,9 @@ def tracking_ranges(controllers: list[str], modes: list[str], speed: float, work
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--configuration", choices=[c.label for c in Configuration],
+                        default=Configuration.IMPROVED.label,
+                        help="the controller FMU's configuration (default improved, the project's)")
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS), choices=list(CONTROLLERS))
     parser.add_argument("--modes", nargs="*", default=list(MODES), choices=list(MODES))
     parser.add_argument("--online-speed", type=float, default=1.0,
@@ -162,12 +174,14 @@ def main() -> None:
     parser.add_argument("--workers", type=int, help="local Dask workers (default: the cores)")
     parser.add_argument("--tol", type=float, default=0.01, help="bisection tolerance [rad]")
     args = parser.parse_args()
-    found = tracking_ranges(args.controllers, args.modes, args.online_speed, args.workers, tol=args.tol)
-    print("| controller | mode | range A | at that A: upright deviation | rms error |")
-    print("|---|---|---|---|---|")
+    configuration = Configuration.parse(args.configuration)
+    found = tracking_ranges(args.controllers, args.modes, args.online_speed, args.workers, tol=args.tol,
+                            configuration=configuration)
+    print("| configuration | controller | mode | range A | at that A: upright deviation | rms error |")
+    print("|---|---|---|---|---|---|")
     for (c, m), (a, row) in found.items():
-        print(f"| {c} | `{m}` | {a:.2f} rad ({math.degrees(a):.0f} deg) | {row['upright']:.4f} rad "
-              f"| {row['track']:.4f} rad |", flush=True)
+        print(f"| {configuration.label} | {c} | `{m}` | {a:.2f} rad ({math.degrees(a):.0f} deg) | "
+              f"{row['upright']:.4f} rad | {row['track']:.4f} rad |", flush=True)
 
 
 if __name__ == "__main__":
