@@ -19,7 +19,8 @@ along the run (fmus/models/control/riccati.py: controllability).
 
 Run: python reports/tracking_range.py [--configuration thesis|improved]
 [--controllers sdre integral smc] [--modes online ...] [--online-speed 1] [--held start|end]
-[--failures]
+[--low 0.05] [--high 3] [--failures] (a range equal to --low means even --low failed; equal to
+--high, that --high tracked: widen the ends)
 """
 from __future__ import annotations
 
@@ -139,6 +140,10 @@ def main() -> None:
                         help="what the law's advance over a step holds: the state at its start "
                              "(the sampled-data loop) or at its end (as a Gauss-Seidel "
                              "co-simulation hands it to the controller FMU)")
+    parser.add_argument("--low", type=float, default=0.05,
+                        help="the bisection's lower end [rad] (checked to track)")
+    parser.add_argument("--high", type=float, default=3.0,
+                        help="the bisection's upper end [rad] (checked to fail)")
     parser.add_argument("--failures", action="store_true",
                         help="also analyse the first failing amplitude of each range")
     args = parser.parse_args()
@@ -146,8 +151,8 @@ def main() -> None:
     for controller in args.controllers:
         for mode in (m for m in CONTROLLERS[controller].modes if m.label in args.modes):
             start = time.perf_counter()
-            a, failing = tracking_range(controller, mode, args.online_speed, held=args.held,
-                                        configuration=configuration)
+            a, failing = tracking_range(controller, mode, args.online_speed, args.low, args.high,
+                                        held=args.held, configuration=configuration)
             ok, upright, rms = tracks(controller, mode, a, args.online_speed, args.held, configuration)
             print(f"{configuration.label:<8} {controller:<9} {mode.label:<10} range A = {a:.2f} rad "
                   f"({math.degrees(a):.0f} deg): at that A upright deviation {upright:.4f} rad, rms "
