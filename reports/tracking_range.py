@@ -19,7 +19,7 @@ along the run (fmus/models/control/riccati.py: controllability).
 
 Run: python reports/tracking_range.py [--configuration thesis|improved]
 [--controllers sdre integral smc] [--modes online ...] [--online-speed 1] [--held start|end]
-[--low 0.05] [--high 3] [--failures] (a range equal to --low means even --low failed; equal to
+[--low 0.05] [--high 3] [--failures] (a range of 0 means even --low failed; equal to
 --high, that --high tracked: widen the ends)
 """
 from __future__ import annotations
