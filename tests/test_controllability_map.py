@@ -74,9 +74,7 @@ def _pbh(a: np.ndarray, b: np.ndarray) -> float:
     return worst
 
 
-FACTORIZATIONS = {"improved": sdc.pendubot}
-if hasattr(sdc, "pendubot_thesis"):
-    FACTORIZATIONS["thesis"] = sdc.pendubot_thesis
+FACTORIZATIONS = {"improved": sdc.pendubot, "thesis": sdc.pendubot_thesis}
 
 
 @pytest.mark.parametrize("name", list(FACTORIZATIONS))
@@ -101,7 +99,6 @@ def test_improved_factorization_loses_controllability_on_link_2_hanging():
         assert cm.measure_map(factorize, np.array([x1]), np.array([-math.pi - x1]))[0, 0] < 1e-9
 
 
-@pytest.mark.skipif("thesis" not in FACTORIZATIONS, reason="needs sdc.pendubot_thesis (task cfg)")
 def test_thesis_factorization_is_zero_at_the_eq_4_1_points_only():
     factorize = partial(FACTORIZATIONS["thesis"], P)
     axis = cm.grid(241)
@@ -115,3 +112,26 @@ def test_grid_holds_the_named_positions():
         assert np.min(np.abs(axis - x1)) < 1e-15 and np.min(np.abs(axis - x2)) < 1e-15
     with pytest.raises(ValueError, match="points = 1"):
         cm.grid(1)
+
+
+@pytest.mark.parametrize("name", list(FACTORIZATIONS))
+def test_det_sign_changes_are_zeros_of_controllability(name):
+    factorize = partial(FACTORIZATIONS[name], P)
+    axis = cm.grid(49)
+    crossings = cm.sign_changes(cm.determinant_sign_map(factorize, axis, axis), axis, axis)
+    assert crossings
+    step = axis[1] - axis[0]
+    for x1, x2 in crossings[:: max(1, len(crossings) // 6)]:
+        along_x1 = x1 not in axis  # the midpoint of an edge along x1 (else along x2)
+        lo, hi = (x1 - step / 2, x1 + step / 2) if along_x1 else (x2 - step / 2, x2 + step / 2)
+
+        def sign(v: float) -> float:
+            a, b = (v, x2) if along_x1 else (x1, v)
+            return cm.determinant_sign_map(factorize, np.array([a]), np.array([b]))[0, 0]
+
+        s_lo = sign(lo)
+        for _ in range(60):  # bisection on the determinant's sign to rounding
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if sign(mid) == s_lo else (lo, mid)
+        point = np.array([lo, x2, 0.0, 0.0]) if along_x1 else np.array([x1, lo, 0.0, 0.0])
+        assert _pbh(*factorize(point)) < 1e-8, point
