@@ -13,13 +13,14 @@ or ``improved`` (the project's factorization, eq. 4.3's Q = diag(2000, 1, 10, 1)
 sliding-mode redesign); see fmus/models/control/catalog.py.
 
 ``--failures`` also runs each law just above its range (the bisection's first failing
-amplitude) and reports where the run fails: the time link 2 leaves the upright band, the
-reference's phase there, and the controllability measure of the configuration's A(x), B(x)
-along the run (fmus/models/control/riccati.py: controllability).
+amplitude; ``--failure-at A``: at A, without bisection) and reports where the run fails: the
+time link 2 leaves the upright band, the reference's phase there, and the controllability
+measure of the configuration's A(x), B(x) (fmus/models/control/riccati.py: controllability)
+there and on the approach to it.
 
 Run: python reports/tracking_range.py [--configuration thesis|improved]
 [--controllers sdre integral smc] [--modes online ...] [--online-speed 1] [--held start|end]
-[--low 0.05] [--high 3] [--failures] (a range of 0 means even --low failed; equal to
+[--low 0.05] [--high 3] [--failures | --failure-at A] (a range of 0 means even --low failed; equal to
 --high, that --high tracked: widen the ends)
 """
 from __future__ import annotations
@@ -94,37 +95,60 @@ def tracking_range(controller: str, mode: Mode, speed: float = 1.0, low: float =
     return low, high
 
 
+#: The approach to a fall ends this long before it [s]: from then on the run diverges (its
+#: velocities oscillate with growing amplitude) and the measure follows the divergence.
+APPROACH_END = 0.5
+
+
 @dataclass(frozen=True)
 class Failure:
     """Where a failing run leaves the upright band (:func:`failure`)."""
 
-    fall_time: float          # first t > AFTER with |q1 + q2 - pi/2| >= UPRIGHT [s] (nan: never)
-    end_time: float           # the run's last row [s]
-    chi_at_fall: float        # the reference there [rad]
-    phase_at_fall: float      # omega t modulo 2 pi there [rad] (pi/2, 3 pi/2: the sine's peaks)
-    measure_at_fall: float    # controllability of (A(x), B(x)) there [-]
-    least_measure: float      # its smallest value over t <= fall_time [-]
-    least_measure_time: float  # where [s]
+    fall_time: float           # first t > AFTER with |q1 + q2 - pi/2| >= UPRIGHT [s] (nan: never)
+    end_time: float            # the run's last row [s]
+    chi_at_fall: float         # the reference there [rad]
+    phase_at_fall: float       # omega t modulo 2 pi there [rad] (pi/2, 3 pi/2: the sine's peaks)
+    measure_at_fall: float     # controllability of (A(x), B(x)) there [-]
+    least_approach: float      # its smallest value for AFTER < t < fall_time - APPROACH_END [-]
+    least_approach_time: float  # where [s]
+
+
+def measures(rows: np.ndarray, configuration: Configuration,
+             model: PendubotParameters | None = None) -> np.ndarray:
+    """controllability(A(x), B(x)) [-] of the configuration's factorization (controller model
+    ``model``, default appendix F) at every row of :func:`run`, the velocities from central
+    differences of the recorded angles."""
+    model = model or PendubotParameters.appendix_f()
+    t, q1, q2 = rows[:, 0], rows[:, 2], rows[:, 3]
+    dq1, dq2 = np.gradient(q1, t), np.gradient(q2, t)
+    factorize = PENDUBOT_SDC[configuration]
+    return np.array([controllability(*factorize(model, np.array(pendubot_to_sdc_state(
+        (q1[i], q2[i], dq1[i], dq2[i]))))) for i in range(len(t))])
 
 
 def failure(rows: np.ndarray, configuration: Configuration,
             model: PendubotParameters | None = None) -> Failure:
     """Where the run ``rows`` of :func:`run` leaves the upright band, and the controllability
-    measure of the configuration's factorization (of the controller model ``model``, default
-    appendix F) along it, with the velocities from central differences of the recorded angles."""
-    model = model or PendubotParameters.appendix_f()
+    measure (:func:`measures`) there and on the approach to it."""
     t, chi, q1, q2 = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
-    deviation = np.abs(q1 + q2 - math.pi / 2)
-    out = np.nonzero((t > AFTER) & (deviation >= UPRIGHT))[0]
+    out = np.nonzero((t > AFTER) & (np.abs(q1 + q2 - math.pi / 2) >= UPRIGHT))[0]
     k = int(out[0]) if out.size else len(t) - 1
-    dq1, dq2 = np.gradient(q1, t), np.gradient(q2, t)
-    factorize = PENDUBOT_SDC[configuration]
-    measure = np.array([controllability(*factorize(model, np.array(pendubot_to_sdc_state(
-        (q1[i], q2[i], dq1[i], dq2[i]))))) for i in range(k + 1)])
-    least = int(np.argmin(measure))
+    measure = measures(rows[:k + 1], configuration, model)
+    approach = np.nonzero((t[:k + 1] > AFTER) & (t[:k + 1] < t[k] - APPROACH_END))[0]
+    least = int(approach[np.argmin(measure[approach])]) if approach.size else k
     return Failure(float(t[k]) if out.size else math.nan, float(t[-1]), float(chi[k]),
                    float((OMEGA * t[k]) % (2 * math.pi)), float(measure[k]), float(measure[least]),
                    float(t[least]))
+
+
+def report_failure(controller: str, mode: Mode, amplitude: float, speed: float, held: str,
+                   configuration: Configuration) -> str:
+    """One line on :func:`failure` of the run at ``amplitude``."""
+    f = failure(run(controller, mode, amplitude, speed, held, configuration), configuration)
+    return (f"    at A = {amplitude:.4f} rad: link 2 leaves the band at t = {f.fall_time:.2f} s (run ends "
+            f"{f.end_time:.2f} s), chi = {f.chi_at_fall:.3f} rad, phase {math.degrees(f.phase_at_fall):.0f} deg; "
+            f"measure there {f.measure_at_fall:.3g}, least on the approach (t < fall - {APPROACH_END:g} s) "
+            f"{f.least_approach:.3g} at t = {f.least_approach_time:.2f} s")
 
 
 def main() -> None:
@@ -146,10 +170,19 @@ def main() -> None:
                         help="the bisection's upper end [rad] (checked to fail)")
     parser.add_argument("--failures", action="store_true",
                         help="also analyse the first failing amplitude of each range")
+    parser.add_argument("--failure-at", type=float, metavar="A",
+                        help="no bisection: analyse the run at amplitude A [rad] of each law")
     args = parser.parse_args()
     configuration = Configuration.parse(args.configuration)
     for controller in args.controllers:
         for mode in (m for m in CONTROLLERS[controller].modes if m.label in args.modes):
+            if args.failure_at is not None:
+                ok = tracks(controller, mode, args.failure_at, args.online_speed, args.held, configuration)[0]
+                print(f"{configuration.label:<8} {controller:<9} {mode.label:<10} "
+                      f"{'tracks' if ok else 'fails'} at A = {args.failure_at} rad", flush=True)
+                print(report_failure(controller, mode, args.failure_at, args.online_speed, args.held,
+                                     configuration), flush=True)
+                continue
             start = time.perf_counter()
             a, failing = tracking_range(controller, mode, args.online_speed, args.low, args.high,
                                         held=args.held, configuration=configuration)
@@ -158,12 +191,8 @@ def main() -> None:
                   f"({math.degrees(a):.0f} deg): at that A upright deviation {upright:.4f} rad, rms "
                   f"error {rms:.4f} rad ({time.perf_counter() - start:.0f} s)", flush=True)
             if args.failures and math.isfinite(failing):
-                f = failure(run(controller, mode, failing, args.online_speed, args.held, configuration),
-                            configuration)
-                print(f"    fails at A = {failing:.3f} rad: link 2 leaves the band at t = {f.fall_time:.2f} s "
-                      f"(run ends {f.end_time:.2f} s), chi = {f.chi_at_fall:.3f} rad, phase "
-                      f"{math.degrees(f.phase_at_fall):.0f} deg; measure there {f.measure_at_fall:.3g}, "
-                      f"least before {f.least_measure:.3g} at t = {f.least_measure_time:.2f} s", flush=True)
+                print(report_failure(controller, mode, failing, args.online_speed, args.held, configuration),
+                      flush=True)
 
 
 if __name__ == "__main__":

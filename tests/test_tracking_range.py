@@ -46,7 +46,7 @@ def test_failure_finds_where_link_2_leaves_the_band():
     assert f.fall_time == pytest.approx(10.0 + tr.STEP)
     assert f.chi_at_fall == pytest.approx(math.sin(tr.OMEGA * f.fall_time))
     assert f.phase_at_fall == pytest.approx(tr.OMEGA * f.fall_time)
-    assert 0.0 < f.least_measure <= f.measure_at_fall
+    assert 0.0 < f.least_approach and f.least_approach_time < f.fall_time - tr.APPROACH_END
 
 
 @pytest.mark.slow
