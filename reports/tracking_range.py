@@ -104,7 +104,8 @@ APPROACH_END = 0.5
 class Failure:
     """Where a failing run leaves the upright band (:func:`failure`)."""
 
-    fall_time: float           # first t > AFTER with |q1 + q2 - pi/2| >= UPRIGHT [s] (nan: never)
+    fall_time: float           # first t > AFTER with |q1 + q2 - pi/2| >= UPRIGHT [s] (nan: never;
+    #                            the run ended first, and "at fall" below means at its end)
     end_time: float            # the run's last row [s]
     chi_at_fall: float         # the reference there [rad]
     phase_at_fall: float       # omega t modulo 2 pi there [rad] (pi/2, 3 pi/2: the sine's peaks)
@@ -145,9 +146,13 @@ def report_failure(controller: str, mode: Mode, amplitude: float, speed: float, 
                    configuration: Configuration) -> str:
     """One line on :func:`failure` of the run at ``amplitude``."""
     f = failure(run(controller, mode, amplitude, speed, held, configuration), configuration)
-    return (f"    at A = {amplitude:.4f} rad: link 2 leaves the band at t = {f.fall_time:.2f} s (run ends "
-            f"{f.end_time:.2f} s), chi = {f.chi_at_fall:.3f} rad, phase {math.degrees(f.phase_at_fall):.0f} deg; "
-            f"measure there {f.measure_at_fall:.3g}, least on the approach (t < fall - {APPROACH_END:g} s) "
+    where = (f"link 2 leaves the band at t = {f.fall_time:.2f} s (run ends {f.end_time:.2f} s)"
+             if math.isfinite(f.fall_time) else
+             f"the run ends at t = {f.end_time:.2f} s (the law failed or the state overflowed) with link 2 "
+             "inside the band")
+    return (f"    at A = {amplitude:.4f} rad: {where}, chi = {f.chi_at_fall:.3f} rad, phase "
+            f"{math.degrees(f.phase_at_fall):.0f} deg; measure there {f.measure_at_fall:.3g}, least on the "
+            f"approach (t < {'fall' if math.isfinite(f.fall_time) else 'end'} - {APPROACH_END:g} s) "
             f"{f.least_approach:.3g} at t = {f.least_approach_time:.2f} s")
 
 
