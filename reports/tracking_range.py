@@ -146,11 +146,14 @@ def report_failure(controller: str, mode: Mode, amplitude: float, speed: float, 
                    configuration: Configuration) -> str:
     """One line on :func:`failure` of the run at ``amplitude``."""
     f = failure(run(controller, mode, amplitude, speed, held, configuration), configuration)
-    where = (f"link 2 leaves the band at t = {f.fall_time:.2f} s (run ends {f.end_time:.2f} s)"
-             if math.isfinite(f.fall_time) else
-             f"the run ends at t = {f.end_time:.2f} s (the law failed or the state overflowed) with link 2 "
-             "inside the band")
-    return (f"    at A = {amplitude:.4f} rad: {where}, chi = {f.chi_at_fall:.3f} rad, phase "
+    if math.isfinite(f.fall_time):
+        where = f"link 2 leaves the band at t = {f.fall_time:.2f} s (run ends {f.end_time:.2f} s)"
+    elif f.end_time >= PERIOD - 1.5 * STEP:
+        where = "the run completes with link 2 inside the band"
+    else:
+        where = (f"the run ends at t = {f.end_time:.2f} s (the law failed or the state overflowed) with "
+                 "link 2 inside the band")
+    return (f"    at A = {amplitude!r} rad: {where}, chi = {f.chi_at_fall:.3f} rad, phase "
             f"{math.degrees(f.phase_at_fall):.0f} deg; measure there {f.measure_at_fall:.3g}, least on the "
             f"approach (t < {'fall' if math.isfinite(f.fall_time) else 'end'} - {APPROACH_END:g} s) "
             f"{f.least_approach:.3g} at t = {f.least_approach_time:.2f} s")

@@ -18,6 +18,9 @@ from fmus.models.control.configuration import Configuration  # noqa: E402
 from fmus.models.control.modes import Mode  # noqa: E402
 
 N = round(tr.PERIOD / tr.STEP)
+#: The last tracking and the first failing amplitude [rad] of the thesis configuration's online
+#: SDRE as bisected over [0.05, 3] (reports/tracking_range.md: 0.05 + 2.95 k / 512, k = 204, 205).
+THESIS_ONLINE_RANGE, THESIS_ONLINE_FAILS = 0.05 + 2.95 * 204 / 512, 0.05 + 2.95 * 205 / 512
 
 
 def _rows(amplitude: float, offset: float = 0.0, lean: float = 0.0, n: int = N) -> np.ndarray:
