@@ -135,3 +135,17 @@ def test_det_sign_changes_are_zeros_of_controllability(name):
             lo, hi = (mid, hi) if sign(mid) == s_lo else (lo, mid)
         point = np.array([lo, x2, 0.0, 0.0]) if along_x1 else np.array([x1, lo, 0.0, 0.0])
         assert _pbh(*factorize(point)) < 1e-8, point
+
+
+def test_thesis_map_is_zero_where_the_frictionless_plant_is_uncontrollable():
+    # the points of EQUILIBRIA where the exact (sympy) linearization loses rank: a, b, e, f
+    deficient = [name for name, p in EQUILIBRIA.items() if _sympy_rank(False, *p) < 4]
+    assert sorted(deficient) == ["a", "b", "e", "f"]
+    for name in deficient:
+        x1, x2 = EQUILIBRIA[name]
+        thesis = cm.measure_map(partial(sdc.pendubot_thesis, P), np.array([x1]), np.array([x2]))[0, 0]
+        improved = cm.measure_map(partial(sdc.pendubot, P), np.array([x1]), np.array([x2]))[0, 0]
+        assert thesis < 1e-12
+        # the improved factorization keeps gravity's sinc(x1 + x2) = 1 with link 2 up (a, e):
+        # a pair the plant's frictionless linearization does not share
+        assert (improved > 1e-5) if name in ("a", "e") else (improved < 1e-12)
