@@ -610,7 +610,8 @@ static fmi2Status set_one(UamsInstance *inst, fmi2ValueReference vr, UamsType ty
         return fmi2Error;
     }
     if (var->causality == UAMS_OUTPUT) {
-        repr_typed(number, sizeof number, type, value); /* on refusals only: it costs */
+        repr_typed(number, sizeof number, type, value); /* formatted only to refuse: fmi2Set* is on
+                                                            every step's path */
         return fail(inst, "output %s = %s refused: an output is computed by the FMU; only "
                     "inputs and parameters can be set", var->name, number);
     }
