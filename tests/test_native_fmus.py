@@ -19,6 +19,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from builders.native.compiler import FMI_HEADERS
+from builders.native.controllers import CONTROLLER_MODELS
 from builders.native.specs import NATIVE_MODELS
 from cosim import scenario as scenarios
 from cosim.master import run
@@ -27,6 +28,8 @@ from tests.fmi_harness import instance
 from tests.native_host.fixtures import linux_host, native_dir, windows_host
 
 NAMES = list(NATIVE_MODELS)
+#: Every native FMU, the controllers too: the portability checks apply to all.
+ALL = NAMES + list(CONTROLLER_MODELS)
 
 #: Start values and step count of each FMU's run in the host and in FMPy (a run that moves).
 RUNS = {
@@ -39,7 +42,15 @@ RUNS = {
     "Schedule429": dict(scale=2.0, time_shift=-20.9),
     "StepsAndRamps": dict(t1=0.1, t2=0.15, v1=2.0, ramp=0.1),
     "FirstOrderLag": dict(u=2.0, T=0.05),
+    # the controllers away from their reference, the online P and z and the cost J moving
+    "SdrePendubot": dict(q1=1.5, q2=0.1, dq1=0.2, r=0.3, dr=0.05),
+    "SdreRotaryPendulum": dict(theta=0.2, alpha=0.05, dalpha=-0.1, r=1.0),
+    "SdreIntegralPendubot": dict(q1=1.5, q2=0.1, dq2=-0.2, r=0.3, Phi_0=0.01),
 }
+#: Relative tolerance of the win64 binary under wine against FMPy on linux64: mingw's libm may
+#: round sin/cos differently from glibc's in the last bit; the controllers' Riccati solve
+#: amplifies that by its conditioning (tests/test_native_controllers.py).
+WINE_RTOL = {**{n: 1e-12 for n in NAMES}, **{n: 1e-9 for n in CONTROLLER_MODELS}}
 STEP, N_STEPS = 1e-3, 300
 
 
@@ -104,7 +115,7 @@ def _parse(text: str) -> np.ndarray:
 
 # -- portability ------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_linux_binary_needs_only_libc_and_libm(native, tmp_path, name):
     library = _binary(native / f"{name}.fmu", f"binaries/linux64/{name}.so", tmp_path)
     dynamic = subprocess.run(["readelf", "-d", str(library)], capture_output=True, text=True,
@@ -113,7 +124,7 @@ def test_linux_binary_needs_only_libc_and_libm(native, tmp_path, name):
     assert needed and needed <= {"libc.so.6", "libm.so.6"}, needed
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_windows_binary_imports_only_the_c_runtime_and_kernel32(native, tmp_path, name):
     objdump = shutil.which("x86_64-w64-mingw32-objdump")
     if objdump is None:
@@ -127,7 +138,7 @@ def test_windows_binary_imports_only_the_c_runtime_and_kernel32(native, tmp_path
     assert imports and all(allowed.match(d) for d in imports), imports
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_fmu_carries_its_sources_declared_in_the_model_description(native, name):
     path = native / f"{name}.fmu"
     with zipfile.ZipFile(path) as fmu:
@@ -189,7 +200,7 @@ def test_c_host_run_is_clean_under_valgrind(native, tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_fmpy_validation_passes(native, name):
     result = cosim("validate", str(native / f"{name}.fmu"))
     assert result.returncode == 0, result.stdout + result.stderr
@@ -206,7 +217,7 @@ def test_cosim_build_native_writes_the_native_fmu(tmp_path):
 
 # -- the same numbers in a Python-free host -----------------------------------------------
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_c_host_gives_fmpys_numbers(native, tmp_path, name):
     path = native / f"{name}.fmu"
     library = _binary(path, f"binaries/linux64/{name}.so", tmp_path)
@@ -219,7 +230,7 @@ def test_c_host_gives_fmpys_numbers(native, tmp_path, name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL)
 def test_win64_binary_under_wine_gives_fmpys_numbers(native, tmp_path, name):
     wine = shutil.which("wine") or shutil.which("wine64")
     if wine is None:
@@ -236,7 +247,7 @@ def test_win64_binary_under_wine_gives_fmpys_numbers(native, tmp_path, name):
                             capture_output=True, text=True, timeout=300, env=env)
     assert result.returncode == 0, result.stderr[-2000:]
     np.testing.assert_allclose(_parse(result.stdout.replace("\r", "")),
-                               _run_fmpy(path, RUNS[name]), rtol=1e-12, atol=1e-12)
+                               _run_fmpy(path, RUNS[name]), rtol=WINE_RTOL[name], atol=1e-12)
 
 
 # -- the same contract as the Python FMU --------------------------------------------------
