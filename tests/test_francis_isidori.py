@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,10 +14,10 @@ from scipy.integrate import solve_ivp
 from fmus.models import francis_isidori as fi
 from fmus.models import pendubot as pb
 from fmus.models.regular_form import kappa
+from reports import errata_evidence as evidence
 
 P = pb.PendubotParameters.appendix_f()
 ALPHA = 0.2
-THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "thesis.txt"
 
 
 @pytest.fixture(scope="module")
@@ -27,9 +26,10 @@ def derived() -> fi.PowerSeries:
 
 
 def test_table_4_2_as_printed_in_the_thesis():
-    if not THESIS.exists():
-        pytest.skip(f"the thesis text is not at {THESIS}")
-    text = THESIS.read_text(encoding="utf-8")
+    thesis = evidence.thesis_path()
+    if not thesis.exists():
+        pytest.skip(f"the thesis text is not at {thesis} (set THESIS_TEXT)")
+    text = thesis.read_text(encoding="utf-8")
     table = text[text.index("Table 4.2: Parameters Taylor series expansion"):][:400]
     printed = re.findall(r"a_(\d)\t(\S+)", table)
     assert [int(k) for k, _ in printed] == list(range(10))
