@@ -6,10 +6,12 @@ worker count a local cluster is started (its start-up time is printed, not count
 by a sweep of one run per worker (each worker imports numpy, FMPy and loads the FMUs once),
 then the 64-run sweep is timed into a fresh folder: FMU shipping, task submission, runs,
 metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
-scenarios one after another in this process (after one warm-up run), with the same metrics
-and ``sys.path`` restored after each run as the workers do;
-it is timed before and after the clusters and the mean taken, so a change of the machine's
-load during the benchmark weighs on both sides alike.
+scenarios one after another in this process (after one warm-up run), with the same metrics,
+and, as a sweep's worker does, with the FMUs extracted once (:mod:`cosim.fmu_cache`), so
+that the ratio measures what Dask adds and not the extraction the worker saves; it is timed
+before and after the clusters and the mean taken, so a change of the machine's load during
+the benchmark weighs on both sides alike. For the record, the same loop extracting every FMU
+for every run (``master.run`` without a cache) is timed once more at the start.
 
 Run: ``python benchmarks/sweep_throughput.py [--stop-time 2] [--fmu-dir build/fmus]`` (build
 the FMUs first with ``cosim build``). The last two lines are the two ratios: the speed-up of
@@ -28,6 +30,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from cosim import sweep  # noqa: E402
+from cosim.fmu_cache import ExtractedFmus  # noqa: E402
 from cosim.locations import default_fmu_dir  # noqa: E402
 from cosim.master import run  # noqa: E402
 from cosim.sweep_cluster import connect  # noqa: E402
@@ -72,17 +75,22 @@ def on_cluster(workers: int, big: Path, warm: Path, folder: Path, fmu_dir: Path)
     return seconds
 
 
-def plain_loop(big: Path, fmu_dir: Path) -> float:
-    """Seconds of the same runs with ``master.run`` one after another, metrics included."""
+def plain_loop(big: Path, fmu_dir: Path, extract_once: bool = True) -> float:
+    """Seconds of the same runs with ``master.run`` one after another, metrics included,
+    the FMUs extracted once (as a worker does) or for every run."""
     spec = load(big, fmu_dir)
     runs = [spec.base.with_overrides(parameters=values) for values in spec.runs]
-    run(runs[0])  # warm-up
-    clock = time.perf_counter()
-    for s in runs:
-        data = run(s).data
-        [m(data) for m in spec.metrics]
-    seconds = time.perf_counter() - clock
-    print(f"plain loop: {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s", flush=True)
+    with ExtractedFmus() as cache:
+        fmus = cache if extract_once else None
+        run(runs[0], fmus=fmus)  # warm-up
+        clock = time.perf_counter()
+        for s in runs:
+            data = run(s, fmus=fmus).data
+            [m(data) for m in spec.metrics]
+        seconds = time.perf_counter() - clock
+    how = "FMUs extracted once" if extract_once else "FMUs extracted for every run"
+    print(f"plain loop ({how}): {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s",
+          flush=True)
     return seconds
 
 
@@ -94,6 +102,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         folder = Path(tmp)
         big = sweep_file(folder, "big", args.stop_time, 8, 8)
+        plain_loop(big, args.fmu_dir, extract_once=False)
         before = plain_loop(big, args.fmu_dir)
         one = on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1), folder, args.fmu_dir)
         two = on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2), folder, args.fmu_dir)

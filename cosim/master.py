@@ -59,6 +59,7 @@ from .csv_recorder import CsvRecorder
 from .errors import InputError, Interrupted, RunError, TimeLimit
 from .fmi_calls import C_TYPES, VR, array
 from .fmu_archive import BinaryLoadError, load_binary, open_fmu, remove_extracted
+from .fmu_cache import ExtractedFmus
 from .fmu_info import FmuInfo, start_value
 from .fmu_logging import STATUS, LogSink, callbacks_for
 from .interrupts import Guard
@@ -211,7 +212,8 @@ class Recorded:
 
 def run(scenario: Scenario, out_dir: str | Path | None = None,
         progress: Callable[[int, int], None] | None = None, echo_log: bool = False,
-        deadline: float | None = None, loop: str | None = None) -> Result:
+        deadline: float | None = None, loop: str | None = None,
+        fmus: ExtractedFmus | None = None) -> Result:
     """Run ``scenario``, recording to ``out_dir`` (results.csv, run.json) when given.
 
     Parameters
@@ -231,6 +233,10 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         The stepping loop: the compiled one (:mod:`cosim.compiled_loop`, the default when
         it is built) or the pure-Python reference; ``$COSIM_LOOP`` chooses when not given.
         Both give the same results, bit for bit, and the same errors.
+    fmus : ExtractedFmus, optional
+        Take the FMUs from this cache of extracted FMUs (:mod:`cosim.fmu_cache`) instead of
+        extracting each into a fresh folder that the run removes; for many runs in one
+        process (a sweep's worker). Same checks and errors; the results do not depend on it.
 
     Returns
     -------
@@ -269,7 +275,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     with Guard() as guard:
         try:
             for inst in scenario.instances:
-                opened[inst.name] = open_fmu(inst.fmu, inst.member)
+                opened[inst.name] = (open_fmu(inst.fmu, inst.member) if fmus is None
+                                     else fmus.open(inst.fmu, inst.member))
                 _interrupted(guard, None)
             infos = {name: info for name, (info, _) in opened.items()}
             links = check_links(scenario, infos)
@@ -287,7 +294,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 instances[inst.name] = RunningInstance(inst.name, info, fmu, timing.periods[inst.name])
                 meta["fmus"][inst.name] = {"path": str(inst.fmu), "member": inst.member,
                                            "guid": info.description.guid,
-                                           "sha256": sha256(inst.fmu, inst.member), "model": info.name}
+                                           "sha256": (sha256 if fmus is None else fmus.sha256)(
+                                               inst.fmu, inst.member), "model": info.name}
             _wire(instances, links)
             record, columns, units, kinds = _record_plan(scenario, instances)
             callbacks = callbacks_for(sink)
@@ -343,7 +351,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             except OSError as err:  # the results stay in the staging folder, which is kept
                 unpublished = err
             finally:
-                _release(instances, opened)
+                _release(instances, opened, fmus)
                 if folder is not None:
                     folder.release(keep_staging=unpublished is not None)
             if unpublished is not None:
@@ -370,8 +378,10 @@ def _as_records(rows: list[list[float]], columns: list[str]) -> np.recarray:
     return np.rec.fromarrays(np.array(rows, dtype=float).reshape(-1, len(columns)).T, names=columns)
 
 
-def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuInfo, Path]]) -> None:
-    """Free every instance (or unload a binary never instantiated) and remove the folders."""
+def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuInfo, Path]],
+             fmus: ExtractedFmus | None) -> None:
+    """Free every instance (or unload a binary never instantiated) and remove the folders
+    (those of the cache ``fmus`` stay for the next run)."""
     for running in instances.values():
         try:
             if getattr(running.fmu, "component", None) is not None:
@@ -381,7 +391,8 @@ def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuI
         except Exception:  # freeing a failed instance must not hide the first error
             pass
     for _, unzipdir in opened.values():
-        remove_extracted(unzipdir)
+        if fmus is None or not fmus.owns(unzipdir):
+            remove_extracted(unzipdir)
         # pythonfmu puts each instance's resources folder on sys.path and leaves it there
         sys.path[:] = [p for p in sys.path if not p.startswith(str(unzipdir))]
 

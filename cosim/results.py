@@ -7,6 +7,7 @@ run's status, and is written when the run starts and again when it ends or fails
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import platform
@@ -49,15 +50,21 @@ def sha256(path: Path, member: str | None = None) -> str:
         return hashlib.sha256(z.read(member)).hexdigest()
 
 
-def versions(extra: tuple[str, ...] = ()) -> dict[str, str]:
-    """Python's version and those of the packages a run uses (and of ``extra`` packages)."""
+@functools.cache
+def _versions(extra: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
     out = {"python": platform.python_version()}
     for name in (*PACKAGES, *extra):
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
-    return out
+    return tuple(out.items())
+
+
+def versions(extra: tuple[str, ...] = ()) -> dict[str, str]:
+    """Python's version and those of the packages a run uses (and of ``extra`` packages), as
+    installed when this process first asked (the modules it has loaded are those)."""
+    return dict(_versions(tuple(extra)))
 
 
 def scenario_dict(scenario) -> dict:

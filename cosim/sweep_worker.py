@@ -5,7 +5,9 @@ registers with the FMUs' bytes (the sweep's FMUs, read once on the client). Dask
 plugin's ``setup`` on every worker of the cluster, including workers that join or are
 restarted later; it writes each FMU into a private temporary folder of that worker process
 (``$TMPDIR/uams-sweep-fmus-*``, mode 0700), one file per SHA-256, checked after writing, and
-removes the folder at teardown. A task carries the scenario with each instance's FMU given by
+removes the folder at teardown. The plugin also holds the worker's cache of extracted FMUs
+(:class:`cosim.fmu_cache.ExtractedFmus`): each FMU is extracted once per worker process, not
+once per run, and the extracted folders go at teardown too. A task carries the scenario with each instance's FMU given by
 its SHA-256 (:class:`RunSpec`); the worker swaps in its local copy. No worker reads the
 client's files or needs the project checkout: only the installed package.
 
@@ -32,6 +34,7 @@ from typing import Any
 from distributed import WorkerPlugin
 
 from .errors import InputError, RunError, TimeLimit
+from .fmu_cache import ExtractedFmus
 from .metrics import Bound, Metric, passes
 from .scenario import Scenario
 
@@ -41,6 +44,14 @@ COMPLETED, STOPPED, FAILED, TIME_LIMIT = "completed", "stopped by FMU", "failed"
 FINISHED = (COMPLETED, STOPPED)
 
 _local_fmus: dict[str, Path] = {}
+#: This worker process's extracted FMUs, while an :class:`FmuFiles` plugin is set up.
+_extracted: dict[str, ExtractedFmus] = {}
+
+
+def plugin_name(digests) -> str:
+    """The name of the :class:`FmuFiles` plugin carrying the FMU files of these SHA-256."""
+    joined = "".join(sorted(set(digests))).encode()
+    return f"uams-cosim-fmus-{hashlib.sha256(joined).hexdigest()[:16]}"
 
 
 class FmuFiles(WorkerPlugin):
@@ -53,8 +64,7 @@ class FmuFiles(WorkerPlugin):
     def __init__(self, blobs: dict[str, tuple[str, bytes]]):
         self.blobs = blobs
         self.folder: Path | None = None
-        digests = "".join(sorted(blobs)).encode()
-        self.name = f"uams-cosim-fmus-{hashlib.sha256(digests).hexdigest()[:16]}"
+        self.name = plugin_name(blobs)
 
     def setup(self, worker: Any = None) -> None:
         """Write every FMU into this worker's private folder, keyed by its SHA-256."""
@@ -67,9 +77,13 @@ class FmuFiles(WorkerPlugin):
             target.parent.mkdir()
             target.write_bytes(data)
             _local_fmus[digest] = target
+        _extracted[self.name] = ExtractedFmus()
 
     def teardown(self, worker: Any = None) -> None:
-        """Remove the private folder (and forget the copies in it)."""
+        """Remove the private folder and the extracted FMUs (and forget the copies)."""
+        cache = _extracted.pop(self.name, None)
+        if cache is not None:
+            cache.close()
         for digest, path in list(_local_fmus.items()):
             if self.folder is not None and self.folder in path.parents:
                 del _local_fmus[digest]
@@ -132,7 +146,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     values = {m.name: math.nan for m in spec.metrics}
     status, error, series = FAILED, "", None
     try:
-        result = run(_localised(spec), deadline=clock + spec.time_limit)
+        result = run(_localised(spec), deadline=clock + spec.time_limit,
+                     fmus=_extracted.get(plugin_name(spec.fmu_sha256.values())))
         status = COMPLETED if result.metadata["status"] == "completed" else STOPPED
         error = result.metadata.get("reason", "")
         series = result.data
