@@ -126,7 +126,6 @@ def test_a_sweep_leaves_no_extracted_folder_in_its_worker(fmu_dir, tmp_path):
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster, set_as_default=False) as client:
         pid = next(iter(client.run(os.getpid).values()))
-        mine = lambda: [n for n in uams_folders(Path(tempfile.gettempdir())) if f"-{pid}-" in n]  # noqa: E731
         table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir)
         assert [r["status"] for r in table.to_pylist()] == ["completed"] * 3
-        assert mine() == []
+        assert [n for n in uams_folders(Path(tempfile.gettempdir())) if f"-{pid}-" in n] == []

@@ -27,8 +27,8 @@ from cosim.report.metrics import tracking_metrics
 from cosim.report.section import Claim, Curve, Plot, Section, SectionResult
 from cosim.results import Result
 
-from .fig_4_2 import (TRANSIENT, TRACKING_RMS, behaviour_verdict, law_lost_at, law_text, mode_text, named,
-                     response_curve, rms, start_value)
+from .fig_4_2 import (TRANSIENT, TRACKING_RMS, behaviour_verdict, configuration_plot, law_lost_at, law_text,
+                     mode_text, named, response_curve, rms, start_value)
 
 THESIS, IMPROVED = "fig_4_12_to_4_14_thesis", "fig_4_12_to_4_14_improved"
 #: (scenario, configuration label, curve style), the thesis's first.
@@ -92,29 +92,18 @@ def voltage(result: Result) -> tuple[float, float, float]:
     return float(np.max(v)), float(np.mean(v > v_max)), v_max
 
 
-def _plot(name: str, title: str, y_label: str, results: Mapping[str, Result], signal: str,
-          reference: bool = False) -> Plot:
-    curves = []
-    if reference:
-        d = results[THESIS].data
-        curves.append(Curve("reference chi_ref (eq. 4.29)", d["time"], d["reference.r"], ":"))
-    for scenario, label, style in RUNS:
-        r = results[scenario]
-        curves.append(response_curve(f"{label} configuration", r, "controller", r.data[signal], style))
-    return Plot(name, title, "time [s]", y_label, tuple(curves))
-
-
 def plots(results: Mapping[str, Result]) -> tuple[Plot, ...]:
     """Fig. 4.12 (arm and reference), 4.13 (pendulum), 4.14 (commanded and applied voltage)."""
     applied = tuple(response_curve(f"applied (after the amplifier's limit), {label} configuration",
                                    results[s], "controller", results[s].data["motor.V_applied"], ":")
                     for s, label, _ in RUNS)
-    commanded = _plot("voltage", "", "V [V]", results, "controller.V").curves
+    commanded = configuration_plot("voltage", "", "V [V]", results, RUNS,
+                                   lambda r: r.data["controller.V"]).curves
     return (
-        _plot("arm", "Fig. 4.12: arm angle theta against chi_ref", "theta [rad]", results,
-              "plant.theta", reference=True),
-        _plot("pendulum", "Fig. 4.13: pendulum angle alpha from upright", "alpha [rad]", results,
-              "plant.alpha"),
+        configuration_plot("arm", "Fig. 4.12: arm angle theta against chi_ref", "theta [rad]", results,
+                           RUNS, lambda r: r.data["plant.theta"], reference="reference chi_ref (eq. 4.29)"),
+        configuration_plot("pendulum", "Fig. 4.13: pendulum angle alpha from upright", "alpha [rad]",
+                           results, RUNS, lambda r: r.data["plant.alpha"]),
         Plot("voltage", "Fig. 4.14: voltage to the servo-motor, commanded by the controller and applied",
              "time [s]", "V [V]", tuple(Curve(f"commanded, {c.label}", c.x, c.y, c.style) for c in commanded)
              + applied),

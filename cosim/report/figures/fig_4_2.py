@@ -13,7 +13,7 @@ verdict rule (:func:`behaviour_verdict`) are shared with the sections ``fig_4_4_
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -215,14 +215,17 @@ def metrics_row(result: Result, configuration: str, controller_text: str, plant:
         upright=(f"{plant}.q1", f"{plant}.q2"), upright_target=math.pi / 2)
 
 
-def _plot(name: str, title: str, y_label: str, results: Mapping[str, Result], signal,
-          reference: bool = False) -> Plot:
-    """One plot of ``signal(result)`` for each configuration (and chi_ref when ``reference``)."""
+def configuration_plot(name: str, title: str, y_label: str, results: Mapping[str, Result],
+                       runs: tuple[tuple[str, str, str], ...], signal: Callable[[Result], np.ndarray],
+                       reference: str | None = None) -> Plot:
+    """One curve of ``signal(result)`` against time per run of ``runs`` ((scenario,
+    configuration label, line style), the law cut where it was lost: :func:`response_curve`),
+    after the first run's ``reference.r`` labelled ``reference`` when given."""
     curves = []
-    if reference:
-        d = results[THESIS].data
-        curves.append(Curve("reference chi_ref", d["time"], d["reference.r"], ":"))
-    for scenario, label, style in RUNS:
+    if reference is not None:
+        d = results[runs[0][0]].data
+        curves.append(Curve(reference, d["time"], d["reference.r"], ":"))
+    for scenario, label, style in runs:
         r = results[scenario]
         curves.append(response_curve(f"{label} configuration", r, "controller", signal(r), style))
     return Plot(name, title, "time [s]", y_label, tuple(curves))
@@ -232,13 +235,14 @@ def build(results: Mapping[str, Result]) -> SectionResult:
     """Plots of link 2, its error, its angle from upright and the torque; metrics per
     configuration; the claims of section 4.1.3 (module docstring)."""
     plots = (
-        _plot("link2", "Link 2: q2 against chi_ref (Fig. 4.2)", "q2 [rad]", results,
-              lambda r: r.data["plant.q2"], reference=True),
-        _plot("error", "Tracking error chi_ref - q2", "chi_ref - q2 [rad]", results,
-              lambda r: link2_error(r, "plant")),
-        _plot("upright", "Link 2's angle from upright, q1 + q2 - pi/2", "q1 + q2 - pi/2 [rad]",
-              results, lambda r: upright_deviation(r, "plant")),
-        _plot("torque", "Applied torque", "tau [N.m]", results, lambda r: r.data["controller.tau"]),
+        configuration_plot("link2", "Link 2: q2 against chi_ref (Fig. 4.2)", "q2 [rad]", results, RUNS,
+                           lambda r: r.data["plant.q2"], reference="reference chi_ref"),
+        configuration_plot("error", "Tracking error chi_ref - q2", "chi_ref - q2 [rad]", results, RUNS,
+                           lambda r: link2_error(r, "plant")),
+        configuration_plot("upright", "Link 2's angle from upright, q1 + q2 - pi/2",
+                           "q1 + q2 - pi/2 [rad]", results, RUNS, lambda r: upright_deviation(r, "plant")),
+        configuration_plot("torque", "Applied torque", "tau [N.m]", results, RUNS,
+                           lambda r: r.data["controller.tau"]),
     )
     rows = tuple(metrics_row(results[s], label, f"SDRE (Theorem 3), {mode_text(results[s], 'controller')}",
                              "plant", "controller") for s, label, _ in RUNS)
