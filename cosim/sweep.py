@@ -124,12 +124,14 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
         threads = sum(client.nthreads().values())
         pending = len(futures)
         try:
-            for future in as_completed(list(futures), loop=client.loop):
+            # results come with the completions (no round trip to the client's loop per run);
+            # a failed task comes as (type, exception, traceback), a cancelled one as the error
+            for future, result in as_completed(list(futures), loop=client.loop, with_results=True,
+                                               raise_errors=False):
                 spec = futures[future]
-                try:
-                    row = future.result()
-                except Exception as err:  # the task, not the run, failed: still one row
-                    row = _lost(spec, err)
+                if not isinstance(result, dict):  # the task, not the run, failed: still one row
+                    result = _lost(spec, result[1] if isinstance(result, tuple) else result)
+                row = result
                 store.add(row)
                 recorded[row["key"]] = row
                 pending -= 1

@@ -77,7 +77,9 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
         np.testing.assert_allclose(series.column(name).to_numpy(), data[name], rtol=1e-12, atol=0)
 
 
-def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
+def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path) -> tuple[list[dict], dict[str, str]]:
+    """A 6-run sweep on a 2-worker cluster in which the worker running a run is SIGKILLed
+    0.2 s into it; the rows, and the address and key of the run killed."""
     from distributed import Client, LocalCluster
 
     path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=3.0)
@@ -102,14 +104,34 @@ def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
         killer.start()
         table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir)
         killer.join()
-    rows = table.to_pylist()
     assert killed, "no run was seen running, so no worker was killed"
+    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 6
+    return table.to_pylist(), killed
+
+
+def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
+    rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir)
     assert [r["index"] for r in rows] == list(range(6))
     assert len({r["key"] for r in rows}) == 6
     assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
-    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 6
     again = next(r for r in rows if r["key"] == killed["key"])
     assert again["worker"] != killed["address"]  # run again on another (or the restarted) worker
+
+
+def test_a_task_that_fails_itself_is_a_failed_row(tmp_path, fmu_dir):
+    """With no retry allowed, the tasks the killed worker held (the one running and the one
+    queued behind it) fail as tasks (KilledWorker): each is a failed row saying so, and the
+    other runs complete."""
+    import dask
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir)
+    assert [r["index"] for r in rows] == list(range(6))
+    lost = [r for r in rows if r["status"] != "completed"]
+    assert killed["key"] in {r["key"] for r in lost} and 1 <= len(lost) <= 2
+    for r in lost:
+        assert r["status"] == "failed" and not r["ok"] and math.isnan(r["track"])
+        assert r["error"].startswith("the task failed: KilledWorker"), r["error"]
 
 
 def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
