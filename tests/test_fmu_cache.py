@@ -15,6 +15,7 @@ from cosim import master, scenario, sweep
 from cosim.errors import InputError
 from cosim.fmu_archive import open_fmu
 from cosim.fmu_cache import ExtractedFmus
+from tests.native_host.fixtures import native_dir
 
 
 def closed_loop(fmu_dir: Path, amplitude: float) -> scenario.Scenario:
@@ -35,8 +36,10 @@ def uams_folders(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if p.name.startswith("uams-"))
 
 
-def test_runs_from_the_cache_equal_runs_that_extract_bit_for_bit(fmu_dir):
-    runs = [closed_loop(fmu_dir, a) for a in (0.4, 0.9, 0.4)]
+@pytest.mark.parametrize("build", ["python", "native"])
+def test_runs_from_the_cache_equal_runs_that_extract_bit_for_bit(build, fmu_dir):
+    """Python FMUs, and native ones (their shared library loaded again from the same folder)."""
+    runs = [closed_loop(fmu_dir if build == "python" else native_dir(), a) for a in (0.4, 0.9, 0.4)]
     fresh = [master.run(s) for s in runs]
     with ExtractedFmus() as cache:
         cached = [master.run(s, fmus=cache) for s in runs]
