@@ -6,7 +6,7 @@ cores), one thread each, started with single-threaded BLAS (the variables of
 (:data:`QUIET_WORKERS`; a cluster given by address should set
 ``distributed.worker.profile.enabled: false`` likewise). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
 cluster's scheduler and its workers as they are (Dask's nanny sets the same variables to 1 by
-default). The dashboard's address is returned when one is up (it needs ``bokeh``).
+default). The dashboard's address is returned when one is up (bokeh, a dependency, serves it).
 """
 from __future__ import annotations
 
@@ -77,7 +77,8 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Iterato
 
 
 def dashboard(client: Client) -> str | None:
-    """The dashboard's address, or None when the cluster serves none."""
+    """The dashboard's address, or None when the cluster serves none (a cluster by address
+    started without one, or bokeh missing)."""
     try:
         return client.dashboard_link if importlib.util.find_spec("bokeh") else None
     except (KeyError, AttributeError):

@@ -184,3 +184,23 @@ def test_a_run_leaves_the_import_path_as_it_was(tmp_path, fmu_dir):
     row = run_one(spec)
     assert row["status"] == "completed", row["error"]
     assert sys.path == before
+
+
+def test_the_dashboard_is_served_and_its_address_printed(tmp_path, fmu_dir):
+    """`cosim sweep` prints the address of the local cluster's dashboard (bokeh is a
+    dependency), and the address serves Dask's status page while the cluster is up."""
+    import urllib.request
+
+    from cosim.sweep_cluster import connect, dashboard
+
+    path = sweep_file(tmp_path, '"reference.A" = { values = [0.5] }', stop_time=0.1)
+    done = subprocess.run([sys.executable, "-m", "cosim.cli", "sweep", str(path), "--workers", "1",
+                           "--out", str(tmp_path / "out"), "--fmu-dir", str(fmu_dir)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"cosim sweep: Dask dashboard at http://\S+:\d+/status", done.stderr), done.stderr
+    with connect(workers=1) as client:
+        link = dashboard(client)
+        assert link is not None
+        with urllib.request.urlopen(link, timeout=30) as page:
+            assert page.status == 200 and "Dask" in page.read().decode()
