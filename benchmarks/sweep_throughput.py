@@ -10,7 +10,9 @@ scenarios one after another in this process (after one warm-up run), with the sa
 and, as a sweep's worker does, with the FMUs extracted once (:mod:`cosim.fmu_cache`), so
 that the ratio measures what Dask adds and not the extraction the worker saves; it is timed
 before and after the clusters and the mean taken, so a change of the machine's load during
-the benchmark weighs on both sides alike. For the record, the same loop extracting every FMU
+the benchmark weighs on both sides alike. The machine's own limit for two workers is measured
+too: two plain processes (no Dask), each running half of the runs after its warm-up, all
+starting together; the speed-up of the slower of the two over one plain loop. For the record, the same loop extracting every FMU
 for every run (``master.run`` without a cache) is timed once more at the start.
 
 Run: ``python benchmarks/sweep_throughput.py [--stop-time 2] [--fmu-dir build/fmus]`` (build
@@ -25,9 +27,12 @@ from cosim.blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
+import multiprocessing  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 from pathlib import Path  # noqa: E402
+from threading import Barrier  # noqa: E402
 
 from cosim import sweep  # noqa: E402
 from cosim.fmu_cache import ExtractedFmus  # noqa: E402
@@ -75,23 +80,40 @@ def on_cluster(workers: int, big: Path, warm: Path, folder: Path, fmu_dir: Path)
     return seconds
 
 
-def plain_loop(big: Path, fmu_dir: Path, extract_once: bool = True) -> float:
+def plain_loop(big: Path, fmu_dir: Path, extract_once: bool = True, share: tuple[int, int] = (0, 1),
+               start: Barrier | None = None) -> float:
     """Seconds of the same runs with ``master.run`` one after another, metrics included,
-    the FMUs extracted once (as a worker does) or for every run."""
+    the FMUs extracted once (as a worker does) or for every run; ``share`` (k, n): only the
+    runs k, k + n, ...; ``start``: wait there after the warm-up run."""
     spec = load(big, fmu_dir)
-    runs = [spec.base.with_overrides(parameters=values) for values in spec.runs]
+    runs = [spec.base.with_overrides(parameters=values) for values in spec.runs][share[0]::share[1]]
     with ExtractedFmus() as cache:
         fmus = cache if extract_once else None
         run(runs[0], fmus=fmus)  # warm-up
+        if start is not None:
+            start.wait()
         clock = time.perf_counter()
         for s in runs:
             data = run(s, fmus=fmus).data
             [m(data) for m in spec.metrics]
         seconds = time.perf_counter() - clock
     how = "FMUs extracted once" if extract_once else "FMUs extracted for every run"
+    if share[1] > 1:
+        how += f", share {share[0] + 1} of {share[1]}"
     print(f"plain loop ({how}): {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s",
           flush=True)
     return seconds
+
+
+def plain_processes(big: Path, fmu_dir: Path, n: int) -> float:
+    """Seconds until the last of ``n`` plain processes (no Dask) has run its share of the runs,
+    all starting together after their warm-up: the machine's own limit for n workers."""
+    context = multiprocessing.get_context("spawn")
+    with context.Manager() as manager, ProcessPoolExecutor(n, mp_context=context) as pool:
+        start = manager.Barrier(n)
+        times = list(pool.map(plain_loop, [big] * n, [fmu_dir] * n, [True] * n,
+                              [(k, n) for k in range(n)], [start] * n))
+    return max(times)
 
 
 def main() -> None:
@@ -107,6 +129,8 @@ def main() -> None:
         one = on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1), folder, args.fmu_dir)
         two = on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2), folder, args.fmu_dir)
         plain = 0.5 * (before + plain_loop(big, args.fmu_dir))
+        ceiling = plain / plain_processes(big, args.fmu_dir, 2)
+    print(f"2 plain processes / 1, no Dask (this machine's limit): {ceiling:.2f}")
     print(f"2 workers / 1 worker: {one / two:.2f}")
     print(f"dask / plain loop per run: {one / plain:.2f}")
 
