@@ -5,6 +5,7 @@ from cosim.blas_threads import prefer_single_threaded_blas
 
 prefer_single_threaded_blas()  # before numpy loads
 
+import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
@@ -23,3 +24,12 @@ def fmu_dir(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def fmu_paths(fmu_dir) -> dict[str, Path]:
     return {name: fmu_dir / f"{name}.fmu" for name in CATALOG}
+
+
+@pytest.fixture
+def temp_dir(tmp_path, monkeypatch) -> Path:
+    """The system temporary folder, private to the test (so it can be checked for leftovers)."""
+    folder = tmp_path / "tmp"
+    folder.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(folder))
+    return folder

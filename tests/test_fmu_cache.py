@@ -23,15 +23,6 @@ def closed_loop(fmu_dir: Path, amplitude: float) -> scenario.Scenario:
     return base.with_overrides(parameters={"reference.A": amplitude}, stop_time=0.5)
 
 
-@pytest.fixture
-def temp_dir(tmp_path, monkeypatch) -> Path:
-    """The system temporary folder, private to the test (so it can be checked for leftovers)."""
-    folder = tmp_path / "tmp"
-    folder.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(folder))
-    return folder
-
-
 def uams_folders(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if p.name.startswith("uams-"))
 

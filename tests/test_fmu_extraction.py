@@ -7,7 +7,6 @@ import os
 import stat
 import struct
 import subprocess
-import tempfile
 import zipfile
 from pathlib import Path
 
@@ -22,15 +21,6 @@ from tests.fake_fmus import make_fmu, model_description
 
 XML = model_description("Fake", variables=[("u", "Real", "input", None)])
 MB = 1 << 20
-
-
-@pytest.fixture
-def temp_dir(tmp_path, monkeypatch) -> Path:
-    """The system temporary folder, private to the test (so it can be checked for leftovers)."""
-    folder = tmp_path / "tmp"
-    folder.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(folder))
-    return folder
 
 
 def leftovers(folder: Path) -> list[str]:
