@@ -19,17 +19,20 @@ import numpy as np
 import sympy
 
 from fmus.models import pendubot as pb
+from fmus.models import regular_form as rf
 from fmus.models import sdc
 from fmus.models import motor_gearbox as mg
 from fmus.models import rotary_pendulum as rp
 from fmus.models.control.catalog import PENDUBOT_SDC, RIP_SDC
 from fmus.models.control.configuration import Configuration
+from fmus.models.control import sliding_mode as sm
 from fmus.models.control.modes import Mode
+from fmus.models.control.riccati import ControllerFailure
 from fmus.slaves import base, sdre_controllers
 
 from .specs import (MODEL_MODULES, Check, NativeModel, Slot, _FakeSlave, _predicate,
                     _slave_variables, v, x)
-from .tracing import symbolic_modules, trace
+from .tracing import symbolic_modules, trace, trace_refusals
 
 
 @dataclass
@@ -54,6 +57,30 @@ class ControllerModel:
     control: str
     mode_labels: tuple[str, ...]
     tracked: int | None = None
+    sliding: SlidingModel | None = None
+
+
+@dataclass
+class SlidingModel:
+    """The optimal sliding mode's part (:class:`fmus.models.control.sliding_mode.
+    OptimalSlidingMode`), for a :class:`ControllerModel` whose tracker is the first block's
+    (order 3; its ``state`` is the regular form (x1, x2, x3', x4) of eq. 4.7, the point A1 and
+    B1 are evaluated at, ``reference`` the first block's of eq. 4.25).
+
+    ``measured``: the Pendubot's x = (q1 - pi/2, q2, q1', q2') from the inputs;
+    ``inadmissible``: the condition of :func:`fmus.models.regular_form.check_admissible`'s
+    refusal and its text (with :class:`~builders.native.specs.Slot` markers); ``input_gain``:
+    b(x2) = -g4 = D12/det (eq. 4.5); ``weights``: the q of eq. 4.26's Q(x) at x_0 = chi,
+    x_1 = x2 (:data:`~fmus.models.control.sliding_mode.THESIS_WEIGHTS`); ``thesis``: the
+    value of the configuration whose gains act on the torque and whose weights are Q(x).
+    """
+
+    measured: tuple[sympy.Expr, ...]
+    inadmissible: sympy.Basic
+    inadmissible_text: str
+    input_gain: sympy.Expr
+    weights: tuple[sympy.Expr, ...]
+    thesis: int
 
 
 #: numpy as the factorizations use it, on sympy objects during a trace.
@@ -68,7 +95,7 @@ def _symbolic_sdc() -> Iterator[None]:
     saved = sdc.np
     sdc.np = _SYMBOLIC_NUMPY
     try:
-        with symbolic_modules(*MODEL_MODULES, sdc):
+        with symbolic_modules(*MODEL_MODULES, sdc, rf, sm):
             yield
     finally:
         sdc.np = saved
@@ -211,9 +238,77 @@ def sdre_rotary_pendulum_model() -> NativeModel:
                        n_inner=len(sdre_controllers.RIP_SET_NAMES), controller=controller)
 
 
+class _Inadmissible(ValueError):
+    """check_admissible's ControllerFailure, as a refusal the tracer keeps."""
+
+
+def _admissible_refusal(model, x2: sympy.Expr) -> tuple[sympy.Basic, str]:
+    """(condition, text with Slot markers) of :func:`fmus.models.regular_form.check_admissible`
+    refusing x2."""
+    def refusal() -> None:
+        try:
+            rf.check_admissible(model, x2)
+        except ControllerFailure as err:
+            raise _Inadmissible(str(err)) from None
+
+    with _symbolic_sdc():
+        (condition, err), = trace_refusals(refusal, _Inadmissible, lambda e: repr(Slot(e)))
+    return condition, str(err)
+
+
+def smc_pendubot_model() -> NativeModel:
+    """SmcPendubot: the optimal sliding mode on the Pendubot (thesis section 3.3, 4.1.5). The
+    first block's tracker (order 3) runs on the regular form x_r = (x1, x2, x3', x4) of eq.
+    4.7, A1(x), B1(x2) at x_r of each configuration (eq. 4.24 / the redesign's, at
+    from_regular(x_r) as OptimalSlidingMode's tracker has them), its reference eq. 4.25's;
+    the sliding part (admissible region, b(x2), Q(x) of eq. 4.26) as :class:`SlidingModel`."""
+    cls = sdre_controllers.SmcPendubot
+    names = _slave_variables(cls)
+    fake = _FakeSlave(cls, names)
+    model = types.SimpleNamespace(**{f"theta{i}": v(f"theta{i}") for i in range(1, 6)},
+                                  mu1=v("mu1"), mu2=v("mu2"), g=v("g"))
+    n = 3
+    point = [x(i) for i in range(4)]
+
+    def first_block(configuration: Configuration) -> tuple[sympy.Expr, ...]:
+        factorize = sm.FIRST_BLOCK[configuration]
+        return _traced(lambda: tuple(np.concatenate([np.asarray(m, dtype=object).flat for m in
+                                                     factorize(model, rf.from_regular(model, point))])))
+
+    def reference():
+        ref = cls.reference(fake)
+        return tuple(rf.first_block_reference(model, ref[1], ref[3]))
+
+    inadmissible, text = _admissible_refusal(model, v("q2"))
+    sliding = SlidingModel(
+        measured=_traced(lambda: tuple(cls.state(fake))),
+        inadmissible=inadmissible, inadmissible_text=text,
+        input_gain=_traced(lambda: -rf.input_gains(model, v("q2"))[1])[0],
+        weights=_traced(lambda: tuple(sm.THESIS_WEIGHTS.at(x(0), x(1)).q)),
+        thesis=Configuration.THESIS.value)
+    controller = ControllerModel(
+        n=n,
+        factorizations={c.value: first_block(c) for c in Configuration},
+        state=_traced(lambda: tuple(rf.to_regular(model, cls.state(fake)))),
+        reference=_traced(reference),
+        reference_rate=(sympy.Integer(0),) * n,  # no preview mode (sliding_mode.MODES)
+        error=_traced(lambda: cls.e.fget(fake))[0],
+        c={c.value: np.eye(n) for c in Configuration},
+        control=cls.control_name,
+        mode_labels=tuple(m.label for m in sm.MODES),
+        sliding=sliding)
+    checks = [Check("theta3", v("theta3"), _predicate(
+        lambda: pb.inertia_positive_definite(v("theta1"), v("theta2"), v("theta3"))),
+        pb.positive_definite_expected(Slot(v("theta1") * v("theta2"))))]
+    return NativeModel("SmcPendubot", "controller", _declared_rules(cls), slave=cls, checks=checks,
+                       parameter_sets=_configured_sets(cls), selector="configuration",
+                       controller=controller)
+
+
 #: The native controller FMUs: catalog name -> the function giving its model.
 CONTROLLER_MODELS: dict[str, Callable[[], NativeModel]] = {
     "SdrePendubot": sdre_pendubot_model,
     "SdreRotaryPendulum": sdre_rotary_pendulum_model,
     "SdreIntegralPendubot": sdre_integral_pendubot_model,
+    "SmcPendubot": smc_pendubot_model,
 }

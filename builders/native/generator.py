@@ -214,6 +214,8 @@ def generate(model: NativeModel, guid: str) -> str:
         computed = [model.controller.control, "e", "controllability", "J"]
         if model.controller.tracked is not None:
             computed.append("Phi")
+        if model.controller.sliding is not None:
+            computed += ["sigma", "pseudo_control"]
     if computed:
         out.append("static const size_t COMPUTED_VRS[] = {"
                    + ", ".join(str(index[c]) for c in computed) + "};")
@@ -333,8 +335,8 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
     out += ["    default: break;", "    }", "}", ""]
     for name, expressions in (("state", spec.state), ("reference", spec.reference),
                               ("reference_rate", spec.reference_rate)):
-        out += [f"static void {name}(const UamsInstance *inst, double *out)", "{"]
-        out += body.assignments([f"out[{k}]" for k in range(n)], expressions)
+        out += [f"static void {name}(const UamsInstance *inst, double *out)", "{", "    (void)inst;"]
+        out += body.assignments([f"out[{k}]" for k in range(len(expressions))], expressions)
         out += ["}", ""]
     out += ["static double error(const UamsInstance *inst)", "{", "    double e;"]
     out += body.assignments(["e"], [spec.error])
@@ -347,6 +349,8 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
                + ", ".join(str(index[f"Q{i}"]) for i in range(1, n + 1)) + "};")
     p0 = [f"P0_{i}{j}" for i in range(1, order + 1) for j in range(i, order + 1)]
     out.append("static const size_t P0_VRS[] = {" + ", ".join(str(index[p]) for p in p0) + "};")
+    if spec.sliding is not None:
+        out += _sliding_functions(spec.sliding, index, body)
     vr = {name: index[name] for name in (
         "configuration", "mode", "online_update", "on_failure", "min_controllability", "u_max",
         "max_substep", "online_speed", "P_max", "preview_omega", "P0_given", "R")}
@@ -364,5 +368,44 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
             f"    .p_max_vr = {vr['P_max']}, .preview_omega_vr = {vr['preview_omega']},",
             f"    .p0_given_vr = {vr['P0_given']}, .r_vr = {vr['R']},",
             "    .q_vrs = Q_VRS, .p0_vrs = P0_VRS,",
+            f"    .sliding = {'&SLIDING' if spec.sliding is not None else 'NULL'},",
+            "};", ""]
+    return out
+
+
+def _sliding_functions(sliding, index: dict[str, int], body: _Body) -> list[str]:
+    """The optimal sliding mode's part (:class:`builders.native.controllers.SlidingModel`):
+    the measured state, the admissible region's refusal, b(x2), Q(x) and the UamsSliding
+    table."""
+    out = ["static void measured(const UamsInstance *inst, double *out)", "{"]
+    out += body.assignments([f"out[{k}]" for k in range(len(sliding.measured))], sliding.measured)
+    out += ["}", "",
+            "static int inadmissible(const UamsInstance *inst, char *message, size_t size)", "{"]
+    text, slots = _message_format(sliding.inadmissible_text)
+    out += body.locals_for([sliding.inadmissible, *slots])
+    out += [f"    if ({ccode(sliding.inadmissible)}) {{",
+            f"        char slot[{max(len(slots), 1)}][40];"]
+    for k, slot in enumerate(slots):
+        out.append(f"        uams_repr(slot[{k}], sizeof slot[{k}], {ccode(slot)});")
+    args = "".join(f", slot[{k}]" for k in range(len(slots)))
+    out += ["        (void)slot;",
+            f"        snprintf(message, size, {c_string(text)}{args});",
+            "        return 1;", "    }", "    return 0;", "}", "",
+            "static double input_gain(const UamsInstance *inst)", "{", "    double b;"]
+    out += body.assignments(["b"], [sliding.input_gain])
+    out += ["    return b;", "}", "",
+            "static void state_weights(const UamsInstance *inst, const double *x, double *q)",
+            "{", "    (void)inst;"]
+    out += body.assignments([f"q[{k}]" for k in range(len(sliding.weights))], sliding.weights)
+    out += ["}", ""]
+    weights = [f"Q{i}" for i in range(1, len(sliding.weights) + 1)] + ["R"]
+    out.append("static const size_t WEIGHT_VRS[] = {"
+               + ", ".join(str(index[w]) for w in weights) + ", UAMS_NONE};")
+    out += ["static const UamsSliding SLIDING = {",
+            "    .measured = measured, .inadmissible = inadmissible, .input_gain = input_gain,",
+            f"    .state_weights = state_weights, .thesis = {sliding.thesis},",
+            f"    .k1_vr = {index['k1']}, .k2_vr = {index['k2']},",
+            f"    .sigma_vr = {index['sigma']}, .pseudo_control_vr = {index['pseudo_control']},",
+            "    .weight_vrs = WEIGHT_VRS,",
             "};", ""]
     return out

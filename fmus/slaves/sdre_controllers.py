@@ -100,6 +100,7 @@ class SdreController(UamsSlave):
     default_q: tuple[float, float, float, float]
     default_r: float
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+    weights_note = ""  # appended to the description of Q1..Qn
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -129,7 +130,8 @@ class SdreController(UamsSlave):
         n = len(self.default_q)
         for i, q in enumerate(self.default_q, 1):
             self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}); "
-                                "default: the configuration's)", NON_NEGATIVE, self.followers.on_set(f"Q{i}"))
+                                f"default: the configuration's{self.weights_note})", NON_NEGATIVE,
+                                self.followers.on_set(f"Q{i}"))
         self.real_parameter("R", self.default_r, None, "weight of the control input (default: the "
                             "configuration's)", POSITIVE, self.followers.on_set("R"))
         self.integer_parameter("mode", 0, {m.value: m.label for m in self.entry().modes}, "how P and z are obtained")
@@ -508,6 +510,9 @@ class SmcPendubot(SdrePendubot):
     description = __doc__
     law_name = "pendubot_sliding_mode"  # its modes: no preview (fmus.models.control.sliding_mode.MODES)
     default_q, default_r = designs.PENDUBOT_FIRST_BLOCK.q, designs.PENDUBOT_FIRST_BLOCK.r
+    weights_note = (f"; in the thesis configuration Q2 is 1/({sm.THESIS_WEIGHTS.slope:g} |chi - x2| + 1) "
+                    "of eq. 4.26 (chi = r, x2 = q2; the value shown is at chi = x2) unless Q1..Q3 or "
+                    "R is set explicitly")
     output_dependencies = {**SdrePendubot.output_dependencies,
                            "sigma": ("q1", "q2", "dq1", "dq2", "r", "dr"),
                            "pseudo_control": ("q1", "q2", "dq1", "dq2", "r", "dr")}
@@ -533,8 +538,13 @@ class SmcPendubot(SdrePendubot):
         return 0.0 if evaluation is None else evaluation.pseudo_control
 
     def configured_values(self) -> dict:
-        k1, k2 = sm.GAINS[Configuration(self.configuration)]
-        return super().configured_values() | {"k1": k1, "k2": k2}
+        configuration = Configuration(self.configuration)
+        k1, k2 = sm.GAINS[configuration]
+        values = super().configured_values() | {"k1": k1, "k2": k2}
+        if configuration is Configuration.THESIS:  # Q(x) of eq. 4.26 at chi = x2
+            at_origin = sm.THESIS_WEIGHTS.at(0.0, 0.0)
+            values |= {f"Q{i}": q for i, q in enumerate(at_origin.q, 1)} | {"R": at_origin.r}
+        return values
 
     def law_options(self) -> dict:
         return super().law_options() | dict(k1=self.k1, k2=self.k2)

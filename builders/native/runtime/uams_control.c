@@ -292,6 +292,12 @@ static void problem(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
     const UamsController *c = spec();
     int n = c->n, i;
 
+    if (c->sliding != NULL) { /* OptimalSlidingMode.evaluate: the first block's problem */
+        c->state(inst, ev->point);
+        memcpy(ev->x, ev->point, sizeof(double) * (size_t)n);
+        c->reference(inst, ev->ref);
+        return;
+    }
     if (c->tracked < 0) {
         c->state(inst, ev->x);
         c->reference(inst, ev->ref);
@@ -355,12 +361,20 @@ static int build_law(const UamsInstance *inst, UamsLaw *law, Failure *failure)
     }
     memset(law->z, 0, sizeof law->z);
     law->cost = 0.0;
+    if (s->sliding != NULL) { /* OptimalSlidingMode.__init__: Q(x) unless weights are given */
+        const size_t *w;
+        law->state_dependent = configuration == s->sliding->thesis && mode_of(inst) != MODE_LQR;
+        for (w = s->sliding->weight_vrs; *w != UAMS_NONE; w++) {
+            law->state_dependent &= !inst->explicit_[*w];
+        }
+        law->w = 0.0;
+    }
     return 0;
 }
 
 /* Tracker.evaluate: u = -R^-1 B(x)^T (P x - z) (eq. 3.7) and its diagnostics */
-static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation *ev,
-                    Failure *failure)
+static int track(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation *ev,
+                 Failure *failure)
 {
     const UamsController *s = spec();
     int n = s->n, mode = mode_of(inst), i, j;
@@ -369,14 +383,16 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
     const double *p, *z;
     double u, cost, min_c = value(inst, s->min_controllability_vr);
 
-    problem(inst, law, ev, mode == MODE_PREVIEW ? rate : NULL, known_rate);
+    if (s->sliding == NULL) { /* (the sliding mode's evaluate has set it) */
+        problem(inst, law, ev, mode == MODE_PREVIEW ? rate : NULL, known_rate);
+    }
     if (mode == MODE_LQR) {
         memcpy(ev->a, law->a0, sizeof ev->a);
         memcpy(ev->b, law->b0, sizeof ev->b);
         ev->measure = law->measure0;
     } else {
         int finite = 1;
-        factorize_at(inst, ev->x, ev->a, ev->b);
+        factorize_at(inst, s->sliding != NULL ? ev->point : ev->x, ev->a, ev->b);
         for (i = 0; i < n * n; i++) {
             finite &= isfinite(ev->a[i]) != 0;
         }
@@ -457,6 +473,64 @@ static int evaluate(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation
     }
     ev->u = u;
     ev->stage_cost = cost;
+    return 0;
+}
+
+/* sliding_mode._sign: sign(v), 0 at +-0 (and +-1 for a NaN, as math.copysign gives) */
+static double sign_of(double v)
+{
+    return v != 0.0 ? copysign(1.0, v) : 0.0;
+}
+
+/* The super-twisting term nu = -k1 |sigma|^(1/2) sign(sigma) + w of OptimalSlidingMode.evaluate
+   (eq. 3.59), and w' = -k2 sign(sigma) by Euler in advance_sliding: hand-written runtime C, not
+   generated (the Python law computes them inline with _sign's comparison, which the tracer
+   does not turn into C); the same operations in the same order as the Python expression, and
+   tests/test_native_smc.py checks them against it on a dense set of sigma. */
+static double super_twisting(double k1, double sigma, double w)
+{
+    return -k1 * sqrt(fabs(sigma)) * sign_of(sigma) + w;
+}
+
+/* OptimalSlidingMode.evaluate: the admissible region, the first block's tracker (with Q(x)
+   held at its state and reference when state-dependent), sigma = v* - x4 and u = nu (thesis)
+   or nu / b(x2) (improved); the SDRE tracker alone for the other controllers */
+static int evaluate(const UamsInstance *inst, UamsLaw *law, UamsEvaluation *ev, Failure *failure)
+{
+    const UamsSliding *sl = spec()->sliding;
+    double nu, u;
+
+    if (sl == NULL) {
+        return track(inst, law, ev, failure);
+    }
+    sl->measured(inst, ev->measured);
+    if (sl->inadmissible(inst, failure->text, sizeof failure->text)) {
+        return 1;
+    }
+    problem(inst, law, ev, NULL, NULL);
+    if (law->state_dependent) {
+        double at[2];
+        at[0] = ev->ref[1];
+        at[1] = ev->x[1];
+        sl->state_weights(inst, at, law->q);
+    }
+    memcpy(ev->q, law->q, sizeof ev->q);
+    if (track(inst, law, ev, failure) != 0) {
+        return 1;
+    }
+    ev->pseudo_control = ev->u;
+    ev->sigma = ev->pseudo_control - ev->measured[3];
+    nu = super_twisting(value(inst, sl->k1_vr), ev->sigma, law->w);
+    u = (int)value(inst, spec()->configuration_vr) == sl->thesis ? nu : nu / sl->input_gain(inst);
+    if (!isfinite(u)) {
+        char number[40], xt[256];
+        uams_repr(number, sizeof number, u);
+        state_text(4, ev->measured, xt, sizeof xt);
+        snprintf(failure->text, sizeof failure->text, "the control input is %s at x = %s",
+                 number, xt);
+        return 1;
+    }
+    ev->u = u;
     return 0;
 }
 
@@ -582,6 +656,24 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
     memcpy(law->z, z, sizeof z);
     advance_integral(law, ev, h);
     return 0;
+}
+
+/* OptimalSlidingMode.advance: the tracker with the evaluation's weights held, then
+   w' = -k2 sign(sigma) by Euler; Tracker.advance for the other controllers (its codes) */
+static int advance_law(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation *ev,
+                       double h, Failure *failure)
+{
+    const UamsSliding *sl = spec()->sliding;
+    int code;
+
+    if (sl != NULL && law->state_dependent) {
+        memcpy(law->q, ev->q, sizeof law->q);
+    }
+    code = advance(inst, law, ev, h, failure);
+    if (code == 0 && sl != NULL) {
+        law->w -= h * value(inst, sl->k2_vr) * sign_of(ev->sigma);
+    }
+    return code;
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -764,6 +856,10 @@ fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out)
     if (spec()->tracked >= 0) {
         out[4] = law->built ? law->phi : value(inst, spec()->phi0_vr);
     }
+    if (spec()->sliding != NULL) { /* 0 while no law gives them, as SmcPendubot's */
+        out[4] = output.has_evaluation ? output.evaluation.sigma : 0.0;
+        out[5] = output.has_evaluation ? output.evaluation.pseudo_control : 0.0;
+    }
     return fmi2OK;
 }
 
@@ -782,7 +878,7 @@ fmi2Status uams_controller_step(UamsInstance *inst, double h)
         return fmi2Error;
     }
     if (law->built && output.has_evaluation) {
-        code = advance(inst, law, &output.evaluation, h, &failure);
+        code = advance_law(inst, law, &output.evaluation, h, &failure);
         if (code == 2) {
             law->have_cache = 0;
             return uams_fail(inst, "%s", failure.text);

@@ -17,7 +17,26 @@
 typedef struct UamsInstance UamsInstance;
 
 #define UAMS_MAX_SUBSTEPS_ONLINE 10000 /* riccati.MAX_SUBSTEPS */
-#define UAMS_N_CONTROL_OUTPUTS 5       /* u, e, controllability, J, Phi (computed_vrs order) */
+/* u, e, controllability, J, then Phi (integral action) or sigma, pseudo_control (the sliding
+   mode): the computed_vrs order */
+#define UAMS_N_CONTROL_OUTPUTS 6
+
+/* The optimal sliding mode's part (fmus/models/control/sliding_mode.py: OptimalSlidingMode),
+   from the model file: the tracker of UamsController is then the first block's (n = 3), its
+   state() the regular form (x1, x2, x3', x4) of eq. 4.7, where A1, B1 are evaluated, its
+   reference() eq. 4.25's. */
+typedef struct {
+    void (*measured)(const UamsInstance *inst, double *x); /* (q1 - pi/2, q2, q1', q2') */
+    /* regular_form.check_admissible: 1 with its text in message when q2 is refused */
+    int (*inadmissible)(const UamsInstance *inst, char *message, size_t size);
+    double (*input_gain)(const UamsInstance *inst);        /* b(x2) = -g4 = D12/det */
+    /* Q(x) of eq. 4.26 at at = (chi, x2) */
+    void (*state_weights)(const UamsInstance *inst, const double *at, double *q);
+    int thesis;                  /* the configuration with Q(x) and the gains on the torque */
+    size_t k1_vr, k2_vr, sigma_vr, pseudo_control_vr;
+    const size_t *weight_vrs;    /* Q1..Q3, R (UAMS_NONE-ended): one set explicitly replaces
+                                    Q(x) by the constant Q */
+} UamsSliding;
 
 /* The plant-specific part of a controller, from the model file. */
 typedef struct {
@@ -40,6 +59,7 @@ typedef struct {
     size_t preview_omega_vr, p0_given_vr, r_vr;
     const size_t *q_vrs;         /* Q1..Qn */
     const size_t *p0_vrs;        /* P0_11, P0_12, .., P0_nn (upper triangle by rows) */
+    const UamsSliding *sliding;  /* NULL: the SDRE tracker alone */
 } UamsController;
 
 /* One evaluation of the law (tracker.Evaluation with its HeldProblem). */
@@ -47,6 +67,10 @@ typedef struct {
     double u, measure, stage_cost;
     double x[UAMS_MAX_ORDER], ref[UAMS_MAX_ORDER], known[UAMS_MAX_ORDER];
     double a[UAMS_MAX_ORDER * UAMS_MAX_ORDER], b[UAMS_MAX_ORDER];
+    /* the sliding mode: the point A, B are evaluated at (the regular form), the measured
+       state, the weights held (Q(x)), sigma and the pseudo-control v* (the tracker's u) */
+    double point[UAMS_MAX_ORDER], measured[UAMS_MAX_ORDER], q[UAMS_MAX_ORDER];
+    double sigma, pseudo_control;
 } UamsEvaluation;
 
 /* The outputs at the present inputs (sdre_controllers._Output); has_evaluation 0: no law
@@ -65,6 +89,8 @@ typedef struct {
     double p0[UAMS_MAX_ORDER * UAMS_MAX_ORDER], closed0[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
     double p[UAMS_MAX_ORDER * UAMS_MAX_ORDER], z[UAMS_MAX_ORDER], cost, phi;
     double last_u;
+    double w;                    /* the sliding mode's super-twisting integral term */
+    int state_dependent;         /* the sliding mode's weights are Q(x) (eq. 4.26) */
     int warned, diverged, have_cache, have_delivered;
     char divergence[1024];
     UamsOutput cache, delivered;

@@ -723,9 +723,12 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     fmi2Status status = fmi2OK;
     size_t i, k;
 
-    if (m->kind == UAMS_CONTROLLER) { /* reading u or controllability delivers the outputs */
+    if (m->kind == UAMS_CONTROLLER) { /* reading u, controllability (or sigma, pseudo_control)
+                                        delivers the outputs */
         for (i = 0; i < nvr; i++) {
-            deliver += vr[i] == m->computed_vrs[0] || vr[i] == m->computed_vrs[2];
+            const UamsSliding *sl = m->controller->sliding;
+            deliver += vr[i] == m->computed_vrs[0] || vr[i] == m->computed_vrs[2] ||
+                       (sl != NULL && (vr[i] == sl->sigma_vr || vr[i] == sl->pseudo_control_vr));
         }
     }
     for (i = 0; i < nvr; i++) {
