@@ -27,7 +27,7 @@ PYTHON = {"SdrePendubot": lambda c, x: PENDUBOT_SDC[c](_PENDUBOT, x),
 
 
 @pytest.mark.parametrize("configuration", list(Configuration), ids=lambda c: c.label)
-@pytest.mark.parametrize("name", list(CONTROLLER_MODELS))
+@pytest.mark.parametrize("name", list(PYTHON))  # SmcPendubot's: tests/test_native_smc.py
 def test_generated_factorization_equals_the_python_one(name, configuration):
     library = equations_of(model_source(name)[0], name)
     variables, _ = slave_variables(CONTROLLER_MODELS[name]())

@@ -53,3 +53,35 @@ void test_factorize(double *v, double *d, const double *x, double *a, double *b)
     UamsInstance inst = view(v, d);
     UAMS_MODEL.controller->factorize(&inst, x, a, b);
 }
+
+/* the sliding mode (SmcPendubot): the regular form x_r of the inputs in v, the first block's
+   reference, b(x2), Q(x) at (chi, x2) = at, the admissible region's refusal (1 and its text) */
+void test_regular_state(double *v, double *d, double *x)
+{
+    UamsInstance inst = view(v, d);
+    UAMS_MODEL.controller->state(&inst, x);
+}
+
+void test_first_block_reference(double *v, double *d, double *ref)
+{
+    UamsInstance inst = view(v, d);
+    UAMS_MODEL.controller->reference(&inst, ref);
+}
+
+double test_input_gain(double *v, double *d)
+{
+    UamsInstance inst = view(v, d);
+    return UAMS_MODEL.controller->sliding->input_gain(&inst);
+}
+
+void test_state_weights(double *v, double *d, const double *at, double *q)
+{
+    UamsInstance inst = view(v, d);
+    UAMS_MODEL.controller->sliding->state_weights(&inst, at, q);
+}
+
+int test_inadmissible(double *v, double *d, char *message, size_t size)
+{
+    UamsInstance inst = view(v, d);
+    return UAMS_MODEL.controller->sliding->inadmissible(&inst, message, size);
+}

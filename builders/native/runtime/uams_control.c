@@ -482,12 +482,13 @@ static double sign_of(double v)
     return v != 0.0 ? copysign(1.0, v) : 0.0;
 }
 
-/* The super-twisting term nu = -k1 |sigma|^(1/2) sign(sigma) + w of OptimalSlidingMode.evaluate
-   (eq. 3.59), and w' = -k2 sign(sigma) by Euler in advance_sliding: hand-written runtime C, not
-   generated (the Python law computes them inline with _sign's comparison, which the tracer
-   does not turn into C); the same operations in the same order as the Python expression, and
-   tests/test_native_smc.py checks them against it on a dense set of sigma. */
-static double super_twisting(double k1, double sigma, double w)
+/* sliding_mode.super_twisting: nu = -k1 |sigma|^(1/2) sign(sigma) + w (eq. 3.59), with w' =
+   -k2 sign(sigma) by Euler in advance_law. Hand-written runtime C, not generated: the Python
+   sign (_sign: math.copysign behind a test v != 0.0, which on a sympy symbol is a structural
+   comparison, not a branch the tracer sees) does not trace. The same operations in the same
+   order as the Python function; tests/test_native_smc.py checks it against that function on
+   a dense set of sigma (0, +-0, +-tiny, +-huge, NaN, inf), to the bit. */
+double uams_super_twisting(double k1, double sigma, double w)
 {
     return -k1 * sqrt(fabs(sigma)) * sign_of(sigma) + w;
 }
@@ -520,7 +521,7 @@ static int evaluate(const UamsInstance *inst, UamsLaw *law, UamsEvaluation *ev, 
     }
     ev->pseudo_control = ev->u;
     ev->sigma = ev->pseudo_control - ev->measured[3];
-    nu = super_twisting(value(inst, sl->k1_vr), ev->sigma, law->w);
+    nu = uams_super_twisting(value(inst, sl->k1_vr), ev->sigma, law->w);
     u = (int)value(inst, spec()->configuration_vr) == sl->thesis ? nu : nu / sl->input_gain(inst);
     if (!isfinite(u)) {
         char number[40], xt[256];

@@ -105,5 +105,7 @@ fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out)
 fmi2Status uams_controller_step(UamsInstance *inst, double h);
 void uams_controller_invalidate(UamsInstance *inst);
 void uams_controller_reset(UamsInstance *inst);
+/* The sliding mode's super-twisting term nu (sliding_mode.super_twisting) */
+double uams_super_twisting(double k1, double sigma, double w);
 
 #endif

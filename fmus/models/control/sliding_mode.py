@@ -94,6 +94,26 @@ def _sign(v: float) -> float:
     return math.copysign(1.0, v) if v != 0.0 else 0.0
 
 
+def super_twisting(k1: float, sigma: float, w: float) -> float:
+    """The super-twisting term nu = -k1 |sigma|^(1/2) sign(sigma) + w (eq. 3.59; sign(0) = 0).
+
+    Parameters
+    ----------
+    k1 : float
+        The gain on the root term (THESIS [N m (s/rad)^(1/2)], IMPROVED [rad^(1/2)/s^(3/2)]).
+    sigma : float
+        The sliding variable v* - x4 [rad/s].
+    w : float
+        The integral term (THESIS [N m], IMPROVED [rad/s^2]).
+
+    Returns
+    -------
+    float
+        nu, in the unit of w.
+    """
+    return -k1 * math.sqrt(abs(sigma)) * _sign(sigma) + w
+
+
 class OptimalSlidingMode:
     """The optimal sliding-mode law (module docstring) on the Pendubot's state.
 
@@ -193,14 +213,14 @@ class OptimalSlidingMode:
             :meth:`Tracker.evaluate`.
         """
         x = np.asarray(x, dtype=float)
-        rf.check_admissible(self.p, x[1])
+        rf.check_admissible(self.p, float(x[1]))  # its text names a float, not np.float64(..)
         regular = np.array(rf.to_regular(self.p, x))
         first_ref = rf.first_block_reference(self.p, ref[1], ref[3])
         self._hold_weights(regular[:3], first_ref)
         first = self.tracker.evaluate(regular[:3], first_ref, factorize_at=regular)
         pseudo_control = first.u
         sigma = float(pseudo_control - x[3])
-        nu = -self.k1 * math.sqrt(abs(sigma)) * _sign(sigma) + self.w
+        nu = super_twisting(self.k1, sigma, self.w)
         # sigma' = b u + phi with b = D12/det > 0
         u = nu if self.on_torque else nu / -rf.input_gains(self.p, x[1])[1]
         if not math.isfinite(u):
