@@ -52,7 +52,7 @@ def test_closed_loop_on_native_fmus_tracks_as_on_python_ones(fmu_dir, name, mode
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["pendubot_sdre", "rip_sdre"])
+@pytest.mark.parametrize("name", ["pendubot_sdre", "rip_sdre", "fig_4_4_to_4_9_improved"])  # the last: SmcPendubot
 def test_libcosim_gives_our_masters_results_on_the_native_controllers(tmp_path, name):
     pytest.importorskip("libcosimpy")
     loaded = scenarios.load(scenarios.find(name), fmu_dir=native_dir())

@@ -46,6 +46,7 @@ RUNS = {
     "SdrePendubot": dict(q1=1.5, q2=0.1, dq1=0.2, r=0.3, dr=0.05),
     "SdreRotaryPendulum": dict(theta=0.2, alpha=0.05, dalpha=-0.1, r=1.0),
     "SdreIntegralPendubot": dict(q1=1.5, q2=0.1, dq2=-0.2, r=0.3, Phi_0=0.01),
+    "SmcPendubot": dict(q1=1.5, q2=0.1, dq1=0.2, r=0.3, dr=0.05),  # sigma and w moving too
 }
 #: Relative tolerance of the win64 binary under wine against FMPy on linux64: mingw's libm may
 #: round sin/cos differently from glibc's in the last bit; the controllers' Riccati solve

@@ -312,7 +312,12 @@ FAILURES = {
     "inadmissible q2, fmi2Error": (dict(), _away),
     "inadmissible q2, hold the last input": (dict(on_failure=1), _away),
     "inadmissible q2, thesis, output zero": (dict(configuration=0, on_failure=2), _away),
-    "non-finite u": (dict(on_failure=1), lambda t: _inputs(t) | dict(dq2=1e300 if t > 0.005 else 0.0)),
+    "non-finite factorization": (dict(on_failure=1),
+                                 lambda t: _inputs(t) | dict(dq2=1e300 if t > 0.005 else 0.0)),
+    # nu = -k1 |sigma|^(1/2) sign(sigma) + w overflows: u = nu / b(x2), or u = nu with |sigma| > 1
+    "non-finite u, improved": (dict(k1=1.7e308, on_failure=1), _inputs),
+    "non-finite u, thesis": (dict(k1=1.7e308, configuration=0),
+                             lambda t: _inputs(t) | dict(dq2=5.0)),
 }
 
 
