@@ -1,9 +1,14 @@
 """What the native SDRE controller FMUs compute that is plant-specific, traced from the model
 functions: the SDC factorizations A(x), B(x) of each configuration (:mod:`fmus.models.sdc`),
-the map from the FMU's inputs to the law's state and reference, and the error output.
+the map from the FMU's inputs to the law's state and reference, and the error output; for
+the optimal sliding mode (SmcPendubot) the regular form (:mod:`fmus.models.regular_form`:
+to_regular, from_regular, the first block's reference and both first-block factorizations,
+b(x2), the admissible region) and the thesis's Q(x) (:mod:`fmus.models.control.sliding_mode`).
 
-The law itself (eq. 3.7-3.9 in the four modes, the safe modes, the step rule) is generic C
-in the runtime (``runtime/uams_control.c``, after :mod:`fmus.models.control.tracker` and
+The law itself (eq. 3.7-3.9 in the four modes, the safe modes, the step rule, the
+super-twisting term and its integral) is generic C in the runtime
+(``runtime/uams_control.c``, after :mod:`fmus.models.control.tracker`,
+:class:`~fmus.models.control.sliding_mode.OptimalSlidingMode` and
 :class:`fmus.slaves.sdre_controllers.SdreController`); the linear algebra is
 ``runtime/uams_linalg.c``. Symbols as :mod:`builders.native.specs` (``x_<i>``: the point A
 and B are evaluated at).

@@ -3,8 +3,10 @@
  * of fmus/models/control/tracker.py (Tracker: eq. 3.7-3.9 in the four modes) and of the FMU
  * behaviour of fmus/slaves/sdre_controllers.py (SdreController: the safe modes, the cache of
  * the outputs, the step rule of step_evaluation). The model file gives the plant's part
- * (UamsController: the generated factorization A(x), B(x), the state and reference maps);
- * the linear algebra is uams_linalg.c.
+ * (UamsController: the generated factorization A(x), B(x), the state and reference maps;
+ * UamsSliding: the optimal sliding mode's, around the first block's tracker, after
+ * fmus/models/control/sliding_mode.py: OptimalSlidingMode); the linear algebra is
+ * uams_linalg.c.
  */
 #ifndef UAMS_CONTROL_H
 #define UAMS_CONTROL_H
