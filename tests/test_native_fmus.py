@@ -212,8 +212,8 @@ def test_cosim_build_native_writes_the_native_fmu(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == [str(tmp_path / "Sine.fmu")]
     assert not _description(tmp_path / "Sine.fmu").coSimulation.needsExecutionTool
-    unknown = cosim("build", "--native", "--only", "SmcPendubot", "--out", str(tmp_path))
-    assert unknown.returncode == 1 and "no native build of 'SmcPendubot'" in unknown.stderr
+    unknown = cosim("build", "--native", "--only", "NoSuchFmu", "--out", str(tmp_path))
+    assert unknown.returncode == 1 and "no native build of 'NoSuchFmu'" in unknown.stderr
 
 
 # -- the same numbers in a Python-free host -----------------------------------------------
