@@ -192,11 +192,12 @@ def test_instances_are_independent_and_reset_restarts(native):
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-def test_c_host_run_is_clean_under_valgrind(native, tmp_path):
-    path = native / "StepsAndRamps.fmu"
-    library = _binary(path, "binaries/linux64/StepsAndRamps.so", tmp_path)
+@pytest.mark.parametrize("name", ["StepsAndRamps", "SmcPendubot"])  # a block; the controller runtime
+def test_c_host_run_is_clean_under_valgrind(native, tmp_path, name):
+    path = native / f"{name}.fmu"
+    library = _binary(path, f"binaries/linux64/{name}.so", tmp_path)
     result = subprocess.run(["valgrind", "--error-exitcode=9", "--leak-check=full", "-q",
-                             str(linux_host()), *_host_arguments(path, library, RUNS["StepsAndRamps"])],
+                             str(linux_host()), *_host_arguments(path, library, RUNS[name])],
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
 
