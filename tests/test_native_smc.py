@@ -1,9 +1,9 @@
 """The native SmcPendubot (the optimal sliding mode, thesis section 3.3 and 4.1.5) against the
 Python one: the generated regular-form maps, first-block factorizations, b(x2), Q(x) and
-admissible region against the Python functions they are traced from; the runtime's
-super-twisting term against :func:`fmus.models.control.sliding_mode.super_twisting`; the FMU's
-outputs in every mode and both configurations, its parameters, failures and fmi2Error texts;
-the closed loops of Figs. 4.4-4.9. Also the Python FMU's Q1..Q3 in the thesis configuration.
+admissible region, super-twisting term and its integral's step against the Python functions
+they are traced from (:mod:`fmus.models.regular_form`, :mod:`fmus.models.control.sliding_mode`);
+the FMU's outputs in every mode and both configurations, its parameters, failures and
+fmi2Error texts; the closed loops of Figs. 4.4-4.9. Also the Python FMU's Q1..Q3 in the thesis configuration.
 
 Tolerance of the outputs. The first block's tracker is the SDRE law of the other controllers
 (order 3): its output, the pseudo-control v*, differs between the builds by at most
@@ -63,8 +63,9 @@ def native() -> Path:
 def library() -> ctypes.CDLL:
     lib = equations_of(model_source(NAME)[0], NAME)
     lib.test_input_gain.restype = ctypes.c_double
-    lib.uams_super_twisting.restype = ctypes.c_double
-    lib.uams_super_twisting.argtypes = (ctypes.c_double,) * 3
+    lib.test_super_twisting.restype = ctypes.c_double
+    lib.test_super_twisting_integral.restype = ctypes.c_double
+    lib.test_super_twisting_integral.argtypes = (_D, _D, ctypes.c_double, _D)
     return lib
 
 
@@ -153,16 +154,30 @@ def _bits(value: float) -> bytes:
     return b"nan" if math.isnan(value) else struct.pack("<d", value)
 
 
-def test_runtime_super_twisting_equals_the_python_function_to_the_bit(library):
-    """uams_super_twisting (runtime C) against sliding_mode.super_twisting on sigma in 0, +-0,
-    +-tiny (subnormals), a dense range over 1e-300..1e300 of both signs, +-inf and NaN."""
+def test_generated_super_twisting_equals_the_python_functions_to_the_bit(library):
+    """The generated nu (sliding_mode.super_twisting) and the integral term's step
+    (super_twisting_integral) against the Python functions on sigma in 0, +-0, +-tiny
+    (subnormals), a dense range over 1e-300..1e300 of both signs and +-inf; nu also at a
+    NaN sigma (NaN in both). The step at a NaN sigma is the one difference: Python's sign of
+    NaN is +-1, the generated sign((x > 0) - (x < 0)) 0; no step is taken with a NaN sigma
+    (its u is NaN, a failure that advances nothing), so it is not compared."""
     magnitudes = np.concatenate([[5e-324, 1e-310, np.finfo(float).tiny], np.logspace(-300, 300, 4001),
                                  [np.finfo(float).max, math.inf]])
-    sigmas = [0.0, -0.0, math.nan, *magnitudes, *(-magnitudes)]
-    for k1, w in ((0.8, 0.0), (30.0, -1.25), (1e-3, 3e5)):
+    sigmas = [0.0, -0.0, *magnitudes, *(-magnitudes)]
+    d = np.zeros(1)
+    for k1, k2, w, h in ((0.8, 10.0, 0.0, 1e-3), (30.0, 120.0, -1.25, 1e-3), (1e-3, 7.0, 3e5, 0.02),
+                         (2.0, 3.0, -0.0, 1e-3)):
+        v = _values(k1=k1, k2=k2)
+        args = (v.ctypes.data_as(_D), d.ctypes.data_as(_D))
         for sigma in sigmas:
-            assert _bits(library.uams_super_twisting(k1, sigma, w)) == \
+            at = np.array([sigma, w])
+            assert _bits(library.test_super_twisting(*args, at.ctypes.data_as(_D))) == \
                 _bits(sm.super_twisting(k1, sigma, w)), (k1, sigma, w)
+            assert _bits(library.test_super_twisting_integral(*args, h, at.ctypes.data_as(_D))) == \
+                _bits(sm.super_twisting_integral(k2, sigma, w, h)), (k2, sigma, w, h)
+        at = np.array([math.nan, w])
+        assert math.isnan(library.test_super_twisting(*args, at.ctypes.data_as(_D)))
+        assert math.isnan(sm.super_twisting(k1, math.nan, w))
 
 
 def _inputs(t: float) -> dict[str, float]:

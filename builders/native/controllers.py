@@ -3,10 +3,11 @@ functions: the SDC factorizations A(x), B(x) of each configuration (:mod:`fmus.m
 the map from the FMU's inputs to the law's state and reference, and the error output; for
 the optimal sliding mode (SmcPendubot) the regular form (:mod:`fmus.models.regular_form`:
 to_regular, from_regular, the first block's reference and both first-block factorizations,
-b(x2), the admissible region) and the thesis's Q(x) (:mod:`fmus.models.control.sliding_mode`).
+b(x2), the admissible region), the thesis's Q(x) and the super-twisting term and its
+integral's step (:mod:`fmus.models.control.sliding_mode`).
 
-The law itself (eq. 3.7-3.9 in the four modes, the safe modes, the step rule, the
-super-twisting term and its integral) is generic C in the runtime
+The law itself (eq. 3.7-3.9 in the four modes, the safe modes, the step rule, the sliding
+mode around the first block's tracker) is generic C in the runtime
 (``runtime/uams_control.c``, after :mod:`fmus.models.control.tracker`,
 :class:`~fmus.models.control.sliding_mode.OptimalSlidingMode` and
 :class:`fmus.slaves.sdre_controllers.SdreController`); the linear algebra is
@@ -35,7 +36,7 @@ from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure
 from fmus.slaves import base, sdre_controllers
 
-from .specs import (MODEL_MODULES, Check, NativeModel, Slot, _FakeSlave, _predicate,
+from .specs import (H, MODEL_MODULES, Check, NativeModel, Slot, _FakeSlave, _predicate,
                     _slave_variables, v, x)
 from .tracing import symbolic_modules, trace, trace_refusals
 
@@ -77,7 +78,11 @@ class SlidingModel:
     refusal and its text (with :class:`~builders.native.specs.Slot` markers); ``input_gain``:
     b(x2) = -g4 = D12/det (eq. 4.5); ``weights``: the q of eq. 4.26's Q(x) at x_0 = chi,
     x_1 = x2 (:data:`~fmus.models.control.sliding_mode.THESIS_WEIGHTS`); ``thesis``: the
-    value of the configuration whose gains act on the torque and whose weights are Q(x).
+    value of the configuration whose gains act on the torque and whose weights are Q(x);
+    ``nu``: the super-twisting term of :func:`~fmus.models.control.sliding_mode.super_twisting`
+    and ``w_next``: the integral term after a step ``h`` of
+    :func:`~fmus.models.control.sliding_mode.super_twisting_integral`, at x_0 = sigma,
+    x_1 = w.
     """
 
     measured: tuple[sympy.Expr, ...]
@@ -86,6 +91,8 @@ class SlidingModel:
     input_gain: sympy.Expr
     weights: tuple[sympy.Expr, ...]
     thesis: int
+    nu: sympy.Expr
+    w_next: sympy.Expr
 
 
 #: numpy as the factorizations use it, on sympy objects during a trace.
@@ -261,6 +268,18 @@ def _admissible_refusal(model, x2: sympy.Expr) -> tuple[sympy.Basic, str]:
     return condition, str(err)
 
 
+def _traced_with_sign(function: Callable[[], object]) -> tuple[sympy.Expr, ...]:
+    """:func:`_traced`, with sliding_mode's sign as sympy's: ``_sign`` (copysign(1, v) behind
+    a test v != 0.0, which on a symbol is a structural comparison, not a branch the tracer
+    sees) is sympy.sign on every real and at +-0 (0), printed as ((v > 0) - (v < 0))."""
+    saved = sm._sign
+    sm._sign = sympy.sign
+    try:
+        return _traced(function)
+    finally:
+        sm._sign = saved
+
+
 def smc_pendubot_model() -> NativeModel:
     """SmcPendubot: the optimal sliding mode on the Pendubot (thesis section 3.3, 4.1.5). The
     first block's tracker (order 3) runs on the regular form x_r = (x1, x2, x3', x4) of eq.
@@ -290,7 +309,9 @@ def smc_pendubot_model() -> NativeModel:
         inadmissible=inadmissible, inadmissible_text=text,
         input_gain=_traced(lambda: -rf.input_gains(model, v("q2"))[1])[0],
         weights=_traced(lambda: tuple(sm.THESIS_WEIGHTS.at(x(0), x(1)).q)),
-        thesis=Configuration.THESIS.value)
+        thesis=Configuration.THESIS.value,
+        nu=_traced_with_sign(lambda: sm.super_twisting(v("k1"), x(0), x(1)))[0],
+        w_next=_traced_with_sign(lambda: sm.super_twisting_integral(v("k2"), x(0), x(1), H))[0])
     controller = ControllerModel(
         n=n,
         factorizations={c.value: first_block(c) for c in Configuration},

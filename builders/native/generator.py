@@ -375,8 +375,8 @@ def _controller_functions(model: NativeModel, index: dict[str, int], body: _Body
 
 def _sliding_functions(sliding, index: dict[str, int], body: _Body) -> list[str]:
     """The optimal sliding mode's part (:class:`builders.native.controllers.SlidingModel`):
-    the measured state, the admissible region's refusal, b(x2), Q(x) and the UamsSliding
-    table."""
+    the measured state, the admissible region's refusal, b(x2), Q(x), the super-twisting term
+    and its integral's step, and the UamsSliding table."""
     out = ["static void measured(const UamsInstance *inst, double *out)", "{"]
     out += body.assignments([f"out[{k}]" for k in range(len(sliding.measured))], sliding.measured)
     out += ["}", "",
@@ -397,14 +397,22 @@ def _sliding_functions(sliding, index: dict[str, int], body: _Body) -> list[str]
             "static void state_weights(const UamsInstance *inst, const double *x, double *q)",
             "{", "    (void)inst;"]
     out += body.assignments([f"q[{k}]" for k in range(len(sliding.weights))], sliding.weights)
-    out += ["}", ""]
+    out += ["}", "",
+            "static double super_twisting(const UamsInstance *inst, const double *x)", "{",
+            "    double nu;"]
+    out += body.assignments(["nu"], [sliding.nu])
+    out += ["    return nu;", "}", "",
+            "static double super_twisting_integral(const UamsInstance *inst, double h, "
+            "const double *x)", "{", "    double w;"]
+    out += body.assignments(["w"], [sliding.w_next])
+    out += ["    return w;", "}", ""]
     weights = [f"Q{i}" for i in range(1, len(sliding.weights) + 1)] + ["R"]
     out.append("static const size_t WEIGHT_VRS[] = {"
                + ", ".join(str(index[w]) for w in weights) + ", UAMS_NONE};")
     out += ["static const UamsSliding SLIDING = {",
             "    .measured = measured, .inadmissible = inadmissible, .input_gain = input_gain,",
             f"    .state_weights = state_weights, .thesis = {sliding.thesis},",
-            f"    .k1_vr = {index['k1']}, .k2_vr = {index['k2']},",
+            "    .super_twisting = super_twisting, .super_twisting_integral = super_twisting_integral,",
             f"    .sigma_vr = {index['sigma']}, .pseudo_control_vr = {index['pseudo_control']},",
             "    .weight_vrs = WEIGHT_VRS,",
             "};", ""]

@@ -85,3 +85,17 @@ int test_inadmissible(double *v, double *d, char *message, size_t size)
     UamsInstance inst = view(v, d);
     return UAMS_MODEL.controller->sliding->inadmissible(&inst, message, size);
 }
+
+/* the sliding mode's super-twisting term nu and the integral term after a step h, at
+   x = (sigma, w), with k1, k2 in v */
+double test_super_twisting(double *v, double *d, const double *x)
+{
+    UamsInstance inst = view(v, d);
+    return UAMS_MODEL.controller->sliding->super_twisting(&inst, x);
+}
+
+double test_super_twisting_integral(double *v, double *d, double h, const double *x)
+{
+    UamsInstance inst = view(v, d);
+    return UAMS_MODEL.controller->sliding->super_twisting_integral(&inst, h, x);
+}

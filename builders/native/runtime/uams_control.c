@@ -476,26 +476,10 @@ static int track(const UamsInstance *inst, const UamsLaw *law, UamsEvaluation *e
     return 0;
 }
 
-/* sliding_mode._sign: sign(v), 0 at +-0 (and +-1 for a NaN, as math.copysign gives) */
-static double sign_of(double v)
-{
-    return v != 0.0 ? copysign(1.0, v) : 0.0;
-}
-
-/* sliding_mode.super_twisting: nu = -k1 |sigma|^(1/2) sign(sigma) + w (eq. 3.59), with w' =
-   -k2 sign(sigma) by Euler in advance_law. Hand-written runtime C, not generated: the Python
-   sign (_sign: math.copysign behind a test v != 0.0, which on a sympy symbol is a structural
-   comparison, not a branch the tracer sees) does not trace. The same operations in the same
-   order as the Python function; tests/test_native_smc.py checks it against that function on
-   a dense set of sigma (0, +-0, +-tiny, +-huge, NaN, inf), to the bit. */
-double uams_super_twisting(double k1, double sigma, double w)
-{
-    return -k1 * sqrt(fabs(sigma)) * sign_of(sigma) + w;
-}
-
 /* OptimalSlidingMode.evaluate: the admissible region, the first block's tracker (with Q(x)
-   held at its state and reference when state-dependent), sigma = v* - x4 and u = nu (thesis)
-   or nu / b(x2) (improved); the SDRE tracker alone for the other controllers */
+   held at its state and reference when state-dependent), sigma = v* - x4, the (generated)
+   super-twisting term nu and u = nu (thesis) or nu / b(x2) (improved); the SDRE tracker
+   alone for the other controllers */
 static int evaluate(const UamsInstance *inst, UamsLaw *law, UamsEvaluation *ev, Failure *failure)
 {
     const UamsSliding *sl = spec()->sliding;
@@ -521,7 +505,12 @@ static int evaluate(const UamsInstance *inst, UamsLaw *law, UamsEvaluation *ev, 
     }
     ev->pseudo_control = ev->u;
     ev->sigma = ev->pseudo_control - ev->measured[3];
-    nu = uams_super_twisting(value(inst, sl->k1_vr), ev->sigma, law->w);
+    {
+        double at[2];
+        at[0] = ev->sigma;
+        at[1] = law->w;
+        nu = sl->super_twisting(inst, at);
+    }
     u = (int)value(inst, spec()->configuration_vr) == sl->thesis ? nu : nu / sl->input_gain(inst);
     if (!isfinite(u)) {
         char number[40], xt[256];
@@ -659,8 +648,9 @@ static int advance(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation 
     return 0;
 }
 
-/* OptimalSlidingMode.advance: the tracker with the evaluation's weights held, then
-   w' = -k2 sign(sigma) by Euler; Tracker.advance for the other controllers (its codes) */
+/* OptimalSlidingMode.advance: the tracker with the evaluation's weights held, then the
+   (generated) Euler step of w' = -k2 sign(sigma); Tracker.advance for the other controllers
+   (its codes) */
 static int advance_law(const UamsInstance *inst, UamsLaw *law, const UamsEvaluation *ev,
                        double h, Failure *failure)
 {
@@ -672,7 +662,10 @@ static int advance_law(const UamsInstance *inst, UamsLaw *law, const UamsEvaluat
     }
     code = advance(inst, law, ev, h, failure);
     if (code == 0 && sl != NULL) {
-        law->w -= h * value(inst, sl->k2_vr) * sign_of(ev->sigma);
+        double at[2];
+        at[0] = ev->sigma;
+        at[1] = law->w;
+        law->w = sl->super_twisting_integral(inst, h, at);
     }
     return code;
 }

@@ -34,8 +34,12 @@ typedef struct {
     double (*input_gain)(const UamsInstance *inst);        /* b(x2) = -g4 = D12/det */
     /* Q(x) of eq. 4.26 at at = (chi, x2) */
     void (*state_weights)(const UamsInstance *inst, const double *at, double *q);
+    /* sliding_mode.super_twisting: nu at x = (sigma, w); super_twisting_integral: w after a
+       step h, at x = (sigma, w) */
+    double (*super_twisting)(const UamsInstance *inst, const double *x);
+    double (*super_twisting_integral)(const UamsInstance *inst, double h, const double *x);
     int thesis;                  /* the configuration with Q(x) and the gains on the torque */
-    size_t k1_vr, k2_vr, sigma_vr, pseudo_control_vr;
+    size_t sigma_vr, pseudo_control_vr;
     const size_t *weight_vrs;    /* Q1..Q3, R (UAMS_NONE-ended): one set explicitly replaces
                                     Q(x) by the constant Q */
 } UamsSliding;
@@ -107,7 +111,5 @@ fmi2Status uams_controller_outputs(UamsInstance *inst, int deliver, double *out)
 fmi2Status uams_controller_step(UamsInstance *inst, double h);
 void uams_controller_invalidate(UamsInstance *inst);
 void uams_controller_reset(UamsInstance *inst);
-/* The sliding mode's super-twisting term nu (sliding_mode.super_twisting) */
-double uams_super_twisting(double k1, double sigma, double w);
 
 #endif

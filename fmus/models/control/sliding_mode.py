@@ -114,6 +114,28 @@ def super_twisting(k1: float, sigma: float, w: float) -> float:
     return -k1 * math.sqrt(abs(sigma)) * _sign(sigma) + w
 
 
+def super_twisting_integral(k2: float, sigma: float, w: float, h: float) -> float:
+    """The integral term after a step: w + h w' with w' = -k2 sign(sigma) (explicit Euler).
+
+    Parameters
+    ----------
+    k2 : float
+        The integral gain (THESIS [N m/s], IMPROVED [rad/s^3]).
+    sigma : float
+        The sliding variable held over the step [rad/s].
+    w : float
+        The integral term at the step's start (THESIS [N m], IMPROVED [rad/s^2]).
+    h : float
+        The step [s].
+
+    Returns
+    -------
+    float
+        w at the step's end.
+    """
+    return w - h * k2 * _sign(sigma)
+
+
 class OptimalSlidingMode:
     """The optimal sliding-mode law (module docstring) on the Pendubot's state.
 
@@ -239,4 +261,4 @@ class OptimalSlidingMode:
         """
         self._hold_weights(evaluation.held.x, evaluation.held.ref)
         self.tracker.advance(evaluation, h)
-        self.w -= h * self.k2 * _sign(evaluation.sigma)
+        self.w = super_twisting_integral(self.k2, evaluation.sigma, self.w, h)
