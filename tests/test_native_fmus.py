@@ -46,6 +46,7 @@ RUNS = {
     "SdrePendubot": dict(q1=1.5, q2=0.1, dq1=0.2, r=0.3, dr=0.05),
     "SdreRotaryPendulum": dict(theta=0.2, alpha=0.05, dalpha=-0.1, r=1.0),
     "SdreIntegralPendubot": dict(q1=1.5, q2=0.1, dq2=-0.2, r=0.3, Phi_0=0.01),
+    "SmcPendubot": dict(q1=1.5, q2=0.1, dq1=0.2, r=0.3, dr=0.05),  # sigma and w moving too
 }
 #: Relative tolerance of the win64 binary under wine against FMPy on linux64: mingw's libm may
 #: round sin/cos differently from glibc's in the last bit; the controllers' Riccati solve
@@ -191,11 +192,12 @@ def test_instances_are_independent_and_reset_restarts(native):
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-def test_c_host_run_is_clean_under_valgrind(native, tmp_path):
-    path = native / "StepsAndRamps.fmu"
-    library = _binary(path, "binaries/linux64/StepsAndRamps.so", tmp_path)
+@pytest.mark.parametrize("name", ["StepsAndRamps", "SmcPendubot"])  # a block; the controller runtime
+def test_c_host_run_is_clean_under_valgrind(native, tmp_path, name):
+    path = native / f"{name}.fmu"
+    library = _binary(path, f"binaries/linux64/{name}.so", tmp_path)
     result = subprocess.run(["valgrind", "--error-exitcode=9", "--leak-check=full", "-q",
-                             str(linux_host()), *_host_arguments(path, library, RUNS["StepsAndRamps"])],
+                             str(linux_host()), *_host_arguments(path, library, RUNS[name])],
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
 
@@ -211,8 +213,8 @@ def test_cosim_build_native_writes_the_native_fmu(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == [str(tmp_path / "Sine.fmu")]
     assert not _description(tmp_path / "Sine.fmu").coSimulation.needsExecutionTool
-    unknown = cosim("build", "--native", "--only", "SmcPendubot", "--out", str(tmp_path))
-    assert unknown.returncode == 1 and "no native build of 'SmcPendubot'" in unknown.stderr
+    unknown = cosim("build", "--native", "--only", "NoSuchFmu", "--out", str(tmp_path))
+    assert unknown.returncode == 1 and "no native build of 'NoSuchFmu'" in unknown.stderr
 
 
 # -- the same numbers in a Python-free host -----------------------------------------------
