@@ -8,12 +8,14 @@ then the 64-run sweep is timed into a fresh folder: FMU shipping, task submissio
 metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
 scenarios one after another in this process (after one warm-up run), with the same metrics,
 and, as a sweep's worker does, with the FMUs extracted once (:mod:`cosim.fmu_cache`), so
-that the ratio measures what Dask adds and not the extraction the worker saves; it is timed
-before and after the clusters and the mean taken, so a change of the machine's load during
-the benchmark weighs on both sides alike. The machine's own limit for two workers is measured
-too: two plain processes (no Dask), each running half of the runs after its warm-up, all
-starting together; the speed-up of the slower of the two over one plain loop. For the record, the same loop extracting every FMU
-for every run (``master.run`` without a cache) is timed once more at the start.
+that the ratio measures what Dask adds and not the extraction the worker saves. The
+machine's own limit for two workers is measured too: two plain processes (no Dask), each
+running half of the runs after its warm-up, all starting together; the speed-up of the
+slower of the two over one plain loop. The four measurements are taken in ``--rounds``
+rounds, each round in another order, and the ratios are those of the medians, so that a
+change of the machine's load during the benchmark weighs on all sides alike. For the
+record, the plain loop extracting every FMU for every run (``master.run`` without a cache)
+is timed once at the start.
 
 Run: ``python benchmarks/sweep_throughput.py [--stop-time 2] [--fmu-dir build/fmus]`` (build
 the FMUs first with ``cosim build``). The last two lines are the two ratios: the speed-up of
@@ -28,6 +30,7 @@ prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
 import multiprocessing  # noqa: E402
+import statistics  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
@@ -119,20 +122,32 @@ def plain_processes(big: Path, fmu_dir: Path, n: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--stop-time", type=float, default=2.0, help="simulated time per run [s]")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of the four measurements")
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         folder = Path(tmp)
         big = sweep_file(folder, "big", args.stop_time, 8, 8)
         plain_loop(big, args.fmu_dir, extract_once=False)
-        before = plain_loop(big, args.fmu_dir)
-        one = on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1), folder, args.fmu_dir)
-        two = on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2), folder, args.fmu_dir)
-        plain = 0.5 * (before + plain_loop(big, args.fmu_dir))
-        ceiling = plain / plain_processes(big, args.fmu_dir, 2)
-    print(f"2 plain processes / 1, no Dask (this machine's limit): {ceiling:.2f}")
-    print(f"2 workers / 1 worker: {one / two:.2f}")
-    print(f"dask / plain loop per run: {one / plain:.2f}")
+        measures = {
+            "plain": lambda r: plain_loop(big, args.fmu_dir),
+            "1 worker": lambda r: on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1),
+                                             folder / f"round{r}", args.fmu_dir),
+            "2 workers": lambda r: on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2),
+                                              folder / f"round{r}", args.fmu_dir),
+            "2 plain processes": lambda r: plain_processes(big, args.fmu_dir, 2),
+        }
+        seconds: dict[str, list[float]] = {name: [] for name in measures}
+        names = list(measures)
+        for r in range(args.rounds):  # each round in another order, so drift weighs on all alike
+            for name in names[r % len(names):] + names[:r % len(names)]:
+                seconds[name].append(measures[name](r))
+            print(f"round {r + 1}: " + ", ".join(f"{n} {seconds[n][-1]:.2f} s" for n in names), flush=True)
+    median = {name: statistics.median(values) for name, values in seconds.items()}
+    print(f"medians over {args.rounds} rounds: " + ", ".join(f"{n} {median[n]:.2f} s" for n in names))
+    print(f"2 plain processes / 1, no Dask (this machine's limit): {median['plain'] / median['2 plain processes']:.2f}")
+    print(f"2 workers / 1 worker: {median['1 worker'] / median['2 workers']:.2f}")
+    print(f"dask / plain loop per run: {median['1 worker'] / median['plain']:.2f}")
 
 
 if __name__ == "__main__":

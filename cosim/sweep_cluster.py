@@ -22,13 +22,18 @@ from distributed import Client, LocalCluster
 from .blas_threads import VARIABLES
 from .errors import InputError
 
-#: Worker settings of the local cluster: no statistical profiler (it samples the running
-#: task's Python stack every few milliseconds, which slows a Python FMU's run), and the
-#: event loop's health tick and the system monitor less often (each takes the interpreter
-#: lock from the running simulation).
+#: Settings of the local cluster: no statistical profiler (it samples the running task's
+#: Python stack every few milliseconds, which slows a Python FMU's run); the event loops'
+#: health tick, the system monitor and the memory monitors (worker and nanny) less often
+#: (each wake takes the interpreter lock from the running simulation, or a core from the
+#: other worker); no work stealing (with one thread per worker the scheduler already hands
+#: a task only to a worker with a free thread). What an idle cluster costs with these and with
+#: Dask's defaults: ``benchmarks/cluster_idle_cpu.py`` (reports/benchmarks.md).
 QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
                  "distributed.admin.tick.interval": "1s",
-                 "distributed.admin.system-monitor.interval": "5s"}
+                 "distributed.admin.system-monitor.interval": "5s",
+                 "distributed.worker.memory.monitor-interval": "1s",
+                 "distributed.scheduler.work-stealing": False}
 #: How long the client tries to reach a scheduler given by address [s].
 CONNECT_TIMEOUT = 10.0
 
