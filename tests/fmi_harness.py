@@ -60,6 +60,24 @@ def instance(path, **kwargs):
         inst.close()
 
 
+def stepped_outputs(path, params: dict, inputs, outputs, steps: int, step: float):
+    """Initialise the FMU at ``path`` with ``params``, then for each of ``steps`` steps set
+    ``inputs(t)``, read ``outputs`` and take one step of ``step`` [s]; the outputs read (one
+    row per step) and the errors the FMU logged."""
+    import numpy as np
+
+    with instance(path) as inst:
+        inst.slave.enterInitializationMode()
+        inst.set(**params)
+        inst.slave.exitInitializationMode()
+        rows = []
+        for k in range(steps):
+            inst.set(**inputs(k * step))
+            rows.append(inst.get(*outputs))
+            inst.slave.doStep(k * step, step)
+        return np.array(rows), list(inst.sink.errors())
+
+
 def expect_error(inst: Instance, call, *words: str) -> str:
     """``call()`` fails with fmi2Error and ``inst`` logged errors containing every word; the
     joined messages."""

@@ -30,7 +30,7 @@ from fmus.models import rotary_pendulum as rp
 from fmus.models.control.catalog import LAWS, PENDUBOT_SDC, RIP_SDC
 from fmus.models.control import riccati
 from fmus.models.control.configuration import Configuration
-from tests.fmi_harness import instance
+from tests.fmi_harness import instance, stepped_outputs
 from tests.native_host.fixtures import native_dir
 
 STEP, N_STEPS = 1e-3, 400
@@ -95,16 +95,7 @@ CONTROLLERS = {
 
 
 def _run(path: Path, params: dict, inputs, outputs):
-    with instance(path) as inst:
-        inst.slave.enterInitializationMode()
-        inst.set(**params)
-        inst.slave.exitInitializationMode()
-        rows = []
-        for k in range(N_STEPS):
-            inst.set(**inputs(k * STEP))
-            rows.append(inst.get(*outputs))
-            inst.slave.doStep(k * STEP, STEP)
-        return np.array(rows), list(inst.sink.errors())
+    return stepped_outputs(path, params, inputs, outputs, N_STEPS, STEP)
 
 
 def _relative_u_bound(name: str, configuration: int, parameter_set: int | None) -> float:

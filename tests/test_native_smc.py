@@ -40,7 +40,7 @@ from fmus.models.control import sliding_mode as sm
 from fmus.models.control.configuration import Configuration
 from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure
-from tests.fmi_harness import instance
+from tests.fmi_harness import instance, stepped_outputs
 from tests.native_host.fixtures import equations_of, native_dir
 from tests.test_native_controllers import _variables
 
@@ -188,16 +188,7 @@ def _inputs(t: float) -> dict[str, float]:
 
 
 def _run(path: Path, params: dict, outputs=OUTPUTS):
-    with instance(path) as inst:
-        inst.slave.enterInitializationMode()
-        inst.set(**params)
-        inst.slave.exitInitializationMode()
-        rows = []
-        for k in range(N_STEPS):
-            inst.set(**_inputs(k * STEP))
-            rows.append(inst.get(*outputs))
-            inst.slave.doStep(k * STEP, STEP)
-        return np.array(rows), list(inst.sink.errors())
+    return stepped_outputs(path, params, _inputs, outputs, N_STEPS, STEP)
 
 
 def _pseudo_control_bound(configuration: int, mode: int) -> float:

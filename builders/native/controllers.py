@@ -152,6 +152,15 @@ def _declared_rules(cls) -> dict[str, types.SimpleNamespace]:
     return recorded
 
 
+def _theta_form_checks(v) -> list[Check]:
+    """The cross-check ``pb.from_set("appendix F", ...)`` makes of a Pendubot controller's theta
+    form, on the traced parameter symbols ``v(name)`` (each parameter's own rule is checked
+    when it is set)."""
+    return [Check("theta3", v("theta3"), _predicate(
+        lambda: pb.inertia_positive_definite(v("theta1"), v("theta2"), v("theta3"))),
+        pb.positive_definite_expected(Slot(v("theta1") * v("theta2"))))]
+
+
 def sdre_pendubot_model() -> NativeModel:
     """SdrePendubot: the Pendubot factorizations of both configurations (eq. 2.42 / F.1.2 and
     the project's), x = (q1 - pi/2, q2, q1', q2'), reference (-r, r, -dr, dr) of eq. 4.2."""
@@ -173,11 +182,7 @@ def sdre_pendubot_model() -> NativeModel:
         c={c.value: entry.design(c).c for c in Configuration},
         control=cls.control_name,
         mode_labels=tuple(m.label for m in Mode))
-    # the cross-check pb.from_set("appendix F", ...) makes of the theta form (each parameter's
-    # own rule is checked when it is set)
-    checks = [Check("theta3", v("theta3"), _predicate(
-        lambda: pb.inertia_positive_definite(v("theta1"), v("theta2"), v("theta3"))),
-        pb.positive_definite_expected(Slot(v("theta1") * v("theta2"))))]
+    checks = _theta_form_checks(v)
     return NativeModel("SdrePendubot", "controller", _declared_rules(cls), slave=cls, checks=checks,
                        parameter_sets=_configured_sets(cls), selector="configuration",
                        controller=controller)
@@ -323,9 +328,7 @@ def smc_pendubot_model() -> NativeModel:
         control=cls.control_name,
         mode_labels=tuple(m.label for m in sm.MODES),
         sliding=sliding)
-    checks = [Check("theta3", v("theta3"), _predicate(
-        lambda: pb.inertia_positive_definite(v("theta1"), v("theta2"), v("theta3"))),
-        pb.positive_definite_expected(Slot(v("theta1") * v("theta2"))))]
+    checks = _theta_form_checks(v)
     return NativeModel("SmcPendubot", "controller", _declared_rules(cls), slave=cls, checks=checks,
                        parameter_sets=_configured_sets(cls), selector="configuration",
                        controller=controller)
