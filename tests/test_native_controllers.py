@@ -153,21 +153,22 @@ def test_parameters_follow_the_configuration_as_the_python_fmus(native, fmu_path
     values = dict(configuration=0, parameter_set=0, Q1=5.0)
     if name != "SdreRotaryPendulum":
         order = tuple(o for o in order if o != "parameter_set")
-    found = []
-    for path in (native / f"{name}.fmu", fmu_paths[name]):
-        with instance(path) as inst:
-            inst.slave.enterInitializationMode()
-            for key in (*order, "Q1"):
-                inst.set(**{key: values[key]})
-            inst.set(configuration=1)
-            inst.set(configuration=0)
-            reals = [v for v in inst.info.description.modelVariables
-                     if v.causality == "parameter" and v.type == "Real"]
-            integers = [v for v in inst.info.description.modelVariables
-                        if v.causality == "parameter" and v.type == "Integer"]
-            found.append((inst.slave.getReal([v.valueReference for v in reals]),
-                          inst.slave.getInteger([v.valueReference for v in integers])))
-    assert found[0] == found[1]
+    settings = [(key, values[key]) for key in (*order, "Q1")]
+    assert parameters_after(native / f"{name}.fmu", settings) == parameters_after(fmu_paths[name], settings)
+
+
+def parameters_after(path: Path, settings: list[tuple[str, float]]) -> tuple[list, list]:
+    """Every Real and Integer parameter's value after ``settings`` (name, value) are set in
+    initialisation mode, in that order, and then ``configuration`` to 1 and back to 0."""
+    with instance(path) as inst:
+        inst.slave.enterInitializationMode()
+        for key, value in settings:
+            inst.set(**{key: value})
+        inst.set(configuration=1)
+        inst.set(configuration=0)
+        parameters = [v for v in inst.info.description.modelVariables if v.causality == "parameter"]
+        return (inst.slave.getReal([v.valueReference for v in parameters if v.type == "Real"]),
+                inst.slave.getInteger([v.valueReference for v in parameters if v.type == "Integer"]))
 
 
 def _variables(path: Path) -> list[dict]:

@@ -42,7 +42,7 @@ from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure
 from tests.fmi_harness import instance, stepped_outputs
 from tests.native_host.fixtures import equations_of, native_dir
-from tests.test_native_controllers import _variables
+from tests.test_native_controllers import _variables, parameters_after
 
 NAME = "SmcPendubot"
 _D = ctypes.POINTER(ctypes.c_double)
@@ -272,21 +272,8 @@ def test_thesis_configuration_shows_the_state_dependent_weights_at_chi_equal_x2(
 @pytest.mark.parametrize("order", [("configuration", "k1", "Q2"), ("k1", "Q2", "configuration")])
 def test_parameters_follow_the_configuration_as_the_python_fmu(native, fmu_paths, order):
     values = dict(configuration=0, k1=5.0, Q2=3.0)
-    found = []
-    for path in (native / f"{NAME}.fmu", fmu_paths[NAME]):
-        with instance(path) as inst:
-            inst.slave.enterInitializationMode()
-            for key in order:
-                inst.set(**{key: values[key]})
-            inst.set(configuration=1)
-            inst.set(configuration=0)
-            reals = [v for v in inst.info.description.modelVariables
-                     if v.causality == "parameter" and v.type == "Real"]
-            integers = [v for v in inst.info.description.modelVariables
-                        if v.causality == "parameter" and v.type == "Integer"]
-            found.append((inst.slave.getReal([v.valueReference for v in reals]),
-                          inst.slave.getInteger([v.valueReference for v in integers])))
-    assert found[0] == found[1]
+    settings = [(key, values[key]) for key in order]
+    assert parameters_after(native / f"{NAME}.fmu", settings) == parameters_after(fmu_paths[NAME], settings)
 
 
 def test_model_description_is_the_python_fmus(native, fmu_paths):
