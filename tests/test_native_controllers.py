@@ -210,9 +210,13 @@ FAILURES = {
 }
 
 
-def _failing_run(path: Path, params: dict):
+def failing_run(path: Path, params: dict, inputs=None, outputs=("tau", "controllability", "J")):
+    """20 steps of the controller at ``path`` with ``params`` (``_step``: the step [s]) and
+    ``inputs(t)`` (default: the Pendubot's), reading ``outputs``: the rows read, the name of
+    the exception that ended the run (or ""), and the warnings and errors logged."""
     params = dict(params)
     step = params.pop("_step", STEP)
+    inputs = _pendubot_inputs if inputs is None else inputs
     with instance(path) as inst:
         inst.slave.enterInitializationMode()
         rows, failed = [], ""
@@ -220,8 +224,8 @@ def _failing_run(path: Path, params: dict):
             inst.set(**params)
             inst.slave.exitInitializationMode()
             for k in range(20):
-                inst.set(**_pendubot_inputs(k * step))
-                rows.append(inst.get("tau", "controllability", "J"))
+                inst.set(**inputs(k * step))
+                rows.append(inst.get(*outputs))
                 inst.slave.doStep(k * step, step)
         except Exception as err:  # noqa: BLE001  the FMU's refusal, compared by message
             failed = type(err).__name__
@@ -232,8 +236,8 @@ def _failing_run(path: Path, params: dict):
 
 @pytest.mark.parametrize("case", list(FAILURES))
 def test_sdre_pendubot_failures_equal_the_python_fmus(native, fmu_paths, case):
-    ours = _failing_run(native / "SdrePendubot.fmu", FAILURES[case])
-    python = _failing_run(fmu_paths["SdrePendubot"], FAILURES[case])
+    ours = failing_run(native / "SdrePendubot.fmu", FAILURES[case])
+    python = failing_run(fmu_paths["SdrePendubot"], FAILURES[case])
     assert ours[1] == python[1]
     assert ours[2] == python[2]
     assert ours[0].shape == python[0].shape

@@ -42,7 +42,7 @@ from fmus.models.control.modes import Mode
 from fmus.models.control.riccati import ControllerFailure
 from tests.fmi_harness import instance, stepped_outputs
 from tests.native_host.fixtures import equations_of, native_dir
-from tests.test_native_controllers import _variables, parameters_after
+from tests.test_native_controllers import _variables, failing_run, parameters_after
 
 NAME = "SmcPendubot"
 _D = ctypes.POINTER(ctypes.c_double)
@@ -315,23 +315,7 @@ FAILURES = {
 
 
 def _failing_run(path: Path, params: dict, inputs):
-    params = dict(params)
-    step = params.pop("_step", STEP)
-    with instance(path) as inst:
-        inst.slave.enterInitializationMode()
-        rows, failed = [], ""
-        try:
-            inst.set(**params)
-            inst.slave.exitInitializationMode()
-            for k in range(20):
-                inst.set(**inputs(k * step))
-                rows.append(inst.get("tau", "controllability", "sigma", "J"))
-                inst.slave.doStep(k * step, step)
-        except Exception as err:  # noqa: BLE001  the FMU's refusal, compared by message
-            failed = type(err).__name__
-        messages = [(status, text) for _, status, text in inst.sink.messages
-                    if status in ("WARNING", "ERROR", "FATAL")]
-        return np.array(rows), failed, messages
+    return failing_run(path, params, inputs, ("tau", "controllability", "sigma", "J"))
 
 
 @pytest.mark.parametrize("case", list(FAILURES))
