@@ -200,6 +200,16 @@ TABLE_4_3_LABELS = dict(mp="m_p", Lr="L_r", Lp="L_p", Jr="J_r", Jp="J_p", Br="B_
                         eta_m="η_m", Kg="K_g", kt="k_t", km="k_m", Rm="R_m")
 
 
+def shapes_fit(expression) -> bool:
+    """Whether sympy can form ``expression()``: False when the shapes of its matrices do not
+    fit (sympy.ShapeError)."""
+    try:
+        expression()
+    except sp.ShapeError:
+        return False
+    return True
+
+
 def pendubot_f(shift=-sp.pi / 2):
     """f(x), g(x) of the Pendubot in x = (q1 + shift, q2, q1', q2') (default: upright at 0)."""
     return d.pendubot_shifted_dynamics(shift)
@@ -769,11 +779,8 @@ def _e47(ev: Evidence) -> None:
     second = s["abar"] @ (s["eps"] + s["r"]) + s["bbar"] @ s["z"]
     ev.say(f"|line 2 - line 1| of eq. 3.20 = |r'| = {np.linalg.norm(second - first):.3f}")
     ev.check("eq. 3.20's second line drops -r'", np.linalg.norm(second - first) > 1e-6)
-    try:
-        sp.MatrixSymbol("Abar", 3, 3).as_explicit() + sp.MatrixSymbol("Bz", 3, 1).as_explicit()
-        shape_ok = True
-    except sp.ShapeError:
-        shape_ok = False
+    shape_ok = shapes_fit(lambda: sp.MatrixSymbol("Abar", 3, 3).as_explicit()
+                          + sp.MatrixSymbol("Bz", 3, 1).as_explicit())
     ev.say("eq. 3.25's second line adds the matrix Abar to vectors: Abar eps is meant (its third line has it)")
     ev.check("Abar + Bbar z is not defined (3 x 3 plus 3 x 1)", not shape_ok)
 
@@ -781,11 +788,8 @@ def _e47(ev: Evidence) -> None:
 @entry(48, "eq. 3.40: A_a(x_a) without x_a")
 def _e48(ev: Evidence) -> None:
     ev.quote(r"\dot{x}_a &= A_a(x_a) + B_a(x_a)u + D")
-    try:
-        sp.MatrixSymbol("Aa", 5, 5).as_explicit() + sp.MatrixSymbol("Bu", 5, 1).as_explicit()
-        shape_ok = True
-    except sp.ShapeError:
-        shape_ok = False
+    shape_ok = shapes_fit(lambda: sp.MatrixSymbol("Aa", 5, 5).as_explicit()
+                          + sp.MatrixSymbol("Bu", 5, 1).as_explicit())
     ev.say("A_a is 5 x 5 (eq. 3.41, 4.4), B_a u and D are 5-vectors: A_a(x_a) x_a is meant")
     ev.check("A_a(x_a) + B_a u is not defined", not shape_ok)
 
@@ -1132,11 +1136,8 @@ def _e56(ev: Evidence) -> None:
 @entry(57, "appendix A, eq. A.6, A.11-A.12: a quadratic form without its x")
 def _e57(ev: Evidence) -> None:
     ev.quote(r"\dot{V}(x) = - [C(x)^TQC(x) + PB(x)R^{-1}B(x)^TP]x \quad (\text{A.12})")
-    try:
-        sp.MatrixSymbol("M", 4, 4).as_explicit() * sp.MatrixSymbol("x", 4, 1).as_explicit() + sp.Matrix([[0]])
-        scalar = True
-    except sp.ShapeError:
-        scalar = False
+    scalar = shapes_fit(lambda: sp.MatrixSymbol("M", 4, 4).as_explicit()
+                        * sp.MatrixSymbol("x", 4, 1).as_explicit() + sp.Matrix([[0]]))
     ev.say("[...] x is a 4-vector, V' a scalar: -x^T [...] x is meant (A.10 has it; B.9 prints it)")
     ev.check("[n x n] x is not a scalar", not scalar)
 

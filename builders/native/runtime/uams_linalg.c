@@ -16,6 +16,17 @@
 #define JACOBI_SWEEPS 60
 #define ROOT_ITERATIONS 500
 
+/* Swap rows a and b of the row-major matrix m of cols columns. */
+static void swap_rows(double *m, int cols, int a, int b)
+{
+    int j;
+    for (j = 0; j < cols; j++) {
+        double t = m[a * cols + j];
+        m[a * cols + j] = m[b * cols + j];
+        m[b * cols + j] = t;
+    }
+}
+
 int uams_solve(int n, double *m, double *y, int cols)
 {
     int i, j, k, pivot;
@@ -30,16 +41,8 @@ int uams_solve(int n, double *m, double *y, int cols)
             return 1;
         }
         if (pivot != k) {
-            for (j = 0; j < n; j++) {
-                double t = m[k * n + j];
-                m[k * n + j] = m[pivot * n + j];
-                m[pivot * n + j] = t;
-            }
-            for (j = 0; j < cols; j++) {
-                double t = y[k * cols + j];
-                y[k * cols + j] = y[pivot * cols + j];
-                y[pivot * cols + j] = t;
-            }
+            swap_rows(m, n, k, pivot);
+            swap_rows(y, cols, k, pivot);
         }
         for (i = k + 1; i < n; i++) {
             double f = m[i * n + k] / m[k * n + k];
@@ -286,11 +289,7 @@ static double log_abs_det(int n, const double *m)
         if (work[pivot * n + k] == 0.0) {
             return -INFINITY;
         }
-        for (j = 0; j < n; j++) {
-            double t = work[k * n + j];
-            work[k * n + j] = work[pivot * n + j];
-            work[pivot * n + j] = t;
-        }
+        swap_rows(work, n, k, pivot);
         for (i = k + 1; i < n; i++) {
             double f = work[i * n + k] / work[k * n + k];
             for (j = k; j < n; j++) {
