@@ -10,7 +10,8 @@ own wall times (``wall_time_s``, measured inside the run) printed for:
    environment, no task boundaries);
 3. one task per run on that cluster, the rows gathered when all are done (task boundaries,
    no row fetched while a run runs);
-4. ``cosim.sweep.run`` on that cluster (task boundaries, and each row fetched as it is done).
+4. ``cosim.sweep.run`` on that cluster (tasks of several runs, :mod:`cosim.sweep_batches`,
+   each task's rows fetched as it is done).
 
 Each round takes the four in that order; run it on a quiet machine and compare rounds.
 
@@ -38,9 +39,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from sweep_throughput import sweep_file  # noqa: E402
 
 
-def loop(specs: list[RunSpec]) -> list[float]:
-    """The runs' own wall times [s], one run after another."""
-    return [run_one(spec)["wall_time_s"] for spec in specs]
+def loop(specs: list[RunSpec], plugin: str) -> list[float]:
+    """The runs' own wall times [s], one run after another, with the files of ``plugin``."""
+    return [run_one(spec, plugin)["wall_time_s"] for spec in specs]
 
 
 def median_ms(seconds) -> float:
@@ -58,15 +59,15 @@ def main() -> None:
         here = FmuFiles(blobs)
         here.setup()
         try:
-            loop(specs[:2])  # warm-up
+            loop(specs[:2], here.name)  # warm-up
             for r in range(args.rounds):
-                plain = median_ms(loop(specs))
+                plain = median_ms(loop(specs, here.name))
                 with connect(workers=1) as client:
                     plugin = FmuFiles(blobs)
                     client.register_plugin(plugin, name=plugin.name)
-                    client.submit(loop, specs[:2], pure=False).result()  # warm-up
-                    one_task = median_ms(client.submit(loop, specs, pure=False).result())
-                    rows = client.gather(client.map(run_one, specs, pure=False))
+                    client.submit(loop, specs[:2], plugin.name, pure=False).result()  # warm-up
+                    one_task = median_ms(client.submit(loop, specs, plugin.name, pure=False).result())
+                    rows = client.gather(client.map(run_one, specs, plugin=plugin.name, pure=False))
                     tasks = median_ms(row["wall_time_s"] for row in rows)
                     client.unregister_worker_plugin(plugin.name)
                     table = sweep.run(path, out=Path(tmp) / f"round{r}", scheduler=client.scheduler.address,

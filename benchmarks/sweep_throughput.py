@@ -3,19 +3,24 @@
 The sweep: 64 runs (8 amplitudes x 8 gains) of the shipped ``rip_state_feedback`` closed loop
 (four Python FMUs, 1 ms base step) over ``--stop-time`` seconds, with three metrics. For each
 worker count a local cluster is started (its start-up time is printed, not counted), warmed up
-by a sweep of one run per worker (each worker imports numpy, FMPy and loads the FMUs once),
-then the 64-run sweep is timed into a fresh folder: FMU shipping, task submission, runs,
-metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
-scenarios one after another in this process (after one warm-up run), with the same metrics,
-and, as a sweep's worker does, with the FMUs extracted once (:mod:`cosim.fmu_cache`), so
-that the ratio measures what Dask adds and not the extraction the worker saves. The
-machine's own limit for two workers is measured too: two plain processes (no Dask), each
-running half of the runs after its warm-up, all starting together; the speed-up of the
-slower of the two over one plain loop. The four measurements are taken in ``--rounds``
+by a sweep of one run per worker (each worker imports numpy, FMPy and the FMUs' modules),
+then the 64-run sweep is timed into a fresh folder: FMU shipping and extraction (once per
+worker, as every sweep does), task submission, runs, metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
+scenarios one after another in this process (after one warm-up run, for the imports), with
+the same metrics, and, as each worker of a sweep does once per sweep, with the FMUs
+extracted once (:mod:`cosim.fmu_cache`) by its first run, inside the timed loop: so that the
+ratio measures what Dask adds and not the extraction the worker saves. The machine's own
+limit for two workers is measured too: two plain processes (no Dask), each running half of
+the runs after its warm-up and extracting once as the loop does, all starting together; the
+speed-up of the slower of the two over one plain loop. The four measurements are taken in ``--rounds``
 rounds, each round in another order, and the ratios are those of the medians, so that a
-change of the machine's load during the benchmark weighs on all sides alike. For the
+change of the machine's load during the benchmark weighs on all sides alike. Before each
+measurement a fixed pure-Python workload is timed (:func:`steadiness_ms`); its spread, printed
+before the ratios, tells whether the machine kept one speed (on these shared 2-core machines
+it has been seen to slow down by 45 % for a second or more). For the
 record, the plain loop extracting every FMU for every run (``master.run`` without a cache)
-is timed once at the start.
+and the plain loop with the FMUs extracted before the clock starts are timed once at the
+start.
 
 Run: ``python benchmarks/sweep_throughput.py [--stop-time 2] [--fmu-dir build/fmus]`` (build
 the FMUs first with ``cosim build``). The last two lines are the two ratios: the speed-up of
@@ -83,16 +88,23 @@ def on_cluster(workers: int, big: Path, warm: Path, folder: Path, fmu_dir: Path)
     return seconds
 
 
-def plain_loop(big: Path, fmu_dir: Path, extract_once: bool = True, share: tuple[int, int] = (0, 1),
+#: How the plain loop extracts its FMUs: once, inside the timed loop (as each worker of a sweep
+#: does once per sweep); once, before the clock starts; or for every run (no cache).
+EXTRACTION = {"timed": "FMUs extracted once, timed", "before": "FMUs extracted before the clock",
+              "every run": "FMUs extracted for every run"}
+
+
+def plain_loop(big: Path, fmu_dir: Path, extraction: str = "timed", share: tuple[int, int] = (0, 1),
                start: Barrier | None = None) -> float:
     """Seconds of the same runs with ``master.run`` one after another, metrics included,
-    the FMUs extracted once (as a worker does) or for every run; ``share`` (k, n): only the
-    runs k, k + n, ...; ``start``: wait there after the warm-up run."""
+    the FMUs extracted as ``extraction`` says (:data:`EXTRACTION`), after one warm-up run
+    (imports); ``share`` (k, n): only the runs k, k + n, ...; ``start``: wait there after
+    the warm-up run."""
     spec = load(big, fmu_dir)
     runs = [spec.base.with_overrides(parameters=values) for values in spec.runs][share[0]::share[1]]
-    with ExtractedFmus() as cache:
-        fmus = cache if extract_once else None
-        run(runs[0], fmus=fmus)  # warm-up
+    with ExtractedFmus() as warm, ExtractedFmus() as fresh:
+        fmus = {"timed": fresh, "before": warm, "every run": None}[extraction]
+        run(runs[0], fmus=warm if extraction != "every run" else None)  # warm-up
         if start is not None:
             start.wait()
         clock = time.perf_counter()
@@ -100,7 +112,7 @@ def plain_loop(big: Path, fmu_dir: Path, extract_once: bool = True, share: tuple
             data = run(s, fmus=fmus).data
             [m(data) for m in spec.metrics]
         seconds = time.perf_counter() - clock
-    how = "FMUs extracted once" if extract_once else "FMUs extracted for every run"
+    how = EXTRACTION[extraction]
     if share[1] > 1:
         how += f", share {share[0] + 1} of {share[1]}"
     print(f"plain loop ({how}): {len(runs)} runs in {seconds:.2f} s, {len(runs) / seconds:.2f} runs/s",
@@ -114,21 +126,32 @@ def plain_processes(big: Path, fmu_dir: Path, n: int) -> float:
     context = multiprocessing.get_context("spawn")
     with context.Manager() as manager, ProcessPoolExecutor(n, mp_context=context) as pool:
         start = manager.Barrier(n)
-        times = list(pool.map(plain_loop, [big] * n, [fmu_dir] * n, [True] * n,
+        times = list(pool.map(plain_loop, [big] * n, [fmu_dir] * n, ["timed"] * n,
                               [(k, n) for k in range(n)], [start] * n))
     return max(times)
+
+
+def steadiness_ms() -> float:
+    """Milliseconds of a fixed pure-Python workload in this process: taken before every
+    measurement, its spread over the benchmark shows how steady the machine's speed was."""
+    clock = time.perf_counter()
+    total = 0
+    for i in range(500_000):
+        total += i * i
+    return 1e3 * (time.perf_counter() - clock)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--stop-time", type=float, default=2.0, help="simulated time per run [s]")
-    parser.add_argument("--rounds", type=int, default=3, help="rounds of the four measurements")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of the four measurements")
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         folder = Path(tmp)
         big = sweep_file(folder, "big", args.stop_time, 8, 8)
-        plain_loop(big, args.fmu_dir, extract_once=False)
+        for extraction in ("every run", "before"):
+            plain_loop(big, args.fmu_dir, extraction)
         measures = {
             "plain": lambda r: plain_loop(big, args.fmu_dir),
             "1 worker": lambda r: on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1),
@@ -139,11 +162,15 @@ def main() -> None:
         }
         seconds: dict[str, list[float]] = {name: [] for name in measures}
         names = list(measures)
+        probes = []
         for r in range(args.rounds):  # each round in another order, so drift weighs on all alike
             for name in names[r % len(names):] + names[:r % len(names)]:
+                probes.append(steadiness_ms())
                 seconds[name].append(measures[name](r))
             print(f"round {r + 1}: " + ", ".join(f"{n} {seconds[n][-1]:.2f} s" for n in names), flush=True)
     median = {name: statistics.median(values) for name, values in seconds.items()}
+    print(f"steadiness: a fixed workload took {min(probes):.1f} to {max(probes):.1f} ms (median "
+          f"{statistics.median(probes):.1f}) before the {len(probes)} measurements")
     print(f"medians over {args.rounds} rounds: " + ", ".join(f"{n} {median[n]:.2f} s" for n in names))
     print(f"2 plain processes / 1, no Dask (this machine's limit): {median['plain'] / median['2 plain processes']:.2f}")
     print(f"2 workers / 1 worker: {median['1 worker'] / median['2 workers']:.2f}")

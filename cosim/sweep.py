@@ -2,10 +2,11 @@
 
 A sweep file (format: :mod:`cosim.sweep_file`) names a base scenario, the start values to vary
 (:mod:`cosim.sweep_design`), the metrics of each run (:mod:`cosim.metrics`) and the criterion
-of a good run. :func:`run` checks it all before any run starts, then submits one Dask task per
-run (:func:`cosim.sweep_worker.run_one`) to a local cluster or to a cluster by address
+of a good run. :func:`run` checks it all before any run starts, then submits Dask tasks of one
+or more runs (:func:`cosim.sweep_worker.run_batch`, sized by :mod:`cosim.sweep_batches`) to a
+local cluster or to a cluster by address
 (:mod:`cosim.sweep_cluster`; FMU files reach the workers as :mod:`cosim.sweep_worker` says),
-records each run's row in the sweep folder as its result arrives (:mod:`cosim.sweep_store`)
+records each run's row in the sweep folder as its task's result arrives (:mod:`cosim.sweep_store`)
 and returns the table of every run of the design.
 
 * Resume: a run is known by :func:`run_key`, the SHA-256 of its full scenario (every FMU by
@@ -13,9 +14,9 @@ and returns the table of every run of the design.
   metrics and criterion; a run whose key is recorded is not run again, unless it failed or hit
   its time limit and ``rerun_failed`` is set.
 * Lost workers: when a worker process dies, Dask's scheduler runs its task again on another
-  worker (up to ``distributed.scheduler.allowed-failures`` times, then the row says so); a
-  run is recorded once because its file is named by its key and the client writes it only
-  for the first result of that task.
+  worker (up to ``distributed.scheduler.allowed-failures`` times, then each row of its runs
+  says so); a run is recorded once because its file is named by its key and the client
+  writes it only for the first result of that task.
 * Determinism: the design comes from the sweep file and its seed only; every row is computed
   from its own run alone; the table is sorted by design index. The same sweep gives the same
   rows (wall time and worker aside) whatever the number of workers or the order runs finish.
@@ -35,7 +36,8 @@ from .errors import InputError, Interrupted
 from .results import scenario_dict
 from .sweep_file import Sweep, load
 from .sweep_store import SweepStore
-from .sweep_worker import FAILED, FINISHED, TIME_LIMIT, FmuFiles, RunSpec, run_one
+from .sweep_batches import IN_FLIGHT, Batches
+from .sweep_worker import FAILED, FINISHED, TIME_LIMIT, FmuFiles, RunSpec, run_batch
 
 #: The columns of the results table after the varied values and the metrics.
 STATUS_COLUMNS = ("ok", "status", "error", "wall_time_s", "worker")
@@ -105,9 +107,35 @@ class _Progress:
             self.bar.close()
 
 
+def task_key(chunk: list[RunSpec]) -> str:
+    """The Dask key of the task running ``chunk``: its first run's key and its length."""
+    return f"cosim-runs-{chunk[0].key}-{len(chunk)}"
+
+
+def _rows(chunk: list[RunSpec], result: Any) -> list[dict[str, Any]]:
+    """The rows of a task's runs; when the task itself failed (a failed task's result is
+    (type, exception, traceback), a cancelled one's the error), a failed row for each."""
+    if isinstance(result, list):
+        return result
+    err = result[1] if isinstance(result, tuple) else result
+    return [_lost(spec, err) for spec in chunk]
+
+
+def _unregister(client: Any, name: str) -> None:
+    """Remove the sweep's FMU plugin (its files and extractions) from every worker; when the
+    scheduler cannot be told (it is gone), say so on stderr: the files go when the workers end."""
+    try:
+        client.unregister_worker_plugin(name)
+    except (OSError, ValueError, RuntimeError) as err:
+        print(f"cosim sweep: the FMU files could not be removed from the workers ({type(err).__name__}: "
+              f"{err}); they go when the workers end", file=sys.stderr)
+
+
 def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict,
              workers: int | None, scheduler: str | None, show: bool) -> None:
-    """Run ``todo`` on the cluster, recording each row as it arrives."""
+    """Run ``todo`` on the cluster in tasks of one or more runs (:mod:`cosim.sweep_batches`),
+    :data:`~cosim.sweep_batches.IN_FLIGHT` tasks per worker thread submitted at a time, and
+    record each row as its task's result arrives."""
     from distributed import as_completed
 
     from .sweep_cluster import connect, dashboard
@@ -118,28 +146,37 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
             print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
         plugin = FmuFiles(blobs)
         client.register_plugin(plugin, name=plugin.name)
-        futures = {client.submit(run_one, spec, key=f"cosim-run-{spec.key}", pure=False): spec
-                   for spec in todo}
+        threads = max(1, sum(client.nthreads().values()))
+        batches = Batches(todo, threads)
+        # results come with the completions (no round trip to the client's loop per task)
+        completions = as_completed(loop=client.loop, with_results=True, raise_errors=False)
+        submitted: dict[Any, list[RunSpec]] = {}
+
+        def submit() -> None:
+            chunk = batches.take()
+            if chunk:
+                future = client.submit(run_batch, chunk, plugin.name, key=task_key(chunk), pure=False)
+                submitted[future] = chunk
+                completions.add(future)
+
         bar = _Progress(len(todo), show)
-        threads = sum(client.nthreads().values())
-        pending = len(futures)
+        pending = len(todo)
         try:
-            # results come with the completions (no round trip to the client's loop per run);
-            # a failed task comes as (type, exception, traceback), a cancelled one as the error
-            for future, result in as_completed(list(futures), loop=client.loop, with_results=True,
-                                               raise_errors=False):
-                spec = futures[future]
-                if not isinstance(result, dict):  # the task, not the run, failed: still one row
-                    result = _lost(spec, result[1] if isinstance(result, tuple) else result)
-                row = result
-                store.add(row)
-                recorded[row["key"]] = row
-                pending -= 1
-                bar.update(row, min(pending, threads))
+            for _ in range(IN_FLIGHT * threads):
+                submit()
+            for future, result in completions:
+                rows = _rows(submitted.pop(future), result)
+                batches.finished([row["wall_time_s"] for row in rows])
+                submit()
+                for row in rows:
+                    store.add(row)
+                    recorded[row["key"]] = row
+                    pending -= 1
+                    bar.update(row, min(pending, threads))
         finally:
             bar.close()
-            client.cancel(list(futures))
-        client.unregister_worker_plugin(plugin.name)
+            client.cancel(list(submitted))
+            _unregister(client, plugin.name)
 
 
 def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int | None = None,
@@ -188,8 +225,9 @@ def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int |
     specs, blobs = plan(sweep)
     with SweepStore(sweep.out) as store:
         recorded = store.recorded()
-        todo = [s for s in specs if s.key not in recorded
-                or (rerun_failed and recorded[s.key]["status"] not in FINISHED)]
+        # runs of equal scenarios (a value listed twice) share a key: each key is run once
+        todo = list({s.key: s for s in specs if s.key not in recorded
+                     or (rerun_failed and recorded[s.key]["status"] not in FINISHED)}.values())
         try:
             if todo:
                 _execute(todo, blobs, store, recorded, workers, scheduler, progress)

@@ -3,7 +3,8 @@
 Layout of a sweep folder ``out/``::
 
     out/runs/<key>.parquet     one row per finished run, written (to a temporary name, then
-                               renamed) as soon as the run's result reaches the client
+                               renamed) as soon as the result of the run's task (one or more
+                               runs, cosim.sweep_batches) reaches the client
     out/results.parquet        every run of the sweep's design, sorted by its design index;
                                rewritten when the sweep ends (also when it is interrupted)
     out/series/<key>.parquet   the run's time series, when the sweep keeps them

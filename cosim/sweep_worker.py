@@ -1,4 +1,4 @@
-"""What a Dask worker does for a sweep: receive the FMU files, run one scenario, measure it.
+"""What a Dask worker does for a sweep: receive the FMU files, run scenarios, measure them.
 
 FMU files reach the workers by a Dask worker plugin (:class:`FmuFiles`) that the client
 registers with the FMUs' bytes (the sweep's FMUs, read once on the client). Dask runs the
@@ -6,10 +6,13 @@ plugin's ``setup`` on every worker of the cluster, including workers that join o
 restarted later; it writes each FMU into a private temporary folder of that worker process
 (``$TMPDIR/uams-sweep-fmus-*``, mode 0700), one file per SHA-256, checked after writing, and
 removes the folder at teardown. The plugin also holds the worker's cache of extracted FMUs
-(:class:`cosim.fmu_cache.ExtractedFmus`): each FMU is extracted once per worker process, not
-once per run, and the extracted folders go at teardown too. A task carries the scenario with each instance's FMU given by
-its SHA-256 (:class:`RunSpec`); the worker swaps in its local copy. No worker reads the
-client's files or needs the project checkout: only the installed package.
+(:class:`cosim.fmu_cache.ExtractedFmus`): each FMU is extracted once per worker process and
+sweep, not once per run, and the extracted folders go at teardown too. Each plugin is the
+sweep's own (its name is a new random token), so sweeps sharing a cluster, even of the same
+FMUs at the same time, never replace or remove each other's files. A task carries the
+scenario with each instance's FMU given by its SHA-256 (:class:`RunSpec`) and the plugin's
+name; the worker swaps in the plugin's copy. No worker reads the client's files or needs the
+project checkout: only the installed package.
 
 Time limit: the run's wall-clock limit is the master's ``deadline``, checked between two
 steps, so the master ends the run (FMUs freed, extracted folders removed) and the worker is
@@ -24,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import secrets
 import shutil
 import tempfile
 import time
@@ -43,52 +47,63 @@ COMPLETED, STOPPED, FAILED, TIME_LIMIT = "completed", "stopped by FMU", "failed"
 #: Statuses of runs that a resumed sweep keeps unless told ``--rerun-failed``.
 FINISHED = (COMPLETED, STOPPED)
 
-_local_fmus: dict[str, Path] = {}
-#: This worker process's extracted FMUs, while an :class:`FmuFiles` plugin is set up.
-_extracted: dict[str, ExtractedFmus] = {}
+
+@dataclass
+class _Received:
+    """What one :class:`FmuFiles` plugin brought to this worker process: its folder, the path
+    of each FMU file by SHA-256, and the cache of their extractions."""
+
+    folder: Path
+    files: dict[str, Path]
+    extracted: ExtractedFmus
 
 
-def plugin_name(digests) -> str:
-    """The name of the :class:`FmuFiles` plugin carrying the FMU files of these SHA-256."""
-    joined = "".join(sorted(set(digests))).encode()
-    return f"uams-cosim-fmus-{hashlib.sha256(joined).hexdigest()[:16]}"
+#: This worker process's FMU files, by the name of the plugin that brought them.
+_received: dict[str, _Received] = {}
 
 
 class FmuFiles(WorkerPlugin):
     """Worker plugin carrying FMU files: ``blobs`` maps SHA-256 to (file name, bytes).
 
-    Its ``name`` is made of the files' SHA-256, so sweeps of other FMUs sharing a cluster
-    register plugins of their own and none removes another's files.
+    Its ``name`` is new for every plugin made (a random token), so that each sweep on a
+    shared cluster has its own files and extractions, also two sweeps of the same FMUs at
+    once: none replaces or removes another's.
     """
 
     def __init__(self, blobs: dict[str, tuple[str, bytes]]):
         self.blobs = blobs
-        self.folder: Path | None = None
-        self.name = plugin_name(blobs)
+        self.name = f"uams-cosim-fmus-{secrets.token_hex(8)}"
 
     def setup(self, worker: Any = None) -> None:
-        """Write every FMU into this worker's private folder, keyed by its SHA-256."""
-        self.folder = Path(tempfile.mkdtemp(prefix="uams-sweep-fmus-"))
-        for digest, (name, data) in self.blobs.items():
-            if hashlib.sha256(data).hexdigest() != digest:
-                raise RunError(f"FMU {name}: the bytes received by the worker do not have "
-                               f"SHA-256 {digest}")
-            target = self.folder / digest / name
-            target.parent.mkdir()
-            target.write_bytes(data)
-            _local_fmus[digest] = target
-        _extracted[self.name] = ExtractedFmus()
+        """Write every FMU into this worker's private folder, keyed by its SHA-256.
+
+        Raises
+        ------
+        RunError
+            The bytes of a file do not have the SHA-256 they were sent under.
+        """
+        folder = Path(tempfile.mkdtemp(prefix="uams-sweep-fmus-"))
+        files = {}
+        try:
+            for digest, (name, data) in self.blobs.items():
+                if hashlib.sha256(data).hexdigest() != digest:
+                    raise RunError(f"FMU {name}: the bytes received by the worker do not have "
+                                   f"SHA-256 {digest}")
+                target = folder / digest / name
+                target.parent.mkdir()
+                target.write_bytes(data)
+                files[digest] = target
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        _received[self.name] = _Received(folder, files, ExtractedFmus())
 
     def teardown(self, worker: Any = None) -> None:
-        """Remove the private folder and the extracted FMUs (and forget the copies)."""
-        cache = _extracted.pop(self.name, None)
-        if cache is not None:
-            cache.close()
-        for digest, path in list(_local_fmus.items()):
-            if self.folder is not None and self.folder in path.parents:
-                del _local_fmus[digest]
-        if self.folder is not None:
-            shutil.rmtree(self.folder, ignore_errors=True)
+        """Remove this plugin's folder and extracted FMUs."""
+        received = _received.pop(self.name, None)
+        if received is not None:
+            received.extracted.close()
+            shutil.rmtree(received.folder, ignore_errors=True)
 
 
 @dataclass(frozen=True)
@@ -108,16 +123,11 @@ class RunSpec:
     keep_series: bool
 
 
-def _localised(spec: RunSpec) -> Scenario:
-    """The scenario with every instance's FMU replaced by this worker's copy."""
-    instances = []
-    for inst in spec.scenario.instances:
-        digest = spec.fmu_sha256[inst.name]
-        local = _local_fmus.get(digest)
-        if local is None:  # a process that runs the task without the plugin: the client's file
-            local = inst.fmu
-        instances.append(replace(inst, fmu=local))
-    return replace(spec.scenario, instances=tuple(instances))
+def _localised(spec: RunSpec, files: dict[str, Path]) -> Scenario:
+    """The scenario with every instance's FMU replaced by its copy in ``files`` (by SHA-256);
+    an FMU not there (a process without the plugin, e.g. a plain loop) stays the client's file."""
+    return replace(spec.scenario, instances=tuple(
+        replace(inst, fmu=files.get(spec.fmu_sha256[inst.name], inst.fmu)) for inst in spec.scenario.instances))
 
 
 def _worker_name() -> str:
@@ -128,8 +138,9 @@ def _worker_name() -> str:
         return f"pid {os.getpid()}"
 
 
-def run_one(spec: RunSpec) -> dict[str, Any]:
-    """Run ``spec`` and return its row: ``index``, ``key``, the varied values, one value per
+def run_one(spec: RunSpec, plugin: str | None = None) -> dict[str, Any]:
+    """Run ``spec`` with the FMU files of the :class:`FmuFiles` plugin named ``plugin`` (the
+    client's files where this process has none) and return its row: ``index``, ``key``, the varied values, one value per
     metric, ``ok``, ``status`` (completed, stopped by FMU, failed, time limit), ``error``,
     ``wall_time_s`` [s], ``worker``; plus ``series`` (the record array) when asked.
 
@@ -146,8 +157,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     values = {m.name: math.nan for m in spec.metrics}
     status, error, series = FAILED, "", None
     try:
-        result = run(_localised(spec), deadline=clock + spec.time_limit,
-                     fmus=_extracted.get(plugin_name(spec.fmu_sha256.values())))
+        received = _received.get(plugin) if plugin is not None else None
+        result = run(_localised(spec, received.files if received else {}),
+                     deadline=clock + spec.time_limit, fmus=received.extracted if received else None)
         status = COMPLETED if result.metadata["status"] == "completed" else STOPPED
         error = result.metadata.get("reason", "")
         series = result.data
@@ -167,3 +179,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     if spec.keep_series and series is not None:
         row["series"] = series
     return row
+
+
+def run_batch(specs: list[RunSpec], plugin: str | None = None) -> list[dict[str, Any]]:
+    """The rows of ``specs`` (:func:`run_one` each, with the files of ``plugin``), run one
+    after another in one task (:mod:`cosim.sweep_batches` says why and how many)."""
+    return [run_one(spec, plugin) for spec in specs]

@@ -99,10 +99,10 @@ def test_a_worker_extracts_each_fmu_once_for_all_its_runs(fmu_dir, tmp_path, tem
     plugin = FmuFiles(blobs)
     plugin.setup()
     try:
-        assert run_one(specs[0])["status"] == "completed"
+        assert run_one(specs[0], plugin.name)["status"] == "completed"
         extracted = uams_folders(temp_dir)
         assert len(extracted) == 1 + len(blobs)  # the plugin's FMU files, one folder per FMU
-        assert [run_one(s)["status"] for s in specs[1:]] == ["completed"] * 2
+        assert [run_one(s, plugin.name)["status"] for s in specs[1:]] == ["completed"] * 2
         assert uams_folders(temp_dir) == extracted
     finally:
         plugin.teardown()

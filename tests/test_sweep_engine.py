@@ -77,12 +77,15 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
         np.testing.assert_allclose(series.column(name).to_numpy(), data[name], rtol=1e-12, atol=0)
 
 
-def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path) -> tuple[list[dict], dict[str, str]]:
-    """A 6-run sweep on a 2-worker cluster in which the worker running a run is SIGKILLed
-    0.2 s into it; the rows, and the address and key of the run killed."""
+def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path, runs: int = 6, stop_time: float = 3.0,
+                             min_batch: int = 1) -> tuple[list[dict], dict[str, str]]:
+    """A sweep of ``runs`` runs on a 2-worker cluster in which the worker running a task of
+    at least ``min_batch`` runs is SIGKILLed 0.1 s into it; the rows, and the worker's
+    address, the key of the task's first run and the task's number of runs."""
     from distributed import Client, LocalCluster
 
-    path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=3.0)
+    path = sweep_file(tmp_path, f'"reference.A" = {{ grid = {{ start = 0.2, stop = 1.2, num = {runs} }} }}',
+                      stop_time=stop_time)
     killed: dict[str, str] = {}
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster, set_as_default=False) as watcher:
@@ -91,12 +94,15 @@ def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path) -> tuple[list[dict],
             deadline = time.monotonic() + 120
             while time.monotonic() < deadline and not killed:
                 for address, keys in watcher.processing().items():
-                    running = [k for k in keys if str(k).startswith("cosim-run-")]
+                    # a task's key: cosim-runs-<its first run's key>-<its number of runs>
+                    running = [str(k).removeprefix("cosim-runs-").rsplit("-", 1) for k in keys
+                               if str(k).startswith("cosim-runs-")]
+                    running = [(key, n) for key, n in running if int(n) >= min_batch]
                     if running:
-                        time.sleep(0.2)  # well inside the run
+                        time.sleep(0.1)  # inside the task
                         pid = watcher.run(os.getpid, workers=[address])[address]
                         os.kill(pid, signal.SIGKILL)
-                        killed.update(address=address, key=str(running[0]).removeprefix("cosim-run-"))
+                        killed.update(address=address, key=running[0][0], runs=running[0][1])
                         return
                 time.sleep(0.05)
 
@@ -104,8 +110,8 @@ def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path) -> tuple[list[dict],
         killer.start()
         table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir)
         killer.join()
-    assert killed, "no run was seen running, so no worker was killed"
-    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 6
+    assert killed, "no task was seen running, so no worker was killed"
+    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == runs
     return table.to_pylist(), killed
 
 
@@ -116,6 +122,16 @@ def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
     assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
     again = next(r for r in rows if r["key"] == killed["key"])
     assert again["worker"] != killed["address"]  # run again on another (or the restarted) worker
+
+
+def test_a_worker_killed_in_a_task_of_several_runs_every_run_recorded_once(tmp_path, fmu_dir):
+    """Short runs go several to a task (cosim.sweep_batches); the worker running such a task
+    is killed and the task runs again elsewhere: each of its runs is one completed row."""
+    rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=40, stop_time=2.0, min_batch=2)
+    assert int(killed["runs"]) >= 2
+    assert [r["index"] for r in rows] == list(range(40))
+    assert len({r["key"] for r in rows}) == 40
+    assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
 
 
 def test_a_task_that_fails_itself_is_a_failed_row(tmp_path, fmu_dir):
@@ -132,6 +148,41 @@ def test_a_task_that_fails_itself_is_a_failed_row(tmp_path, fmu_dir):
     for r in lost:
         assert r["status"] == "failed" and not r["ok"] and math.isnan(r["track"])
         assert r["error"].startswith("the task failed: KilledWorker"), r["error"]
+
+
+def test_two_sweeps_of_the_same_fmus_at_once_on_one_cluster(tmp_path, fmu_dir):
+    """Each sweep ships its own copy of the FMU files: a second sweep of the same files that
+    starts and ends while the first runs leaves the first's copies on the workers. The first
+    sweep reads copies of the FMUs that are deleted on the client once it runs, as on a remote
+    cluster, whose workers cannot read the client's files."""
+    import shutil
+
+    from distributed import LocalCluster
+
+    copies = tmp_path / "fmus"
+    shutil.copytree(fmu_dir, copies)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    first = sweep_file(tmp_path / "a", '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 40 } }',
+                       stop_time=3.0)
+    second = sweep_file(tmp_path / "b", '"reference.A" = { values = [0.5] }', stop_time=0.5)
+    done: dict = {}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        runner = threading.Thread(target=lambda: done.update(table=sweep.run(
+            first, out=tmp_path / "first", scheduler=address, fmu_dir=copies)))
+        runner.start()
+        deadline = time.monotonic() + 120
+        while not list((tmp_path / "first" / "runs").glob("*.parquet")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        shutil.rmtree(copies)
+        other = sweep.run(second, out=tmp_path / "second", scheduler=address, fmu_dir=fmu_dir)
+        first_done = len(list((tmp_path / "first" / "runs").glob("*.parquet")))
+        runner.join()
+    assert first_done < 40, "the second sweep did not run while the first ran"
+    assert [r["status"] for r in other.to_pylist()] == ["completed"]
+    rows = done["table"].to_pylist()
+    assert [r["status"] for r in rows] == ["completed"] * 40, {r["error"] for r in rows}
 
 
 def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
