@@ -4,7 +4,7 @@ The plain loop (64 runs of the shipped ``rip_state_feedback`` closed loop, FMUs 
 once; as in ``sweep_throughput.py``) runs in this process three ways: with no cluster, beside
 an idle one-worker ``LocalCluster`` with Dask's defaults (dashboard on), and beside the
 cluster ``cosim sweep`` starts (:func:`cosim.sweep_cluster.connect`: its settings
-:data:`~cosim.sweep_cluster.QUIET_WORKERS`). Printed for each: the loop's wall time, the CPU
+:data:`~cosim.sweep_cluster.WORKER_SETTINGS`). Printed for each: the loop's wall time, the CPU
 time of this process's other threads (the scheduler, the nanny and the client run in them)
 and that of the worker process, over the loop's duration; the rounds alternate.
 

@@ -2,17 +2,19 @@
 
 The sweep: 64 runs (8 amplitudes x 8 gains) of the shipped ``rip_state_feedback`` closed loop
 (four Python FMUs, 1 ms base step) over ``--stop-time`` seconds, with three metrics. For each
-worker count a local cluster is started (its start-up time is printed, not counted), warmed up
-by a sweep of one run per worker (each worker imports numpy, FMPy and the FMUs' modules),
-then the 64-run sweep is timed into a fresh folder: FMU shipping and extraction (once per
+worker count a local cluster is started (its start-up time is printed, not counted) and warmed
+up by a sweep of one run per worker (each worker imports numpy, FMPy and the FMUs' modules);
+the 64-run sweep is timed into a fresh folder: FMU shipping and extraction (once per
 worker, as every sweep does), task submission, runs, metrics and the Parquet rows included. The plain loop is ``cosim.master.run`` of the same 64
 scenarios one after another in this process (after one warm-up run, for the imports), with
 the same metrics, and, as each worker of a sweep does once per sweep, with the FMUs
 extracted once (:mod:`cosim.fmu_cache`) by its first run, inside the timed loop: so that the
 ratio measures what Dask adds and not the extraction the worker saves. The machine's own
-limit for two workers is measured too: two plain processes (no Dask), each running half of
-the runs after its warm-up and extracting once as the loop does, all starting together; the
-speed-up of the slower of the two over one plain loop. The four measurements are taken in ``--rounds``
+limit for two workers is measured too: two plain processes (no Dask) of a process pool, each
+running half of the runs after its warm-up and extracting once as the loop does, all
+starting together; the speed-up of the slower of the two over one plain loop. Both clusters
+and the pool are started once and stay up for all rounds, so that the measurements of a
+round follow each other within seconds. The four measurements are taken in ``--rounds``
 rounds, each round in another order, and the ratios are those of the medians, so that a
 change of the machine's load during the benchmark weighs on all sides alike. Before each
 measurement a fixed pure-Python workload is timed (:func:`steadiness_ms`); its spread, printed
@@ -39,6 +41,7 @@ import statistics  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+from contextlib import ExitStack  # noqa: E402
 from pathlib import Path  # noqa: E402
 from threading import Barrier  # noqa: E402
 
@@ -69,16 +72,12 @@ def sweep_file(folder: Path, name: str, stop_time: float, n: int, m: int) -> Pat
     return path
 
 
-def on_cluster(workers: int, big: Path, warm: Path, folder: Path, fmu_dir: Path) -> float:
-    """Seconds of the 64-run sweep on a warmed-up local cluster of ``workers`` processes."""
+def on_cluster(address: str, workers: int, big: Path, out: Path, fmu_dir: Path) -> float:
+    """Seconds of the 64-run sweep into the folder ``out`` on the running, warmed-up local
+    cluster of ``workers`` processes at ``address``."""
     clock = time.perf_counter()
-    with connect(workers=workers) as client:
-        address = client.scheduler.address
-        print(f"{workers} worker(s): cluster up in {time.perf_counter() - clock:.2f} s", flush=True)
-        sweep.run(warm, out=folder / f"warm{workers}", scheduler=address, fmu_dir=fmu_dir)
-        clock = time.perf_counter()
-        table = sweep.run(big, out=folder / f"big{workers}", scheduler=address, fmu_dir=fmu_dir)
-        seconds = time.perf_counter() - clock
+    table = sweep.run(big, out=out, scheduler=address, fmu_dir=fmu_dir)
+    seconds = time.perf_counter() - clock
     failed = [r for r in table.to_pylist() if r["status"] != "completed"]
     if failed:
         raise SystemExit(f"{len(failed)} runs failed, e.g. {failed[0]['error']}")
@@ -120,15 +119,12 @@ def plain_loop(big: Path, fmu_dir: Path, extraction: str = "timed", share: tuple
     return seconds
 
 
-def plain_processes(big: Path, fmu_dir: Path, n: int) -> float:
-    """Seconds until the last of ``n`` plain processes (no Dask) has run its share of the runs,
-    all starting together after their warm-up: the machine's own limit for n workers."""
-    context = multiprocessing.get_context("spawn")
-    with context.Manager() as manager, ProcessPoolExecutor(n, mp_context=context) as pool:
-        start = manager.Barrier(n)
-        times = list(pool.map(plain_loop, [big] * n, [fmu_dir] * n, ["timed"] * n,
-                              [(k, n) for k in range(n)], [start] * n))
-    return max(times)
+def plain_processes(pool: ProcessPoolExecutor, start: Barrier, big: Path, fmu_dir: Path, n: int) -> float:
+    """Seconds until the last of the ``n`` plain processes of ``pool`` (no Dask) has run its
+    share of the runs, all starting together at ``start`` after their warm-up: the machine's
+    own limit for n workers."""
+    return max(pool.map(plain_loop, [big] * n, [fmu_dir] * n, ["timed"] * n,
+                        [(k, n) for k in range(n)], [start] * n))
 
 
 def steadiness_ms() -> float:
@@ -147,18 +143,29 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5, help="rounds of the four measurements")
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
+    context = multiprocessing.get_context("spawn")
+    with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp, ExitStack() as up:
         folder = Path(tmp)
         big = sweep_file(folder, "big", args.stop_time, 8, 8)
         for extraction in ("every run", "before"):
             plain_loop(big, args.fmu_dir, extraction)
+        # everything measured stays up for all rounds, so that the four measurements of a round
+        # follow each other closely; the idle ones cost the measured one a little CPU alike
+        clusters = {}
+        for n in (1, 2):
+            clock = time.perf_counter()
+            address = up.enter_context(connect(workers=n)).scheduler.address
+            sweep.run(sweep_file(folder, f"warm{n}", args.stop_time, 1, n), out=folder / f"warm{n}",
+                      scheduler=address, fmu_dir=args.fmu_dir)  # imports in every worker
+            clusters[n] = address
+            print(f"{n} worker(s): cluster up and warmed up in {time.perf_counter() - clock:.2f} s", flush=True)
+        start = up.enter_context(context.Manager()).Barrier(2)
+        pool = up.enter_context(ProcessPoolExecutor(2, mp_context=context))
         measures = {
             "plain": lambda r: plain_loop(big, args.fmu_dir),
-            "1 worker": lambda r: on_cluster(1, big, sweep_file(folder, "warm1", args.stop_time, 1, 1),
-                                             folder / f"round{r}", args.fmu_dir),
-            "2 workers": lambda r: on_cluster(2, big, sweep_file(folder, "warm2", args.stop_time, 1, 2),
-                                              folder / f"round{r}", args.fmu_dir),
-            "2 plain processes": lambda r: plain_processes(big, args.fmu_dir, 2),
+            "1 worker": lambda r: on_cluster(clusters[1], 1, big, folder / f"round{r}-1", args.fmu_dir),
+            "2 workers": lambda r: on_cluster(clusters[2], 2, big, folder / f"round{r}-2", args.fmu_dir),
+            "2 plain processes": lambda r: plain_processes(pool, start, big, args.fmu_dir, 2),
         }
         seconds: dict[str, list[float]] = {name: [] for name in measures}
         names = list(measures)

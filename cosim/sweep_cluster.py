@@ -2,9 +2,10 @@
 
 By default a ``distributed.LocalCluster`` of ``N`` worker processes (default: the machine's
 cores), one thread each, started with single-threaded BLAS (the variables of
-:mod:`cosim.blas_threads` set to 1) and without Dask's statistical profiler
-(:data:`QUIET_WORKERS`; a cluster given by address should set
-``distributed.worker.profile.enabled: false`` likewise). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
+:mod:`cosim.blas_threads` set to 1), with glibc's own memory trimming and without Dask's
+statistical profiler (:data:`WORKER_SETTINGS`; a cluster given by address should set
+``distributed.worker.profile.enabled: false`` and
+``distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_: null`` likewise). With ``scheduler = "tcp://HOST:PORT"`` the sweep uses that
 cluster's scheduler and its workers as they are (Dask's nanny sets the same variables to 1 by
 default). The dashboard's address is returned when one is up (bokeh, a dependency, serves it).
 """
@@ -27,13 +28,19 @@ from .errors import InputError
 #: health tick, the system monitor and the memory monitors (worker and nanny) less often
 #: (each wake takes the interpreter lock from the running simulation, or a core from the
 #: other worker); no work stealing (with one thread per worker the scheduler already hands
-#: a task only to a worker with a free thread). What an idle cluster costs with these and with
-#: Dask's defaults: ``benchmarks/cluster_idle_cpu.py`` (reports/benchmarks.md).
-QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
-                 "distributed.admin.tick.interval": "1s",
-                 "distributed.admin.system-monitor.interval": "5s",
-                 "distributed.worker.memory.monitor-interval": "1s",
-                 "distributed.scheduler.work-stealing": False}
+#: a task only to a worker with a free thread); and no ``MALLOC_TRIM_THRESHOLD_`` in the
+#: workers' environment. Dask sets it to 64 KiB by default so that a worker holding much data
+#: gives freed memory back to the system at once; a sweep's worker holds little, and unset,
+#: glibc adapts its threshold itself. Dask's nanny would also leave the variable in this
+#: process's environment, for every process started from it later. (Speed both ways:
+#: ``benchmarks/malloc_trim.py``, reports/benchmarks.md.) What an idle cluster costs with
+#: these and with Dask's defaults: ``benchmarks/cluster_idle_cpu.py`` (reports/benchmarks.md).
+WORKER_SETTINGS = {"distributed.worker.profile.enabled": False,
+                   "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                   "distributed.admin.tick.interval": "1s",
+                   "distributed.admin.system-monitor.interval": "5s",
+                   "distributed.worker.memory.monitor-interval": "1s",
+                   "distributed.scheduler.work-stealing": False}
 #: How long the client tries to reach a scheduler given by address [s].
 CONNECT_TIMEOUT = 10.0
 
@@ -74,7 +81,7 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Iterato
     n = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers {workers!r}: expected a whole number >= 1")
-    with dask.config.set(QUIET_WORKERS), LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+    with dask.config.set(WORKER_SETTINGS), LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                       dashboard_address=":0", silence_logs=logging.ERROR,
                       env={name: "1" for name in VARIABLES}) as cluster, \
             Client(cluster, set_as_default=False) as client:

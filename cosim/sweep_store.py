@@ -32,9 +32,15 @@ from .errors import InputError
 RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
 
 
-def _write(table: pa.Table, path: Path) -> None:
+def _write(table: pa.Table, path: Path, small: bool = False) -> None:
+    """Write ``table`` to ``path`` through a temporary name; ``small``: a file of one row,
+    written without compression, dictionaries or statistics (none helps one row, and the
+    client writes one such file per run while the workers run)."""
     partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    pq.write_table(table, partial)
+    if small:
+        pq.write_table(table, partial, compression="none", use_dictionary=False, write_statistics=False)
+    else:
+        pq.write_table(table, partial)
     partial.replace(path)
 
 
@@ -89,7 +95,7 @@ class SweepStore:
             (self.folder / SERIES).mkdir(exist_ok=True)
             _write(pa.table({name: np.asarray(series[name]) for name in series.dtype.names}),
                    self.folder / SERIES / f"{row['key']}.parquet")
-        _write(pa.Table.from_pylist([row]), self.folder / RUNS / f"{row['key']}.parquet")
+        _write(pa.Table.from_pylist([row]), self.folder / RUNS / f"{row['key']}.parquet", small=True)
 
     def write_table(self, rows: list[dict[str, Any]], columns: list[str]) -> pa.Table:
         """Write ``results.parquet`` from ``rows`` (already in design order); return it."""

@@ -185,6 +185,26 @@ def test_two_sweeps_of_the_same_fmus_at_once_on_one_cluster(tmp_path, fmu_dir):
     assert [r["status"] for r in rows] == ["completed"] * 40, {r["error"] for r in rows}
 
 
+def _worker_settings() -> tuple[dict, bool]:
+    import dask
+    return ({v: os.environ.get(v) for v in ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS")},
+            dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_the_local_cluster_workers_settings():
+    """One thread each, single-threaded BLAS, Dask's profiler off, and Dask's 64 KiB
+    MALLOC_TRIM_THRESHOLD_ not set: neither in the workers nor in this process's environment
+    (where Dask's nanny would leave it for every process started later)."""
+    from cosim.sweep_cluster import connect
+
+    before = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    with connect(workers=1) as client:
+        assert list(client.nthreads().values()) == [1]
+        (seen,) = client.run(_worker_settings).values()
+    assert seen == ({"MALLOC_TRIM_THRESHOLD_": before, "OPENBLAS_NUM_THREADS": "1"}, False)
+    assert os.environ.get("MALLOC_TRIM_THRESHOLD_") == before
+
+
 def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
     path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=2.0)
     out = tmp_path / "out"
