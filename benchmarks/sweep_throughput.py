@@ -18,8 +18,8 @@ round follow each other within seconds. The four measurements are taken in ``--r
 rounds, each round in another order, and the ratios are those of the medians, so that a
 change of the machine's load during the benchmark weighs on all sides alike. Before each
 measurement a fixed pure-Python workload is timed (:func:`steadiness_ms`); its spread, printed
-before the ratios, tells whether the machine kept one speed (on these shared 2-core machines
-it has been seen to slow down by 45 % for a second or more). For the
+before the ratios, tells whether the machine kept one speed (on these shared machines it
+does not always: reports/benchmarks.md). For the
 record, the plain loop extracting every FMU for every run (``master.run`` without a cache)
 and the plain loop with the FMUs extracted before the clock starts are timed once at the
 start.

@@ -107,18 +107,17 @@ class _Progress:
             self.bar.close()
 
 
-def task_key(chunk: list[RunSpec]) -> str:
-    """The Dask key of the task running ``chunk``: its first run's key and its length."""
-    return f"cosim-runs-{chunk[0].key}-{len(chunk)}"
+def task_key(chunk: list[RunSpec], sweep_token: str) -> str:
+    """The Dask key of the task running ``chunk`` in the sweep whose FMU plugin is named
+    ``...-<sweep_token>``: ``cosim-runs-<first run's key>-<number of runs>-<sweep_token>``
+    (the token keeps two sweeps of the same runs on one cluster from sharing a task)."""
+    return f"cosim-runs-{chunk[0].key}-{len(chunk)}-{sweep_token}"
 
 
-def _rows(chunk: list[RunSpec], result: Any) -> list[dict[str, Any]]:
-    """The rows of a task's runs; when the task itself failed (a failed task's result is
-    (type, exception, traceback), a cancelled one's the error), a failed row for each."""
-    if isinstance(result, list):
-        return result
-    err = result[1] if isinstance(result, tuple) else result
-    return [_lost(spec, err) for spec in chunk]
+def _task_error(result: Any) -> BaseException:
+    """The error of a task that failed itself: a failed task's result is (type, exception,
+    traceback), a cancelled one's the error."""
+    return result[1] if isinstance(result, tuple) else result
 
 
 def _unregister(client: Any, name: str) -> None:
@@ -135,7 +134,9 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
              workers: int | None, scheduler: str | None, show: bool) -> None:
     """Run ``todo`` on the cluster in tasks of one or more runs (:mod:`cosim.sweep_batches`),
     :data:`~cosim.sweep_batches.IN_FLIGHT` tasks per worker thread submitted at a time, and
-    record each row as its task's result arrives."""
+    record each row as its task's result arrives. A task of several runs that fails itself
+    (its worker died more often than Dask allows) is split into one-run tasks; a one-run task
+    that fails itself is a failed row (:func:`_lost`)."""
     from distributed import as_completed
 
     from .sweep_cluster import connect, dashboard
@@ -145,34 +146,46 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
         if link and show:
             print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
         plugin = FmuFiles(blobs)
-        client.register_plugin(plugin, name=plugin.name)
-        threads = max(1, sum(client.nthreads().values()))
-        batches = Batches(todo, threads)
+        token = plugin.name.rsplit("-", 1)[1]
+        batches = Batches(todo, 1)
         # results come with the completions (no round trip to the client's loop per task)
         completions = as_completed(loop=client.loop, with_results=True, raise_errors=False)
         submitted: dict[Any, list[RunSpec]] = {}
 
-        def submit() -> None:
-            chunk = batches.take()
-            if chunk:
-                future = client.submit(run_batch, chunk, plugin.name, key=task_key(chunk), pure=False)
-                submitted[future] = chunk
-                completions.add(future)
+        def submit(chunk: list[RunSpec]) -> None:
+            future = client.submit(run_batch, chunk, plugin.name, key=task_key(chunk, token), pure=False)
+            submitted[future] = chunk
+            completions.add(future)
+
+        def top_up() -> None:
+            """Submit tasks until IN_FLIGHT per worker thread are in flight (threads re-read:
+            workers may join or leave a cluster given by address)."""
+            batches.threads = max(1, sum(client.nthreads().values()))
+            while batches.remaining and len(submitted) < IN_FLIGHT * batches.threads:
+                submit(batches.take())
 
         bar = _Progress(len(todo), show)
         pending = len(todo)
         try:
-            for _ in range(IN_FLIGHT * threads):
-                submit()
+            client.register_plugin(plugin, name=plugin.name)
+            top_up()
             for future, result in completions:
-                rows = _rows(submitted.pop(future), result)
+                chunk = submitted.pop(future)
+                if isinstance(result, list):
+                    rows = result
+                elif len(chunk) > 1:  # the task failed itself (its worker died too often):
+                    for spec in chunk:  # its runs again, one to a task, so only the culprit fails
+                        submit([spec])
+                    rows = []
+                else:
+                    rows = [_lost(chunk[0], _task_error(result))]
                 batches.finished([row["wall_time_s"] for row in rows])
-                submit()
+                top_up()
                 for row in rows:
                     store.add(row)
                     recorded[row["key"]] = row
                     pending -= 1
-                    bar.update(row, min(pending, threads))
+                    bar.update(row, min(pending, batches.threads))
         finally:
             bar.close()
             client.cancel(list(submitted))
@@ -225,9 +238,12 @@ def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int |
     specs, blobs = plan(sweep)
     with SweepStore(sweep.out) as store:
         recorded = store.recorded()
-        # runs of equal scenarios (a value listed twice) share a key: each key is run once
-        todo = list({s.key: s for s in specs if s.key not in recorded
-                     or (rerun_failed and recorded[s.key]["status"] not in FINISHED)}.values())
+        todo, keys = [], set()
+        for s in specs:  # runs of equal scenarios (a value listed twice) share a key: run once
+            if s.key not in keys and (s.key not in recorded
+                                      or (rerun_failed and recorded[s.key]["status"] not in FINISHED)):
+                todo.append(s)
+                keys.add(s.key)
         try:
             if todo:
                 _execute(todo, blobs, store, recorded, workers, scheduler, progress)

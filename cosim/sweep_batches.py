@@ -20,7 +20,7 @@ changes no row: each row is computed from its own run alone (:func:`cosim.sweep_
 from __future__ import annotations
 
 import math
-from typing import Sequence, TypeVar
+from typing import Generic, Sequence, TypeVar
 
 #: The wall time a task of several runs aims at [s]: long beside Dask's own time per task,
 #: short enough for rows (and the progress bar) to arrive often and for a lost worker to
@@ -42,24 +42,33 @@ def batch_size(remaining: int, threads: int, mean_run_s: float | None) -> int:
     threads : int
         Worker threads of the cluster (values below 1 count as 1).
     mean_run_s : float or None
-        Mean wall time of the runs finished so far [s]; None (or not finite and positive)
+        Mean wall time of the runs finished so far [s]; None (or not finite, or negative)
         before any.
 
     Returns
     -------
     int
-        ``min(floor(TASK_SECONDS / mean_run_s), ceil(remaining / (IN_FLIGHT * threads)))``,
-        at least 1 and at most ``remaining``; 1 while ``mean_run_s`` is unknown.
+        ``min(floor(TASK_SECONDS / mean_run_s), ceil(remaining / (IN_FLIGHT * threads)))``
+        (the first term left out for a mean of 0), at least 1 and at most ``remaining``; 1
+        while ``mean_run_s`` is unknown.
+
+    Raises
+    ------
+    ValueError
+        ``remaining`` < 1.
     """
-    if mean_run_s is None or not math.isfinite(mean_run_s) or mean_run_s <= 0:
+    if remaining < 1:
+        raise ValueError(f"batch_size: remaining = {remaining}, expected at least 1 run")
+    if mean_run_s is None or not math.isfinite(mean_run_s) or mean_run_s < 0:
         return 1
-    by_time = math.floor(TASK_SECONDS / mean_run_s)
     by_share = math.ceil(remaining / (IN_FLIGHT * max(1, threads)))
+    by_time = math.floor(TASK_SECONDS / mean_run_s) if mean_run_s > 0 else by_share
     return max(1, min(by_time, by_share, remaining))
 
 
-class Batches:
-    """The runs of a sweep still to give to tasks, handed out by :func:`batch_size`."""
+class Batches(Generic[T]):
+    """The runs of a sweep still to give to tasks, handed out by :func:`batch_size`;
+    :attr:`threads` may be changed as workers join or leave."""
 
     def __init__(self, runs: Sequence[T], threads: int):
         self._runs = list(runs)

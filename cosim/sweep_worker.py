@@ -125,9 +125,11 @@ class RunSpec:
 
 def _localised(spec: RunSpec, files: dict[str, Path]) -> Scenario:
     """The scenario with every instance's FMU replaced by its copy in ``files`` (by SHA-256);
-    an FMU not there (a process without the plugin, e.g. a plain loop) stays the client's file."""
+    with no files (a run without a plugin, in the client's process) the scenario as it is."""
+    if not files:
+        return spec.scenario
     return replace(spec.scenario, instances=tuple(
-        replace(inst, fmu=files.get(spec.fmu_sha256[inst.name], inst.fmu)) for inst in spec.scenario.instances))
+        replace(inst, fmu=files[spec.fmu_sha256[inst.name]]) for inst in spec.scenario.instances))
 
 
 def _worker_name() -> str:
@@ -139,14 +141,16 @@ def _worker_name() -> str:
 
 
 def run_one(spec: RunSpec, plugin: str | None = None) -> dict[str, Any]:
-    """Run ``spec`` with the FMU files of the :class:`FmuFiles` plugin named ``plugin`` (the
-    client's files where this process has none) and return its row: ``index``, ``key``, the varied values, one value per
-    metric, ``ok``, ``status`` (completed, stopped by FMU, failed, time limit), ``error``,
-    ``wall_time_s`` [s], ``worker``; plus ``series`` (the record array) when asked.
+    """Run ``spec`` with the FMU files of the :class:`FmuFiles` plugin named ``plugin`` (None:
+    the scenario's own files, for a run in the client's process) and return its row:
+    ``index``, ``key``, the varied values, one value per metric, ``ok``, ``status``
+    (completed, stopped by FMU, failed, time limit), ``error``, ``wall_time_s`` [s],
+    ``worker``; plus ``series`` (the record array) when asked.
 
     Every failure of the run is a row, not an exception: an FMU error or a non-finite value
-    (``failed``, with the master's message), the wall-clock limit (``time limit``), or a
-    non-finite metric (``ok`` false, the metric named in ``error``). ``ok`` is true only for
+    (``failed``, with the master's message), the plugin ``plugin`` not set up in this
+    process (``failed``), the wall-clock limit (``time limit``), or a non-finite metric
+    (``ok`` false, the metric named in ``error``). ``ok`` is true only for
     a completed run whose metrics are all finite and within the criterion.
     """
     from .master import run
@@ -158,6 +162,9 @@ def run_one(spec: RunSpec, plugin: str | None = None) -> dict[str, Any]:
     status, error, series = FAILED, "", None
     try:
         received = _received.get(plugin) if plugin is not None else None
+        if plugin is not None and received is None:
+            raise RunError(f"the sweep's FMU files (worker plugin {plugin}) are not on worker "
+                           f"{_worker_name()}: its setup failed or it was removed")
         result = run(_localised(spec, received.files if received else {}),
                      deadline=clock + spec.time_limit, fmus=received.extracted if received else None)
         status = COMPLETED if result.metadata["status"] == "completed" else STOPPED

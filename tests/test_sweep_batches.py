@@ -13,6 +13,7 @@ from cosim.sweep_batches import Batches, batch_size
 
 @pytest.fixture(autouse=True)
 def half_second_tasks(monkeypatch):
+    """The values the sizes below were worked out with, whatever the module's defaults."""
     monkeypatch.setattr(sweep_batches, "TASK_SECONDS", 0.5)
     monkeypatch.setattr(sweep_batches, "IN_FLIGHT", 2)
 
@@ -20,7 +21,16 @@ def half_second_tasks(monkeypatch):
 def test_one_run_while_the_run_time_is_unknown():
     assert batch_size(64, 2, None) == 1
     assert batch_size(64, 2, math.nan) == 1
-    assert batch_size(64, 2, 0.0) == 1
+    assert batch_size(64, 2, -1.0) == 1
+
+
+def test_runs_of_no_measurable_time_go_by_share():
+    assert batch_size(64, 2, 0.0) == 16  # ceil(64 / 4)
+
+
+def test_no_run_left_is_refused():
+    with pytest.raises(ValueError, match="remaining = 0"):
+        batch_size(0, 2, 0.1)
 
 
 def test_a_task_lasts_about_half_a_second():

@@ -38,10 +38,15 @@ def sweep_file(tmp_path: Path, factors: str, top: str = "", stop_time: float = 1
     return path
 
 
+def comparable_row(row: dict, *leave_out: str) -> dict:
+    """A row without wall time, worker and ``leave_out``, NaN written as a string."""
+    return {k: ("nan" if isinstance(v, float) and math.isnan(v) else v)
+            for k, v in row.items() if k not in ("wall_time_s", "worker", *leave_out)}
+
+
 def comparable(table) -> list[dict]:
     """Rows without wall time and worker, NaN written as a string so rows compare equal."""
-    return [{k: ("nan" if isinstance(v, float) and math.isnan(v) else v)
-             for k, v in row.items() if k not in ("wall_time_s", "worker")} for row in table.to_pylist()]
+    return [comparable_row(row) for row in table.to_pylist()]
 
 
 def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
@@ -94,8 +99,8 @@ def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path, runs: int = 6, stop_
             deadline = time.monotonic() + 120
             while time.monotonic() < deadline and not killed:
                 for address, keys in watcher.processing().items():
-                    # a task's key: cosim-runs-<its first run's key>-<its number of runs>
-                    running = [str(k).removeprefix("cosim-runs-").rsplit("-", 1) for k in keys
+                    # a task's key: cosim-runs-<its first run's key>-<its number of runs>-<sweep token>
+                    running = [str(k).removeprefix("cosim-runs-").split("-")[:2] for k in keys
                                if str(k).startswith("cosim-runs-")]
                     running = [(key, n) for key, n in running if int(n) >= min_batch]
                     if running:
@@ -128,10 +133,34 @@ def test_a_worker_killed_in_a_task_of_several_runs_every_run_recorded_once(tmp_p
     """Short runs go several to a task (cosim.sweep_batches); the worker running such a task
     is killed and the task runs again elsewhere: each of its runs is one completed row."""
     rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=40, stop_time=2.0, min_batch=2)
-    assert int(killed["runs"]) >= 2
     assert [r["index"] for r in rows] == list(range(40))
     assert len({r["key"] for r in rows}) == 40
     assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
+    again = next(r for r in rows if r["key"] == killed["key"])
+    assert again["worker"] != killed["address"]
+
+
+def test_a_failed_task_of_several_runs_is_split_and_only_a_lone_failure_is_a_failed_row(tmp_path, fmu_dir):
+    """With no retry allowed, a task of several runs whose worker is killed fails as a task;
+    its runs are then given again one to a task, so they all complete (no run of theirs
+    killed its worker)."""
+    import dask
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=40, stop_time=2.0, min_batch=2)
+    assert [r["index"] for r in rows] == list(range(40))
+    assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
+    again = next(r for r in rows if r["key"] == killed["key"])
+    assert again["worker"] != killed["address"]
+
+
+def test_a_value_listed_twice_is_run_once_and_gives_two_rows(tmp_path, fmu_dir):
+    path = sweep_file(tmp_path, '"reference.A" = { values = [0.5, 0.8, 0.5] }', stop_time=0.2)
+    rows = sweep.run(path, out=tmp_path / "out", workers=1, fmu_dir=fmu_dir).to_pylist()
+    assert [r["index"] for r in rows] == [0, 1, 2]
+    assert rows[0]["key"] == rows[2]["key"] != rows[1]["key"]
+    assert comparable_row(rows[0], "index") == comparable_row(rows[2], "index")
+    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 2
 
 
 def test_a_task_that_fails_itself_is_a_failed_row(tmp_path, fmu_dir):
@@ -191,18 +220,19 @@ def _worker_settings() -> tuple[dict, bool]:
             dask.config.get("distributed.worker.profile.enabled"))
 
 
-def test_the_local_cluster_workers_settings():
+def test_the_local_cluster_workers_settings(monkeypatch):
     """One thread each, single-threaded BLAS, Dask's profiler off, and Dask's 64 KiB
-    MALLOC_TRIM_THRESHOLD_ not set: neither in the workers nor in this process's environment
-    (where Dask's nanny would leave it for every process started later)."""
+    MALLOC_TRIM_THRESHOLD_ not set by the cluster: neither in the workers nor in this
+    process's environment (where Dask's nanny would leave it for every process started
+    later; a default LocalCluster of another test may have left it, hence delenv)."""
     from cosim.sweep_cluster import connect
 
-    before = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
     with connect(workers=1) as client:
         assert list(client.nthreads().values()) == [1]
         (seen,) = client.run(_worker_settings).values()
-    assert seen == ({"MALLOC_TRIM_THRESHOLD_": before, "OPENBLAS_NUM_THREADS": "1"}, False)
-    assert os.environ.get("MALLOC_TRIM_THRESHOLD_") == before
+    assert seen == ({"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"}, False)
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
 
 
 def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
@@ -255,6 +285,20 @@ def test_a_run_leaves_the_import_path_as_it_was(tmp_path, fmu_dir):
     row = run_one(spec)
     assert row["status"] == "completed", row["error"]
     assert sys.path == before
+
+
+def test_a_run_whose_fmu_files_are_missing_is_a_failed_row_not_the_client_files(tmp_path, fmu_dir):
+    """A run names the plugin that carries its sweep's FMU files; in a process where that
+    plugin is not set up it fails, saying so, rather than reading the scenario's own paths
+    (which on a remote worker are the client's)."""
+    from cosim.sweep_file import load
+    from cosim.sweep_worker import run_one
+
+    spec = sweep.plan(load(sweep_file(tmp_path, '"reference.A" = { values = [0.5] }', stop_time=0.1), fmu_dir))[0][0]
+    row = run_one(spec, "uams-cosim-fmus-0123456789abcdef")
+    assert row["status"] == "failed" and not row["ok"] and math.isnan(row["track"])
+    assert "worker plugin uams-cosim-fmus-0123456789abcdef" in row["error"], row["error"]
+    assert "not on worker" in row["error"]
 
 
 def test_the_dashboard_is_served_and_its_address_printed(tmp_path, fmu_dir):
