@@ -1,7 +1,7 @@
 """What an idle Dask local cluster costs the machine: CPU used beside a plain simulation loop.
 
 The plain loop (64 runs of the shipped ``rip_state_feedback`` closed loop, FMUs extracted
-once; as in ``sweep_throughput.py``) runs in this process three ways: with no cluster, beside
+before its clock starts; ``sweep_throughput.py``'s loop) runs in this process three ways: with no cluster, beside
 an idle one-worker ``LocalCluster`` with Dask's defaults (dashboard on), and beside the
 cluster ``cosim sweep`` starts (:func:`cosim.sweep_cluster.connect`: its settings
 :data:`~cosim.sweep_cluster.WORKER_SETTINGS`). Printed for each: the loop's wall time, the CPU
@@ -32,7 +32,7 @@ from cosim.locations import default_fmu_dir  # noqa: E402
 from cosim.sweep_cluster import connect  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sweep_throughput import plain_loop, sweep_file  # noqa: E402
+from sweep_throughput import benchmark_sweep, plain_loop  # noqa: E402
 
 
 def cpu_seconds(process: psutil.Process) -> float:
@@ -47,7 +47,7 @@ def beside(label: str, cluster, big: Path, fmu_dir: Path) -> None:
         children = me.children(recursive=True)
         before = {c.pid: cpu_seconds(c) for c in children}
         own, thread = cpu_seconds(me), time.thread_time()
-        seconds = plain_loop(big, fmu_dir)
+        seconds = plain_loop(big, fmu_dir, "before")
         others = cpu_seconds(me) - own - (time.thread_time() - thread)
         workers = sum(cpu_seconds(c) - before[c.pid] for c in children)
     print(f"{label}: plain loop {seconds:.2f} s; CPU of this process's other threads {others:.2f} s, "
@@ -68,7 +68,7 @@ def main() -> None:
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="idle-bench-") as tmp:
-        big = sweep_file(Path(tmp), "big", 2.0, 8, 8)
+        big = benchmark_sweep(Path(tmp))
         for _ in range(args.rounds):
             beside("no cluster", nullcontext(), big, args.fmu_dir)
             beside("idle cluster, Dask's defaults", dask_defaults(), big, args.fmu_dir)

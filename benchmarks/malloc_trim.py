@@ -4,8 +4,8 @@ Dask's nanny starts each worker with ``MALLOC_TRIM_THRESHOLD_=65536`` (its
 ``distributed.nanny.pre-spawn-environ``), so that a worker holding much data gives freed
 memory back to the system at once. ``cosim sweep``'s local cluster unsets it
 (:data:`cosim.sweep_cluster.WORKER_SETTINGS`). This benchmark starts two one-worker local
-clusters with :data:`~cosim.sweep_cluster.WORKER_SETTINGS`, one of them with Dask's value put
-back, warms both up, then times ``cosim.sweep.run`` of ``sweep_throughput.py``'s 64-run sweep
+clusters as ``cosim sweep`` does (:func:`cosim.sweep_cluster.local_cluster`), one of them
+with Dask's value put back, warms both up, then times ``cosim.sweep.run`` of ``sweep_throughput.py``'s 64-run sweep
 on each, alternately (``--rounds`` times each, the order swapped every round), and prints
 the times and their medians. The cluster without the variable is started first, because a
 nanny leaves the variable in its own process's environment, where every later process would
@@ -20,34 +20,24 @@ from cosim.blas_threads import prefer_single_threaded_blas
 prefer_single_threaded_blas()  # before numpy loads
 
 import argparse  # noqa: E402
-import logging  # noqa: E402
 import os  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from contextlib import ExitStack  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-import dask  # noqa: E402
-from distributed import Client, LocalCluster  # noqa: E402
+from distributed import Client  # noqa: E402
 
 from cosim import sweep  # noqa: E402
-from cosim.blas_threads import VARIABLES  # noqa: E402
 from cosim.locations import default_fmu_dir  # noqa: E402
-from cosim.sweep_cluster import WORKER_SETTINGS  # noqa: E402
+from cosim.sweep_cluster import WORKER_SETTINGS, local_cluster  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sweep_throughput import sweep_file  # noqa: E402
+from sweep_throughput import benchmark_sweep, sweep_file  # noqa: E402
 
 TRIM = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
-
-
-def one_worker(trim: int | None) -> LocalCluster:
-    """A one-worker local cluster with the sweep's settings and ``MALLOC_TRIM_THRESHOLD_``
-    set to ``trim`` (None: not set)."""
-    with dask.config.set({**WORKER_SETTINGS, TRIM: trim}):
-        return LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
-                            silence_logs=logging.ERROR, env={name: "1" for name in VARIABLES})
 
 
 def _trim_seen() -> str | None:
@@ -61,10 +51,12 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="malloc-trim-") as tmp:
         folder = Path(tmp)
-        big = sweep_file(folder, "big", 2.0, 8, 8)
+        big = benchmark_sweep(folder)
         warm = sweep_file(folder, "warm", 2.0, 1, 1)
-        clusters = {"glibc's own (cosim sweep)": one_worker(None), "Dask's 65536": one_worker(65536)}
-        try:
+        with ExitStack() as up:
+            # local_cluster as cosim sweep starts it, but for the variable
+            clusters = {name: up.enter_context(local_cluster(1, {**WORKER_SETTINGS, TRIM: trim}, None))
+                        for name, trim in (("glibc's own (cosim sweep)", None), ("Dask's 65536", 65536))}
             for k, (name, cluster) in enumerate(clusters.items()):
                 with Client(cluster, set_as_default=False) as client:
                     (seen,) = client.run(_trim_seen).values()
@@ -79,9 +71,6 @@ def main() -> None:
                               scheduler=clusters[name].scheduler_address, fmu_dir=args.fmu_dir)
                     seconds[name].append(time.perf_counter() - clock)
                 print(f"round {r + 1}: " + ", ".join(f"{n} {s[-1]:.2f} s" for n, s in seconds.items()), flush=True)
-        finally:
-            for cluster in clusters.values():
-                cluster.close()
     for name, values in seconds.items():
         print(f"{name}: median {statistics.median(values):.2f} s over {len(values)} sweeps of 64 runs")
 

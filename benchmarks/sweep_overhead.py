@@ -36,7 +36,7 @@ from cosim.sweep_file import load  # noqa: E402
 from cosim.sweep_worker import FmuFiles, RunSpec, run_one  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sweep_throughput import sweep_file  # noqa: E402
+from sweep_throughput import benchmark_sweep  # noqa: E402
 
 
 def loop(specs: list[RunSpec], plugin: str) -> list[float]:
@@ -54,7 +54,7 @@ def main() -> None:
     parser.add_argument("--fmu-dir", type=Path, default=default_fmu_dir())
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="sweep-overhead-") as tmp:
-        path = sweep_file(Path(tmp), "big", 2.0, 8, 8)
+        path = benchmark_sweep(Path(tmp))
         specs, blobs = sweep.plan(load(path, args.fmu_dir))
         here = FmuFiles(blobs)
         here.setup()

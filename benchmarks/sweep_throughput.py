@@ -72,6 +72,11 @@ def sweep_file(folder: Path, name: str, stop_time: float, n: int, m: int) -> Pat
     return path
 
 
+def benchmark_sweep(folder: Path, stop_time: float = 2.0) -> Path:
+    """The benchmark's sweep file ``folder/big.toml``: 8 x 8 = 64 runs over ``stop_time`` [s]."""
+    return sweep_file(folder, "big", stop_time, 8, 8)
+
+
 def on_cluster(address: str, workers: int, big: Path, out: Path, fmu_dir: Path) -> float:
     """Seconds of the 64-run sweep into the folder ``out`` on the running, warmed-up local
     cluster of ``workers`` processes at ``address``."""
@@ -146,7 +151,7 @@ def main() -> None:
     context = multiprocessing.get_context("spawn")
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp, ExitStack() as up:
         folder = Path(tmp)
-        big = sweep_file(folder, "big", args.stop_time, 8, 8)
+        big = benchmark_sweep(folder, args.stop_time)
         for extraction in ("every run", "before"):
             plain_loop(big, args.fmu_dir, extraction)
         # everything measured stays up for all rounds, so that the four measurements of a round

@@ -108,8 +108,8 @@ class _Progress:
 
 
 def task_key(chunk: list[RunSpec], sweep_token: str) -> str:
-    """The Dask key of the task running ``chunk`` in the sweep whose FMU plugin is named
-    ``...-<sweep_token>``: ``cosim-runs-<first run's key>-<number of runs>-<sweep_token>``
+    """The Dask key of the task running ``chunk`` in the sweep whose FMU plugin has the token
+    ``sweep_token``: ``cosim-runs-<first run's key>-<number of runs>-<sweep_token>``
     (the token keeps two sweeps of the same runs on one cluster from sharing a task)."""
     return f"cosim-runs-{chunk[0].key}-{len(chunk)}-{sweep_token}"
 
@@ -146,14 +146,13 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
         if link and show:
             print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
         plugin = FmuFiles(blobs)
-        token = plugin.name.rsplit("-", 1)[1]
         batches = Batches(todo, 1)
         # results come with the completions (no round trip to the client's loop per task)
         completions = as_completed(loop=client.loop, with_results=True, raise_errors=False)
         submitted: dict[Any, list[RunSpec]] = {}
 
         def submit(chunk: list[RunSpec]) -> None:
-            future = client.submit(run_batch, chunk, plugin.name, key=task_key(chunk, token), pure=False)
+            future = client.submit(run_batch, chunk, plugin.name, key=task_key(chunk, plugin.token), pure=False)
             submitted[future] = chunk
             completions.add(future)
 

@@ -80,11 +80,22 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Iterato
     n = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers {workers!r}: expected a whole number >= 1")
-    with dask.config.set(WORKER_SETTINGS), LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", silence_logs=logging.ERROR,
-                      env={name: "1" for name in VARIABLES}) as cluster, \
-            Client(cluster, set_as_default=False) as client:
+    with local_cluster(n) as cluster, Client(cluster, set_as_default=False) as client:
         yield client
+
+
+@contextmanager
+def local_cluster(workers: int, settings: dict | None = None,
+                  dashboard_address: str | None = ":0") -> Iterator[LocalCluster]:
+    """The local cluster a sweep runs on: ``workers`` processes of one thread each, with
+    single-threaded BLAS, under the Dask settings ``settings`` (default
+    :data:`WORKER_SETTINGS`) for the cluster's lifetime; a dashboard at
+    ``dashboard_address`` (None: none)."""
+    with dask.config.set(WORKER_SETTINGS if settings is None else settings), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                         dashboard_address=dashboard_address, silence_logs=logging.ERROR,
+                         env={name: "1" for name in VARIABLES}) as cluster:
+        yield cluster
 
 
 def dashboard(client: Client) -> str | None:

@@ -65,14 +65,15 @@ _received: dict[str, _Received] = {}
 class FmuFiles(WorkerPlugin):
     """Worker plugin carrying FMU files: ``blobs`` maps SHA-256 to (file name, bytes).
 
-    Its ``name`` is new for every plugin made (a random token), so that each sweep on a
+    Its ``name`` is new for every plugin made (a random ``token``), so that each sweep on a
     shared cluster has its own files and extractions, also two sweeps of the same FMUs at
     once: none replaces or removes another's.
     """
 
     def __init__(self, blobs: dict[str, tuple[str, bytes]]):
         self.blobs = blobs
-        self.name = f"uams-cosim-fmus-{secrets.token_hex(8)}"
+        self.token = secrets.token_hex(8)
+        self.name = f"uams-cosim-fmus-{self.token}"
 
     def setup(self, worker: Any = None) -> None:
         """Write every FMU into this worker's private folder, keyed by its SHA-256.
