@@ -11,11 +11,14 @@ from pathlib import Path
 import pytest
 
 from reports import errata_evidence as evidence
+from tests.thesis_text import needs_thesis_text
 
 ERRATA_MD = Path(__file__).resolve().parents[1] / "reports" / "errata.md"
 
-pytestmark = pytest.mark.skipif(not evidence.thesis_path().is_file(),
-                                reason=f"the thesis text is not at {evidence.thesis_path()} (set THESIS_TEXT)")
+
+@pytest.fixture(autouse=True)
+def _thesis_text():
+    needs_thesis_text()
 
 
 def _marks(number: int):

@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 from fmus.models import francis_isidori as fi
 from fmus.models import pendubot as pb
 from fmus.models.regular_form import kappa
-from reports import errata_evidence as evidence
+from tests.thesis_text import needs_thesis_text
 
 P = pb.PendubotParameters.appendix_f()
 ALPHA = 0.2
@@ -26,10 +26,7 @@ def derived() -> fi.PowerSeries:
 
 
 def test_table_4_2_as_printed_in_the_thesis():
-    thesis = evidence.thesis_path()
-    if not thesis.exists():
-        pytest.skip(f"the thesis text is not at {thesis} (set THESIS_TEXT)")
-    text = thesis.read_text(encoding="utf-8")
+    text = needs_thesis_text().read_text(encoding="utf-8")
     table = text[text.index("Table 4.2: Parameters Taylor series expansion"):][:400]
     printed = re.findall(r"a_(\d)\t(\S+)", table)
     assert [int(k) for k, _ in printed] == list(range(10))
