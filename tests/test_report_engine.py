@@ -13,7 +13,7 @@ import pytest
 
 from cosim.report.engine import build_report
 from cosim.report.metrics import tracking_metrics
-from cosim.report.runner import KEY_FILE
+from cosim.report.cache_entry import RECORD
 from cosim.results import Result
 from tests.closed_loop import cosim
 
@@ -72,7 +72,8 @@ def test_a_second_build_reuses_the_run_and_rerun_or_a_stale_key_runs_again(fmu_d
     assert second.sections[0].runs[0].reused
     assert (run.folder / "results.csv").read_bytes() == csv_before
     assert not _build(tmp_path, fmu_dir, rerun=True).sections[0].runs[0].reused
-    (run.folder / KEY_FILE).write_text("0" * 64 + "\n")  # a result of other code or FMUs
+    record = run.folder / RECORD  # a result of other code or FMUs: another key
+    record.write_text(json.dumps(json.loads(record.read_text()) | {"key": "0" * 64}))
     assert not _build(tmp_path, fmu_dir).sections[0].runs[0].reused
 
 

@@ -6,7 +6,6 @@
 """
 from __future__ import annotations
 
-import shutil
 import sys
 import time
 import traceback
@@ -16,14 +15,18 @@ from typing import Sequence
 from cosim.errors import InputError
 
 from . import figures, provenance
+from .folders import Folder, WriteError, existing_folder, open_folder
 from .html import plural, write_index
 from .outcome import Image, ReportOutcome, SectionOutcome
 from .pages import write_pages
 from .plots import render
-from .runner import ScenarioRun, missing_fmus, run_scenario
+from .runner import ScenarioRun, folder_name, missing_fmus, run_scenario
 from .section import Section, SectionResult
 
 FIGURES = "figures"
+CACHE, SITE = "report cache", "site folder"
+#: A running scenario's progress line: which of how many, and its simulated time.
+BAR_FORMAT = "{desc}: t = {n:.1f} of {total:g} s simulated |{bar}| {elapsed}<{remaining}"
 
 
 def select(sections: list[Section], only: Sequence[str] | None,
@@ -66,27 +69,51 @@ def check_fmus_built(sections: list[Section], fmu_dir: Path) -> None:
                          "first (or give --fmu-dir)")
 
 
-def _run_all(names: list[str], cache: Path, fmu_dir: Path, rerun: bool,
-             show_progress: bool) -> dict[str, ScenarioRun]:
+class _ScenarioProgress:
+    """One scenario's progress bar on stderr, made when its run starts (none for a reused
+    run): ``scenario i/n stem: t = ... of ... s simulated``; left on screen when it ends."""
+
+    def __init__(self, label: str, show: bool):
+        self.label, self.show, self.bar = label, show, None
+
+    def __call__(self, t: float, stop: float) -> None:
+        from tqdm import tqdm
+
+        if not self.show:
+            return
+        if self.bar is None:
+            self.bar = tqdm(total=stop, initial=t, desc=self.label, file=sys.stderr,
+                            bar_format=BAR_FORMAT, dynamic_ncols=True)
+        else:
+            self.bar.update(t - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _say(line: str) -> None:
     from tqdm import tqdm
 
+    tqdm.write(line, file=sys.stderr)
+
+
+def _run_all(names: list[str], cache: Folder, fmu_dir: Path, rerun: bool,
+             show_progress: bool) -> dict[str, ScenarioRun]:
     runs: dict[str, ScenarioRun] = {}
-    disable = None if show_progress else True  # None: shown on a terminal only (not in CI logs)
-    with tqdm(total=len(names), unit="scenario", file=sys.stderr, disable=disable,
-              position=0) as outer:
-        for name in names:
-            outer.set_description(Path(name).stem)
-            with tqdm(unit="step", file=sys.stderr, disable=disable, leave=False,
-                      position=1) as inner:
-                def progress(done: int, total: int) -> None:
-                    inner.total = total
-                    inner.update(done - inner.n)
-                runs[name] = run_scenario(name, cache, fmu_dir, rerun, progress)
-            outer.update(1)
+    for number, name in enumerate(names, 1):
+        label = f"scenario {number}/{len(names)} {Path(name).stem}"
+        bar = _ScenarioProgress(label, show_progress)
+        try:
+            runs[name] = run_scenario(name, cache, fmu_dir, rerun, bar, _say)
+        finally:
+            bar.close()
+        if show_progress and runs[name].reused:
+            _say(f"{label}: reused from the cache")
     return runs
 
 
-def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Path) -> SectionOutcome:
+def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Folder) -> SectionOutcome:
     mine = tuple(runs[n] for n in section.scenarios)
     failed = [r for r in mine if r.error]
     if failed:
@@ -99,25 +126,40 @@ def _build_section(section: Section, runs: dict[str, ScenarioRun], out: Path) ->
             raise TypeError(f"build returned {type(result).__name__}; expected SectionResult")
         images = []
         for plot in result.plots:
-            svg, png = render(plot, out / FIGURES, f"{section.key}-{plot.name}")
-            images.append(Image(plot, svg.relative_to(out).as_posix(), png.relative_to(out).as_posix()))
+            svg, png = render(plot, out, f"{section.key}-{plot.name}")
+            images.append(Image(plot, f"{FIGURES}/{svg}", f"{FIGURES}/{png}"))
+    except WriteError:  # the site cannot be written: the whole report stops, in one line
+        raise
     except Exception:  # a section's bug shows in its section; the others still build
         return SectionOutcome(section, mine, error=f"build of section {section.key} raised:\n"
                               + traceback.format_exc(), build_s=time.perf_counter() - clock)
     return SectionOutcome(section, mine, result, tuple(images), build_s=time.perf_counter() - clock)
 
 
-def _build_all(sections: list[Section], runs: dict[str, ScenarioRun], out: Path,
+def _build_all(sections: list[Section], runs: dict[str, ScenarioRun], out: Folder,
                show_progress: bool) -> tuple[SectionOutcome, ...]:
     from tqdm import tqdm
 
     outcomes = []
     with tqdm(sections, unit="section", file=sys.stderr,
-              disable=None if show_progress else True) as bar:
+              disable=not show_progress) as bar:
         for section in bar:
             bar.set_description(section.key)
             outcomes.append(_build_section(section, runs, out))
     return tuple(outcomes)
+
+
+def _refuse_links(out: Path, cache: Path, names: list[str]) -> None:
+    """Refuse, before anything runs or is made, a link or a non-folder where the report will
+    write a folder: the cache, a scenario's folder in it, the site folder and its figures."""
+    for path, what, option, children in (
+            (cache, CACHE, "--cache", [(folder_name(n), "cache folder") for n in names]),
+            (out, SITE, "--out", [(FIGURES, "figures folder")])):
+        folder = existing_folder(path, what, option)
+        if folder is not None:
+            with folder:
+                for name, kind in children:
+                    folder.check_child(name, kind)
 
 
 def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | None = None,
@@ -140,29 +182,36 @@ def build_report(out: Path, fmu_dir: Path, cache: Path, only: Sequence[str] | No
     sections_dir : Path, optional
         A folder of section modules instead of :mod:`cosim.report.figures`.
     show_progress : bool
-        Progress bars on stderr when it is a terminal: scenarios done and steps within a
-        scenario, then sections built.
+        Progress on stderr (whether or not it is a terminal, as ``cosim run`` does): each
+        scenario's number of how many and its simulated time as it runs, then the sections
+        built. A line saying why a cached run is run again is written in any case.
 
     Raises
     ------
     InputError
-        An unknown ``--only`` key, two sections with one key, or FMUs not built; raised
-        before anything runs. Failures of runs and sections are in the outcome instead.
+        An unknown ``--only`` key, two sections with one key, FMUs not built, or a site or
+        cache folder (or a folder on the way to it, :mod:`cosim.report.folders`) that is a
+        link, not a folder, or cannot be made or written; raised before anything runs. A
+        file of the site that cannot be written later ends the report the same way. Failures
+        of runs and sections are in the outcome instead.
     """
     clock = time.perf_counter()
     found, broken = figures.discover(sections_dir)
     sections = select(found, only, broken)
     check_fmus_built(sections, fmu_dir)
     names = list(dict.fromkeys(n for s in sections for n in s.scenarios))
-    runs = _run_all(names, cache, fmu_dir, rerun, show_progress)
-    shutil.rmtree(out / FIGURES, ignore_errors=True)
-    outcomes = _build_all(sections, runs, out, show_progress)
-    out.mkdir(parents=True, exist_ok=True)
-    pages = write_pages(out)
-    report = ReportOutcome(out, outcomes, tuple(broken), pages, provenance.commit(),
-                           provenance.package_versions(), provenance.machine(),
-                           time.perf_counter() - clock)
-    write_index(report)
+    _refuse_links(out, cache, names)
+    with open_folder(cache, CACHE, "--cache") as cache_folder, \
+            open_folder(out, SITE, "--out") as site:
+        runs = _run_all(names, cache_folder, fmu_dir, rerun, show_progress)
+        site.remove_tree(FIGURES)
+        with site.child(FIGURES, "figures folder") as figures_folder:
+            outcomes = _build_all(sections, runs, figures_folder, show_progress)
+        pages = write_pages(site)
+        report = ReportOutcome(out, outcomes, tuple(broken), pages, provenance.commit(),
+                               provenance.package_versions(), provenance.machine(),
+                               time.perf_counter() - clock)
+        write_index(report, site)
     return report
 
 

@@ -9,6 +9,7 @@ import math
 from html import escape
 from pathlib import Path
 
+from .folders import Folder
 from .outcome import Page, ReportOutcome, SectionOutcome
 from .section import VERDICTS
 
@@ -170,15 +171,18 @@ def _summary(report: ReportOutcome) -> str:
             f"{plural(len(failed), 'section')} failed{': ' + links if failed else ''}.</p>{missing}")
 
 
-def write_index(report: ReportOutcome) -> Path:
-    """Write ``index.html`` and the stylesheet into ``report.out``; returns the index."""
-    report.out.mkdir(parents=True, exist_ok=True)
-    (report.out / STYLESHEET).write_text(CSS.lstrip())
+def write_index(report: ReportOutcome, site: Folder) -> None:
+    """Write ``index.html`` and the stylesheet into the site folder.
+
+    Raises
+    ------
+    InputError
+        A file cannot be written (:class:`cosim.report.folders.WriteError`).
+    """
+    site.write_text(STYLESHEET, CSS.lstrip())
     body = "\n".join([_summary(report), _broken(report)]
-                     + [_section(o) for o in report.sections] + [_provenance(report)])
-    index = report.out / "index.html"
-    index.write_text(page(TITLE, body, _nav(report)), encoding="utf-8")
-    return index
+                      + [_section(o) for o in report.sections] + [_provenance(report)])
+    site.write_text("index.html", page(TITLE, body, _nav(report)))
 
 
 def back_link() -> str:
@@ -186,8 +190,12 @@ def back_link() -> str:
     return '<nav><ul><li><a href="index.html">Back to the figures</a></li></ul></nav>'
 
 
-def write_page(out: Path, p: Page, body: str) -> Path:
-    """Write one page beside the index (``body`` is HTML with its own h1)."""
-    path = out / p.file
-    path.write_text(page(p.title, body, back_link(), heading=False), encoding="utf-8")
-    return path
+def write_page(site: Folder, p: Page, body: str) -> None:
+    """Write one page beside the index (``body`` is HTML with its own h1).
+
+    Raises
+    ------
+    InputError
+        It cannot be written (:class:`cosim.report.folders.WriteError`).
+    """
+    site.write_text(p.file, page(p.title, body, back_link(), heading=False))

@@ -5,12 +5,11 @@ GitHub-style tables) and ``fenced_code``; the Markdown files stay the one source
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import markdown
 
 from cosim.locations import CHECKOUT
 
+from .folders import Folder
 from .html import write_page
 from .outcome import Page
 
@@ -24,13 +23,19 @@ def to_html(text: str) -> str:
     return markdown.markdown(text, extensions=["tables", "fenced_code"], output_format="html")
 
 
-def write_pages(out: Path) -> tuple[Page, ...]:
-    """Write every page of :data:`PAGES` whose source exists into ``out``; the missing ones
-    are returned with ``missing`` set (the index says so)."""
+def write_pages(site: Folder) -> tuple[Page, ...]:
+    """Write every page of :data:`PAGES` whose source exists into the site folder; the
+    missing ones are returned with ``missing`` set (the index says so).
+
+    Raises
+    ------
+    InputError
+        A page cannot be written (:class:`cosim.report.folders.WriteError`).
+    """
     pages = []
     for title, file, source in PAGES:
         p = Page(title, file, source, not source.is_file())
         if not p.missing:
-            write_page(out, p, to_html(source.read_text(encoding="utf-8")))
+            write_page(site, p, to_html(source.read_text(encoding="utf-8")))
         pages.append(p)
     return tuple(pages)

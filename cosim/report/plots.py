@@ -8,7 +8,6 @@ plot's own, checked to carry units when the plot was made (:mod:`cosim.report.se
 from __future__ import annotations
 
 import textwrap
-from pathlib import Path
 
 import matplotlib
 
@@ -18,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
+from .folders import Folder  # noqa: E402
 from .section import Plot, SectionError  # noqa: E402
 
 #: Figure size [inch] and PNG resolution [dots per inch].
@@ -64,9 +64,16 @@ def _draw_map(fig, ax, plot: Plot) -> None:
         ax.legend(loc="best", fontsize="small", facecolor="0.7", framealpha=0.9)
 
 
-def render(plot: Plot, folder: Path, stem: str) -> tuple[Path, Path]:
-    """Draw ``plot`` to ``folder/stem.svg`` and ``folder/stem.png``; returns both paths."""
-    folder.mkdir(parents=True, exist_ok=True)
+def render(plot: Plot, folder: Folder, stem: str) -> tuple[str, str]:
+    """Draw ``plot`` to ``stem.svg`` and ``stem.png`` in ``folder``; returns both names.
+
+    Raises
+    ------
+    SectionError
+        The plot cannot be drawn (a log map without a positive value).
+    InputError
+        A file cannot be written (:class:`cosim.report.folders.WriteError`).
+    """
     fig, ax = plt.subplots(figsize=SIZE, layout="constrained")
     try:
         if plot.kind == "map":
@@ -76,9 +83,11 @@ def render(plot: Plot, folder: Path, stem: str) -> tuple[Path, Path]:
         ax.set_title(textwrap.fill(plot.title, TITLE_WIDTH))
         ax.set_xlabel(plot.x_label)
         ax.set_ylabel(plot.y_label)
-        svg, png = folder / f"{stem}.svg", folder / f"{stem}.png"
-        fig.savefig(svg, dpi=DPI, metadata={"Date": None})  # no date: same plot, same file
-        fig.savefig(png, dpi=DPI)
+        svg, png = f"{stem}.svg", f"{stem}.png"
+        with folder.replacing(svg) as file:  # no date: same plot, same file
+            fig.savefig(file, format="svg", dpi=DPI, metadata={"Date": None})
+        with folder.replacing(png) as file:
+            fig.savefig(file, format="png", dpi=DPI)
     finally:
         plt.close(fig)
     return svg, png

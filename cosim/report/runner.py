@@ -1,13 +1,13 @@
 """The scenarios a report needs, run through :func:`cosim.master.run` into a cache folder.
 
 Each scenario runs into ``<cache>/<name>/`` (a result folder of :mod:`cosim.run_folder`;
-:func:`folder_name`). A run is reused when its key matches and it ended ``completed`` or
-``stopped by FMU``; a run that failed, was interrupted, or whose key differs (stale) is run
-again. The key
-(:func:`run_key`) is the SHA-256 of the resolved scenario (:func:`cosim.results.scenario_dict`
-with each FMU path replaced by the FMU file's SHA-256), of every FMU file's SHA-256, and of
-the package's version and commit; it is written to ``<cache>/<name>/report-key.txt`` once the
-run ended well. A change to uncommitted code leaves the commit as it was: ``--rerun`` then.
+:func:`folder_name`). A run is reused when its record holds (:mod:`cosim.report.cache_entry`:
+its key, the SHA-256 of its ``results.csv`` and ``run.json``, their content) and it ended
+``completed`` or ``stopped by FMU``; otherwise it is run again, and the caller is told why in
+one line. The key (:func:`run_key`) is the SHA-256 of the resolved scenario
+(:func:`cosim.results.scenario_dict` with each FMU path replaced by the FMU file's SHA-256), of
+every FMU file's SHA-256, and of the package's version and commit; it is recorded once the run
+ended well. A change to uncommitted code leaves the commit as it was: ``--rerun`` then.
 """
 from __future__ import annotations
 
@@ -24,11 +24,9 @@ from cosim import scenario as scenarios
 from cosim.errors import CosimError, InputError
 from cosim.results import Result, load_results, scenario_dict, sha256
 
+from .cache_entry import RECORD, Stale, reusable, write_record
+from .folders import Folder
 from .provenance import commit
-
-KEY_FILE = "report-key.txt"
-#: Statuses of a run that can be shown (and reused).
-REUSABLE = ("completed", "stopped by FMU")
 
 
 @dataclass(frozen=True)
@@ -92,57 +90,94 @@ def missing_fmus(name: str, fmu_dir: Path) -> list[str]:
     return missing
 
 
-def _reusable(folder: Path, key: str) -> Result | None:
-    key_file = folder / KEY_FILE
-    if not key_file.is_file() or key_file.read_text().strip() != key:
-        return None
-    try:
-        result = load_results(folder)
-    except (CosimError, OSError, ValueError):
-        return None
-    return result if result.metadata.get("status") in REUSABLE else None
+def _cached(cache: Folder, name: str, key: str) -> tuple[Result | None, str | None]:
+    """The reusable run in ``cache/name``, or None and why not (None: nothing is cached)."""
+    folder = cache.child(name, "cache folder", create=False)
+    if folder is None:
+        return None, None
+    with folder:
+        try:
+            return reusable(folder, key), None
+        except Stale as why:
+            return None, str(why)
 
 
-def run_scenario(name: str, cache: Path, fmu_dir: Path, rerun: bool = False,
-                 progress: Callable[[int, int], None] | None = None) -> ScenarioRun:
+def _forget(cache: Folder, name: str) -> None:
+    """Remove the record of ``cache/name`` (the run there is about to be replaced)."""
+    folder = cache.child(name, "cache folder", create=False)
+    if folder is not None:
+        with folder:
+            folder.remove_file(RECORD)
+
+
+def _remember(cache: Folder, name: str, key: str) -> None:
+    with cache.child(name, "cache folder") as folder:
+        write_record(folder, key)
+
+
+def run_scenario(name: str, cache: Folder, fmu_dir: Path, rerun: bool = False,
+                 progress: Callable[[float, float], None] | None = None,
+                 notice: Callable[[str], None] | None = None) -> ScenarioRun:
     """Run scenario ``name`` (a shipped name or a path) into its cache folder, or reuse it.
 
     Parameters
     ----------
     name : str
         What :func:`cosim.scenario.find` accepts.
-    cache : Path
-        The cache folder; the run goes to ``cache/<folder_name(name)>``.
+    cache : Folder
+        The cache folder (:func:`cosim.report.folders.open_folder`); the run goes to
+        ``cache/<folder_name(name)>``.
     fmu_dir : Path
         Where FMUs named without a path are.
     rerun : bool
         Run even when an up-to-date result is there.
     progress : callable, optional
-        ``progress(done, total)`` in base steps (:func:`cosim.master.run`).
+        ``progress(t, stop_time)`` in simulated seconds: at the start of a run (``t`` the
+        start time), every 1000 base steps (:func:`cosim.master.run`) and at its end (the
+        time reached). Not called for a reused run.
+    notice : callable, optional
+        Given one line when a cached run is there but cannot be reused: its folder, why, and
+        that the scenario runs again.
 
     Returns
     -------
     ScenarioRun
         Its ``error`` names what failed (a bad scenario, a failed run); not raised, so the
         other sections still build. :class:`cosim.errors.Interrupted` is raised.
+
+    Raises
+    ------
+    InputError
+        The run ended well but its record cannot be written in the cache.
     """
     from cosim import master
     from cosim.errors import Interrupted
 
     clock = time.perf_counter()
-    folder = cache / folder_name(name)
+    folder_of = folder_name(name)
+    folder = cache.path / folder_of
     try:
         loaded = scenarios.load(scenarios.find(name), fmu_dir)
         key = run_key(loaded)
-        if not rerun and (reused := _reusable(folder, key)) is not None:
-            return ScenarioRun(name, folder, reused, True, float(reused.metadata["wall_time_s"]))
-        (folder / KEY_FILE).unlink(missing_ok=True)
-        result = master.run(loaded, folder, progress=progress)
+        if not rerun:
+            reused, why = _cached(cache, folder_of, key)
+            if reused is not None:
+                return ScenarioRun(name, folder, reused, True, float(reused.metadata["wall_time_s"]))
+            if why is not None and notice is not None:
+                notice(f"cosim report: cached run {folder}: {why}; running {Path(name).stem} again")
+        _forget(cache, folder_of)
+        start, stop = loaded.start_time, loaded.stop_time
+        if progress is not None:
+            progress(start, stop)
+        result = master.run(loaded, folder, progress=None if progress is None else (
+            lambda done, total: progress(start + (stop - start) * done / total, stop)))
     except Interrupted:
         raise
     except CosimError as err:
         return ScenarioRun(name, folder, None, False, time.perf_counter() - clock,
                            f"{type(err).__name__}: {err}")
-    (folder / KEY_FILE).write_text(key + "\n")
+    _remember(cache, folder_of, key)
+    if progress is not None:
+        progress(float(result.metadata["time_reached"]), stop)
     return ScenarioRun(name, folder, load_results(folder), False,
                        float(result.metadata["wall_time_s"]))
