@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from cosim import cli
-from cosim.report.cache_entry import RECORD, RECORD_LIMIT
+from cosim.report.cache_entry import RECORD, RECORD_LIMIT, RESULTS_LIMIT
 from cosim.report.engine import build_report
 from cosim.report.folders import open_folder
 from cosim.report.runner import folder_name, run_scenario
@@ -169,6 +169,13 @@ def _record_without_sha(p: Path) -> None:
     p.write_text(json.dumps(record))
 
 
+def _sparse(size: int):
+    def edit(p: Path) -> None:
+        with p.open("r+b") as file:
+            file.truncate(size)  # a hole: no disk, and the size is known before any read
+    return edit
+
+
 def _fifo(p: Path) -> None:
     p.unlink()
     os.mkfifo(p)
@@ -180,6 +187,8 @@ CHANGED = [
     ("results.csv", _cut(0.5), ["results.csv changed"]),
     ("results.csv", _write(""), ["results.csv changed"]),
     ("results.csv", Path.unlink, ["results.csv is missing"]),
+    ("results.csv", _sparse(RESULTS_LIMIT + 1),
+     ["results.csv cannot be read", f"larger than {RESULTS_LIMIT} bytes"]),
     ("run.json", _meta_with(wall_time_s="fast"), ["run.json changed since the run was recorded"]),
     ("run.json", _write("{not json"), ["run.json changed"]),
     ("run.json", Path.unlink, ["run.json is missing"]),

@@ -8,7 +8,8 @@ every check holds, and otherwise says in one phrase why not (the run is then mad
 * the record is there, a regular file of at most :data:`RECORD_LIMIT` bytes, valid JSON of
   the expected shape, and its key is the scenario's key now;
 * ``results.csv`` and ``run.json`` are regular files of the recorded sizes and SHA-256
-  (``run.json`` at most :data:`METADATA_LIMIT` bytes);
+  (``run.json`` at most :data:`METADATA_LIMIT` bytes, ``results.csv`` at most
+  :data:`RESULTS_LIMIT`);
 * ``run.json`` is an object whose ``status`` is ``completed`` or ``stopped by FMU``, with
   ``wall_time_s`` (finite, >= 0), ``time_reached`` (finite), ``rows`` (a whole number >= 0),
   ``step_timing`` (per instance finite ``do_step_s`` >= 0 and whole ``steps`` >= 0) and
@@ -36,8 +37,9 @@ from cosim.run_folder import METADATA, RESULTS
 from .folders import Folder
 
 RECORD = "report-cache.json"
-#: The most bytes of the record and of a cached ``run.json`` the report reads.
-RECORD_LIMIT, METADATA_LIMIT = 64 * 1024, 16 * 1024 * 1024
+#: The most bytes of the record, of a cached ``run.json`` and of its ``results.csv`` the
+#: report reads (its largest runs record about 3 MB of CSV: 12001 rows of 13 columns).
+RECORD_LIMIT, METADATA_LIMIT, RESULTS_LIMIT = 64 * 1024, 16 * 1024 * 1024, 1024 ** 3
 #: Statuses of a run that can be shown (and reused).
 REUSABLE = ("completed", "stopped by FMU")
 _CHECKED = (RESULTS, METADATA)
@@ -181,7 +183,7 @@ def reusable(folder: Folder, key: str) -> Result:
     meta = _check_metadata(_verified_metadata(folder, recorded))
     expected = recorded["files"][RESULTS]
     try:
-        size, sha = folder.digest(RESULTS)
+        size, sha = folder.digest(RESULTS, RESULTS_LIMIT)
     except FileNotFoundError:
         raise Stale(f"{RESULTS} is missing") from None
     except OSError as err:

@@ -190,7 +190,7 @@ class Folder:
         ------
         OSError
             It is missing (FileNotFoundError), a link, not a regular file, unreadable, or
-            larger than ``limit`` (EFBIG).
+            larger than ``limit``.
         """
         fd = self._open_file(name)
         with os.fdopen(fd, "rb") as file:
@@ -199,15 +199,18 @@ class Folder:
             raise OSError(0, f"larger than {limit} bytes")
         return data
 
-    def digest(self, name: str) -> tuple[int, str]:
+    def digest(self, name: str, limit: int | None = None) -> tuple[int, str]:
         """The size and SHA-256 (hex) of the regular file ``name``, read in chunks.
 
         Raises
         ------
         OSError
-            As :meth:`read_bytes` (no size limit: the content is hashed, not kept).
+            As :meth:`read_bytes`; larger than ``limit`` (when given) is known before reading.
         """
         fd = self._open_file(name)
+        if limit is not None and os.fstat(fd).st_size > limit:
+            os.close(fd)
+            raise OSError(0, f"larger than {limit} bytes")
         sha = hashlib.sha256()
         size = 0
         with os.fdopen(fd, "rb") as file:
