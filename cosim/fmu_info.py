@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +10,7 @@ from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ScalarVariable
 
 from .errors import InputError, did_you_mean
+from .safe_xml import check_stream
 
 
 @dataclass(frozen=True)
@@ -38,13 +38,18 @@ class FmuInfo:
         return self.variable(name).unit or ""
 
 
-def _fmi_version(path: Path) -> str:
+DESCRIPTION = "modelDescription.xml"
+
+
+def _fmi_version(path: Path, label: str) -> str:
+    """The ``fmiVersion`` of the FMU's model description, once the description passes the
+    limits of :mod:`cosim.safe_xml` (read from the archive in chunks, never whole)."""
     try:
-        with zipfile.ZipFile(path) as z:
-            root = ET.fromstring(z.read("modelDescription.xml"))
-    except (zipfile.BadZipFile, KeyError, ET.ParseError) as err:
-        raise InputError(f"{path}: not a readable FMU: {err}") from None
-    return root.get("fmiVersion", "unknown")
+        with zipfile.ZipFile(path) as z, z.open(DESCRIPTION) as description:
+            root = check_stream(f"{label}: {DESCRIPTION}", description)
+    except (zipfile.BadZipFile, KeyError) as err:
+        raise InputError(f"{label}: not a readable FMU: {err}") from None
+    return root.attributes.get("fmiVersion", "unknown")
 
 
 def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
@@ -57,14 +62,18 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     member
         The FMU's entry in the archive (``resources/plant.fmu``), or None. It is copied to
         a private temporary file within the extraction limits of :mod:`cosim.safe_zip`
-        (environment variables ``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``),
-        read, and removed.
+        (environment variables ``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``,
+        ``COSIM_MAX_EXTRACT_DEPTH``), read, and removed.
+
+    The model description must pass the limits of :mod:`cosim.safe_xml` (bytes, elements,
+    depth, no DOCTYPE; ``COSIM_MAX_XML_BYTES``, ``COSIM_MAX_XML_ELEMENTS``,
+    ``COSIM_MAX_XML_DEPTH``) before FMPy builds its tree.
 
     Raises
     ------
     InputError
-        The file or entry is missing, breaks a zip check or limit, or is not an FMI 2.0
-        co-simulation FMU; the message names the file (and entry).
+        The file or entry is missing, breaks a zip check or limit or an XML limit, or is not
+        an FMI 2.0 co-simulation FMU; the message names the file (and entry).
     RunError
         The private copy of ``member`` could not be written (disk full).
     """
@@ -85,7 +94,7 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     if zipfile.is_zipfile(path):
         with zipfile.ZipFile(path) as z:
             check_directory(label, z, extract_limits())
-    version = _fmi_version(path)
+    version = _fmi_version(path, label)
     if version != "2.0":
         raise InputError(f"{label}: the FMU is FMI {version}; expected FMI 2.0")
     try:

@@ -1,16 +1,19 @@
 """Zip archives (FMUs, SSPs) read within limits, never trusting their headers.
 
 Every archive is checked from its central directory before anything is written: at most
-``max_entries`` entries declaring at most ``max_bytes`` uncompressed bytes in total, no
-symbolic links (zip external attributes), no entry that would land outside the folder it is
-extracted into, no entry that is both a file and the parent folder of another. The bytes
+``max_entries`` entries and folders (the folders an entry's path implies count as entries
+too, listed or not) declaring at most ``max_bytes`` uncompressed bytes in total, no entry
+path deeper than ``max_depth`` levels, no symbolic links (zip external attributes), no entry
+that would land outside the folder it is extracted into, no entry that is both a file and
+the parent folder of another. The bytes
 are then counted again while they are written, so that an entry whose data expands beyond
 its header cannot get past the limit either.
 
-Limits: keyword arguments of :func:`extract_limits`, else the environment variables
-``COSIM_MAX_EXTRACT_BYTES`` (total uncompressed bytes of one archive, default 1 GiB) and
-``COSIM_MAX_EXTRACT_ENTRIES`` (entries of one archive, default 10000). An FMU inside an SSP
-archive is held to the same limits at both levels.
+Limits (:mod:`cosim.limits`): keyword arguments of :func:`extract_limits`, else the
+environment variables ``COSIM_MAX_EXTRACT_BYTES`` (total uncompressed bytes of one archive,
+default 1 GiB), ``COSIM_MAX_EXTRACT_ENTRIES`` (entries and implied folders of one archive,
+default 10000) and ``COSIM_MAX_EXTRACT_DEPTH`` (levels of one entry's path, default 64). An
+FMU inside an SSP archive is held to the same limits at both levels.
 """
 from __future__ import annotations
 
@@ -24,41 +27,27 @@ from pathlib import Path, PurePosixPath
 from typing import BinaryIO, Iterator
 
 from .errors import InputError, RunError
+from .limits import EXTRACT_BYTES, EXTRACT_DEPTH, EXTRACT_ENTRIES
 from .private_temp import private_file
 
-ENV_MAX_BYTES = "COSIM_MAX_EXTRACT_BYTES"
-ENV_MAX_ENTRIES = "COSIM_MAX_EXTRACT_ENTRIES"
-DEFAULT_MAX_BYTES = 1 << 30
-DEFAULT_MAX_ENTRIES = 10_000
+ENV_MAX_BYTES = EXTRACT_BYTES.env
+ENV_MAX_ENTRIES = EXTRACT_ENTRIES.env
+ENV_MAX_DEPTH = EXTRACT_DEPTH.env
 _CHUNK = 1 << 20
 
 
 @dataclass(frozen=True)
 class ExtractLimits:
-    """The most one archive may hold: uncompressed bytes in total, and entries."""
+    """The most one archive may hold: uncompressed bytes in total, entries (implied folders
+    included) and levels of one entry's path."""
 
     max_bytes: int
     max_entries: int
+    max_depth: int = EXTRACT_DEPTH.default
 
 
-def _limit(value: int | None, env: str, default: int) -> int:
-    source = "argument"
-    if value is None:
-        text = os.environ.get(env)
-        if text is None:
-            return default
-        source = f"environment variable {env}"
-        try:
-            value = int(text.strip())
-        except ValueError:
-            raise InputError(f"{source} = {text!r}: expected a whole number > 0") from None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise InputError(f"extraction limit ({source}, {env}) = {value!r}: expected a whole "
-                         "number > 0")
-    return value
-
-
-def extract_limits(max_bytes: int | None = None, max_entries: int | None = None) -> ExtractLimits:
+def extract_limits(max_bytes: int | None = None, max_entries: int | None = None,
+                   max_depth: int | None = None) -> ExtractLimits:
     """The limits to apply: the arguments, else the environment, else the defaults.
 
     Parameters
@@ -67,18 +56,27 @@ def extract_limits(max_bytes: int | None = None, max_entries: int | None = None)
         Total uncompressed size of one archive [bytes]; None: ``COSIM_MAX_EXTRACT_BYTES``,
         else 1 GiB.
     max_entries
-        Number of entries of one archive; None: ``COSIM_MAX_EXTRACT_ENTRIES``, else 10000.
+        Number of entries and implied folders of one archive; None:
+        ``COSIM_MAX_EXTRACT_ENTRIES``, else 10000.
+    max_depth
+        Levels of one entry's path (``a/b/c.txt`` has 3); None: ``COSIM_MAX_EXTRACT_DEPTH``,
+        else 64.
 
     Raises
     ------
     InputError
         A limit (argument or environment variable) that is not a whole number > 0.
     """
-    return ExtractLimits(_limit(max_bytes, ENV_MAX_BYTES, DEFAULT_MAX_BYTES),
-                         _limit(max_entries, ENV_MAX_ENTRIES, DEFAULT_MAX_ENTRIES))
+    return ExtractLimits(EXTRACT_BYTES.value(max_bytes), EXTRACT_ENTRIES.value(max_entries),
+                         EXTRACT_DEPTH.value(max_depth))
 
 
-def _check_name(label: str, name: str) -> PurePosixPath:
+def _check_name(label: str, name: str, max_depth: int) -> PurePosixPath:
+    levels = name.strip("/").count("/") + 1  # before any path object: cheap on any name
+    if levels > max_depth:
+        shown = repr(name) if len(name) <= 80 else f"{name[:80]!r}..."
+        raise InputError(f"{label}: zip entry {shown} has a path of {levels} levels, more "
+                         f"than the limit of {max_depth} ({ENV_MAX_DEPTH})")
     parts = PurePosixPath(name).parts
     if "\\" in name or name.startswith("/") or ":" in name or ".." in parts or not parts:
         raise InputError(f"{label}: zip entry {name!r} would escape the extraction folder; "
@@ -101,9 +99,10 @@ def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits)
     Raises
     ------
     InputError
-        Too many entries, too many declared bytes, a symbolic link, an entry escaping the
-        extraction folder, or an entry that is a file and a folder at once; the message names
-        the archive, the entry or the figure, and the limit with its environment variable.
+        Too many entries (implied folders included), too many declared bytes, an entry path
+        too deep, a symbolic link, an entry escaping the extraction folder, or an entry that is
+        a file and a folder at once; the message names the archive, the entry or the figure,
+        and the limit with its environment variable.
     """
     infos = archive.infolist()
     if len(infos) > limits.max_entries:
@@ -117,7 +116,7 @@ def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits)
     files: set[PurePosixPath] = set()
     folders: set[PurePosixPath] = set()
     for info in infos:
-        path = _check_name(label, info.filename)
+        path = _check_name(label, info.filename, limits.max_depth)
         if stat.S_ISLNK(info.external_attr >> 16):
             raise InputError(f"{label}: zip entry {info.filename!r} is a symbolic link; "
                              "expected regular files and folders only")
@@ -129,6 +128,10 @@ def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits)
         else:
             files.add(path)
         folders.update(path.parents)
+        if len(files) + len(folders) - 1 > limits.max_entries:  # "." is no entry
+            raise InputError(f"{label}: the archive's entries and the folders their paths "
+                             f"imply number more than the limit of {limits.max_entries} "
+                             f"({ENV_MAX_ENTRIES})")
     clash = sorted(files & folders)
     if clash:
         raise InputError(f"{label}: zip entry {str(clash[0])!r} is both a file and a folder; "
@@ -193,7 +196,7 @@ def extract_all(label: str, archive: zipfile.ZipFile, dest: Path, limits: Extrac
     """
     budget = ByteBudget(label, limits)
     for info in check_directory(label, archive, limits):
-        target = dest.joinpath(*_check_name(label, info.filename).parts)
+        target = dest.joinpath(*_check_name(label, info.filename, limits.max_depth).parts)
         try:
             if info.is_dir():
                 target.mkdir(mode=0o700, parents=True, exist_ok=True)

@@ -1,0 +1,102 @@
+"""Benchmark: peak memory of reading a large modelDescription.xml with FMPy, per element and
+per byte, for the defaults of the XML limits (cosim.safe_xml).
+
+Each case writes an FMU-like zip holding one generated modelDescription.xml and reads it with
+FMPy's ``read_model_description`` in a fresh subprocess; the figure is that process's peak
+resident set (``ru_maxrss``) minus the same process's peak after importing FMPy and before
+reading. Cases:
+
+* ``realistic``: N ScalarVariables as a modelling tool writes them (name, valueReference,
+  description, causality, variability, a Real child with a unit and a start value), a third of
+  them outputs listed in ModelStructure;
+* ``minimal``: N ScalarVariables with nothing but a name, a value reference and an empty Real
+  (the most FMPy objects per byte);
+* ``attributes``: elements of many short attributes (the most parser nodes per byte).
+
+Usage: python benchmarks/xml_memory.py [--variables 100000]
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+_HEAD = ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiModelDescription fmiVersion="2.0" '
+         'modelName="big" guid="{00000000-0000-0000-0000-000000000000}">\n'
+         '<CoSimulation modelIdentifier="big"/>\n<ModelVariables>\n')
+
+_PROBE = """
+import resource, sys
+from fmpy import read_model_description
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+md = read_model_description(sys.argv[1], validate=False)
+after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print((after - before) * 1024, len(md.modelVariables))
+"""
+
+
+def realistic(n: int) -> tuple[str, int]:
+    """A description of ``n`` variables as a tool writes them, and its element count."""
+    rows = [_HEAD]
+    for k in range(n):
+        output = k % 3 == 0
+        rows.append(f'<ScalarVariable name="system.subsystem{k // 100}.component.signal_{k}" '
+                    f'valueReference="{k}" description="Signal {k} of the component, as the '
+                    f'tool describes it" causality="{"output" if output else "local"}" '
+                    f'variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>\n')
+    rows.append('</ModelVariables>\n<ModelStructure>\n<Outputs>\n')
+    outputs = list(range(1, n + 1, 3))
+    rows += [f'<Unknown index="{i}"/>\n' for i in outputs]
+    rows.append('</Outputs>\n</ModelStructure>\n</fmiModelDescription>\n')
+    return "".join(rows), 5 + 2 * n + len(outputs)
+
+
+def minimal(n: int) -> tuple[str, int]:
+    """``n`` ScalarVariables with the fewest bytes each."""
+    rows = [_HEAD] + [f'<ScalarVariable name="v{k}" valueReference="{k}"><Real/></ScalarVariable>'
+                      for k in range(n)]
+    rows.append('</ModelVariables>\n</fmiModelDescription>\n')
+    return "".join(rows), 4 + 2 * n
+
+
+def attributes(n: int) -> tuple[str, int]:
+    """``n`` elements of 100 short attributes each, inside VendorAnnotations."""
+    names = " ".join(f'a{j}=""' for j in range(100))
+    rows = [_HEAD, '</ModelVariables>\n<VendorAnnotations>']
+    rows += [f"<x {names}/>" for _ in range(n)]
+    rows.append('</VendorAnnotations>\n</fmiModelDescription>\n')
+    return "".join(rows), 5 + n
+
+
+def measure(xml: str) -> tuple[int, int]:
+    """(peak memory of reading ``xml`` [bytes], variables read)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = Path(tmp) / "big.fmu"
+        with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", xml)
+        done = subprocess.run([sys.executable, "-c", _PROBE, str(fmu)], capture_output=True,
+                              text=True, check=True)
+    peak, variables = done.stdout.split()
+    return int(peak), int(variables)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--variables", type=int, default=100_000)
+    args = parser.parse_args()
+    n = args.variables
+    print(f"{'case':<11} {'elements':>9} {'bytes':>11} {'peak MB':>8} {'B/element':>10} {'B/byte':>7}")
+    for name, make in (("realistic", realistic), ("minimal", minimal), ("attributes", attributes)):
+        count = n if make is not attributes else n // 10
+        xml, elements = make(count)
+        size = len(xml.encode())
+        peak, _ = measure(xml)
+        print(f"{name:<11} {elements:>9} {size:>11} {peak / 1e6:>8.0f} {peak / elements:>10.0f} "
+              f"{peak / size:>7.1f}")
+
+
+if __name__ == "__main__":
+    main()
