@@ -21,17 +21,19 @@ All bad input raises InputError naming the file and what was expected.
 """
 from __future__ import annotations
 
-import io
 import posixpath
 import zipfile
+from collections import deque
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Iterator
 from urllib.parse import unquote, urlparse
 from urllib.request import url2pathname
 from xml.etree import ElementTree as ET
 
 from ..errors import InputError
-from ..safe_zip import ByteBudget, check_directory, copy_entry, extract_limits
+from ..safe_xml import read_checked, xml_limits
+from ..safe_zip import check_directory, extract_limits
 from ..scenario import ALGORITHMS, DEFAULTS, Connection, Instance, Scenario, check_experiment
 from .ssp_format import (FMU_TYPE, NESTED_SEPARATOR, OSP_TYPE, PARAMETER_SET_TYPE, SSC_NS,
                          SSD_NAME, SSD_NS, UAMS_NS, UAMS_TYPE, annotations, q)
@@ -42,10 +44,20 @@ _SOURCES = ("output", "calculatedParameter")
 
 
 def _parse(data: bytes, label: str) -> ET.Element:
+    """The tree of ``data``, which passed :func:`cosim.safe_xml.read_checked`."""
     try:
         return ET.fromstring(data)
     except ET.ParseError as err:
         raise InputError(f"{label}: malformed XML: {err}") from None
+
+
+def _read_file(path: Path, label: str) -> bytes:
+    """The bytes of the XML file ``path`` within the limits of :mod:`cosim.safe_xml`."""
+    try:
+        with open(path, "rb") as f:
+            return read_checked(label, f, xml_limits())
+    except OSError as err:
+        raise InputError(f"{label}: cannot be read: {err.strerror or err}") from None
 
 
 class _Reader:
@@ -98,11 +110,13 @@ class _Reader:
             raise self.error(f"{where}: source {reference!r}: file {entry} not found in the archive")
         return self.path, entry
 
-    def read(self, entry: str) -> bytes:
-        out = io.BytesIO()
-        copy_entry(str(self.path), self.archive, self.entries[entry], out,
-                   ByteBudget(str(self.path), self.limits))
-        return out.getvalue()
+    def read(self, entry: str, label: str) -> bytes:
+        """The XML file ``entry`` of the archive within the limits of :mod:`cosim.safe_xml`."""
+        try:
+            with self.archive.open(self.entries[entry]) as stream:
+                return read_checked(label, stream, xml_limits())
+        except (zipfile.BadZipFile, NotImplementedError, RuntimeError) as err:
+            raise InputError(f"{label}: cannot be read: {err}") from None
 
     def xml(self, reference: str, where: str) -> tuple[ET.Element, str]:
         """The root element of a referenced XML file, and how messages name it."""
@@ -110,11 +124,8 @@ class _Reader:
         name = file.name if entry is None else posixpath.basename(entry)
         label = f"{self.label}: {name}"
         if entry is not None:
-            return _parse(self.read(entry), label), name
-        try:
-            return _parse(file.read_bytes(), label), name
-        except OSError as err:
-            raise InputError(f"{label}: cannot be read: {err}") from None
+            return _parse(self.read(entry, label), label), name
+        return _parse(_read_file(file, label), label), name
 
     def parameters(self, elem: ET.Element, where: str) -> dict[str, float | bool]:
         """Start values of ``elem``'s parameter bindings: name (with the prefix) -> value."""
@@ -215,34 +226,56 @@ class _Flattener:
         self.elements: dict[str, ET.Element] = {}  # instance -> its ssd:Component
         self.edges: list[_Edge] = []
 
-    def system(self, elem: ET.Element, parent: _Scope | None = None) -> _Scope:
-        name = elem.get("name", "")
-        path = "" if parent is None else (name if not parent.path else f"{parent.path}{NESTED_SEPARATOR}{name}")
-        scope = _Scope(path, name)
-        where = "ssd:System" if parent is None else f"sub-system {path}"
-        scope.connectors = _connectors(self.reader, elem, where)
-        elements = elem.find(q("ssd", "Elements"))
-        if parent is None and (elements is None or len(elements) == 0):
-            raise self.reader.error("ssd:System has no ssd:Elements: expected at least one ssd:Component")
-        for child in [] if elements is None else elements:
+    def system(self, top: ET.Element) -> _Scope:
+        """Read the top-level ``ssd:System`` and its sub-systems; returns its scope.
+
+        Depth first without recursion (the depth is bounded by the XML limits only): the
+        elements of a system in file order, a sub-system's as it comes; a system's
+        connections and bindings once all its elements are read, so that a system's bindings
+        come after those inside it and override them.
+        """
+        root = _Scope("", top.get("name", ""))
+        stack = [self._open(top, root, None)]
+        while stack:
+            elem, scope, parent, children = stack[-1]
+            where = self.where(scope, parent)
+            child = next(children, None)
+            if child is None:
+                stack.pop()
+                self.connections(elem, scope, "" if parent is None else f"{where}: ")
+                for name_, value in self.reader.parameters(elem, where).items():
+                    self.assign(scope, name_, value, f"{where}: parameter {name_}")
+                continue
             local = child.get("name")
             if not local:
                 raise self.reader.error(f"{where}: an element without a name")
             if local in scope.components or local in scope.systems:
                 raise self.reader.error(f"{where}: element {local!r}: the name is used twice; "
                                         "expected unique names")
-            flat = local if not path else f"{path}{NESTED_SEPARATOR}{local}"
+            flat = local if not scope.path else f"{scope.path}{NESTED_SEPARATOR}{local}"
             if child.tag == q("ssd", "Component"):
                 scope.components[local] = self.component(child, flat)
             elif child.tag == q("ssd", "System"):
-                scope.systems[local] = self.system(child, scope)
+                scope.systems[local] = _Scope(flat, local)
+                stack.append(self._open(child, scope.systems[local], scope))
             else:
                 raise self.reader.error(f"element {local!r} is {child.tag}; only ssd:Component "
                                         "(FMUs) and ssd:System are supported, not signal dictionaries")
-        self.connections(elem, scope, "" if parent is None else f"{where}: ")
-        for name_, value in self.reader.parameters(elem, where).items():
-            self.assign(scope, name_, value, f"{where}: parameter {name_}")
-        return scope
+        return root
+
+    def _open(self, elem: ET.Element, scope: _Scope, parent: _Scope | None
+              ) -> tuple[ET.Element, _Scope, _Scope | None, Iterator[ET.Element]]:
+        """A system's frame of :meth:`system`: its connectors read, its elements to come."""
+        where = self.where(scope, parent)
+        scope.connectors = _connectors(self.reader, elem, where)
+        elements = elem.find(q("ssd", "Elements"))
+        if parent is None and (elements is None or len(elements) == 0):
+            raise self.reader.error("ssd:System has no ssd:Elements: expected at least one ssd:Component")
+        return elem, scope, parent, iter([] if elements is None else elements)
+
+    @staticmethod
+    def where(scope: _Scope, parent: _Scope | None) -> str:
+        return "ssd:System" if parent is None else f"sub-system {scope.path}"
 
     def component(self, elem: ET.Element, flat: str) -> str:
         where = f"component {flat}"
@@ -264,15 +297,16 @@ class _Flattener:
 
     def assign(self, scope: _Scope, name: str, value: float | bool, at: str) -> None:
         """Set the hierarchical start value ``element[.element...].variable`` of ``scope``."""
-        parts = name.split(".")
-        for k in range(1, len(parts)):
-            head, rest = ".".join(parts[:k]), ".".join(parts[k:])
+        parts, first = name.split("."), 0  # parts[first:] is what is left to resolve in scope
+        k = first + 1
+        while k < len(parts):
+            head = ".".join(parts[first:k])
             if head in scope.components:
-                self.parameters[scope.components[head]][rest] = value
+                self.parameters[scope.components[head]][".".join(parts[k:])] = value
                 return
             if head in scope.systems:
-                self.assign(scope.systems[head], rest, value, at)
-                return
+                scope, first = scope.systems[head], k
+            k += 1
         raise self.reader.error(f"{at}: names no component or sub-system of system "
                                 f"{scope.name!r}; expected 'element.variable' (a system's own "
                                 "parameters are not supported)")
@@ -343,24 +377,31 @@ class _Flattener:
         return connections + self._through_systems(through)
 
     def _through_systems(self, edges: list[_Edge]) -> list[Connection]:
-        group: dict[_Node, _Node] = {}
+        """The connections of every group of ends joined through sub-system connectors.
 
-        def root(node: _Node) -> _Node:
-            while group.setdefault(node, node) != node:
-                node = group[node]
-            return node
-
+        Linear in the number of edges: each group is found by one walk of its links, and
+        each signal followed from its source by one breadth-first walk (:meth:`_from`).
+        """
         links: dict[_Node, list[tuple[_Node, _Edge]]] = {}
         for edge in edges:
-            group[root(edge.start)] = root(edge.end)
             links.setdefault(edge.start, []).append((edge.end, edge))
             links.setdefault(edge.end, []).append((edge.start, edge))
-        members: dict[_Node, list[_Node]] = {}
-        for node in links:
-            members.setdefault(root(node), []).append(node)
-        connections = []
-        for nodes in members.values():
-            components = [n for n in nodes if n[0] == "c"]
+        order = {node: k for k, node in enumerate(links)}  # messages list ends in file order
+        connections: list[Connection] = []
+        grouped: set[_Node] = set()
+        for first in links:
+            if first in grouped:
+                continue
+            grouped.add(first)
+            nodes, walk = [], [first]
+            while walk:
+                node = walk.pop()
+                nodes.append(node)
+                for other, _ in links[node]:
+                    if other not in grouped:
+                        grouped.add(other)
+                        walk.append(other)
+            components = sorted((n for n in nodes if n[0] == "c"), key=order.__getitem__)
             if len(components) < 2:
                 continue  # a port left open through a sub-system connector nobody drives
             sources = [n for n in components if self.kind(n) in _SOURCES]
@@ -375,9 +416,9 @@ class _Flattener:
     def _from(self, source: _Node, links: dict[_Node, list[tuple[_Node, _Edge]]]) -> list[Connection]:
         """Connections from ``source`` to every component input its signal reaches."""
         found, seen = [], {source}
-        queue = [(source, 1.0, 0.0, False)]
+        queue = deque([(source, 1.0, 0.0, False)])
         while queue:
-            node, factor, offset, converts = queue.pop(0)
+            node, factor, offset, converts = queue.popleft()
             if node[0] == "c" and node != source:
                 found.append(Connection(source[1:], node[1:], factor, offset, converts))
                 continue
@@ -431,10 +472,7 @@ def import_ssp(path: Path, step: float | None = None, stop_time: float | None = 
         raise InputError(f"{path}: SSP file not found")
     if path.suffix.lower() == ".ssd":
         reader = _Reader(str(path), path)
-        try:
-            root = _parse(path.read_bytes(), reader.label)
-        except OSError as err:
-            raise InputError(f"{path}: cannot be read: {err}") from None
+        root = _parse(_read_file(path, reader.label), reader.label)
         return _scenario(reader, root, path, step, stop_time)
     if not zipfile.is_zipfile(path):
         raise InputError(f"{path}: not an SSP archive: expected a zip file")
@@ -443,7 +481,7 @@ def import_ssp(path: Path, step: float | None = None, stop_time: float | None = 
         if SSD_NAME not in reader.entries:
             raise InputError(f"{path}: no {SSD_NAME} at the archive's root; an .ssp must "
                              "contain one")
-        root = _parse(reader.read(SSD_NAME), reader.label)
+        root = _parse(reader.read(SSD_NAME, reader.label), reader.label)
         return _scenario(reader, root, path, step, stop_time)
 
 
