@@ -34,7 +34,10 @@ take at most :data:`MAX_STEPS` base steps. Start values ("parameters": parameter
 alike) are numbers, booleans or strings; whether one fits its variable (an Integer must be a
 whole number in the 32-bit range, a Boolean a boolean, a String a string) is checked against
 the FMU's model description before anything is instantiated (:func:`cosim.fmu_info.start_value`).
-Instance names are the part of a port before its first dot, so they contain no dot.
+Instance names are the part of a port before its first dot, so they contain no dot; they
+head the columns of the results' CSV (``instance.variable [unit]``), so they are printable
+(no newline, tab or other control or separator character: :func:`check_instance_name`) and
+contain no " [" (where a column's unit begins).
 
 A scenario is frozen data (picklable), so a worker process can run it with one call.
 """
@@ -229,9 +232,7 @@ def check_experiment(s: Scenario) -> Timing:
     n_steps = multiple(s.source, "experiment stop_time - start_time", length, s.step)
     periods = {}
     for inst in s.instances:
-        if "." in inst.name or not inst.name:
-            raise InputError(f"{s.source}: instance name {inst.name!r}: expected a non-empty "
-                             "name without '.' (ports are written instance.variable)")
+        check_instance_name(s.source, inst.name)
         if inst.name in periods:
             raise InputError(f"{s.source}: instance name {inst.name!r} is used twice")
         periods[inst.name] = 1
@@ -250,6 +251,30 @@ def check_experiment(s: Scenario) -> Timing:
                              "finite number > 0 s")
         every = multiple(s.source, "record interval", s.record_interval, s.step)
     return Timing(n_steps, every, periods)
+
+
+def check_instance_name(source: str, name: str) -> None:
+    """InputError unless ``name`` can name an instance in ports and in the results' files.
+
+    Allowed: a non-empty name of printable characters (``str.isprintable``: letters, digits,
+    punctuation, symbols and the plain space; not a newline, tab or any other control, format
+    or separator character, which a CSV header or the FMU's C string cannot carry), without
+    '.' (ports are ``instance.variable``) and without " [" (the CSV header's unit).
+
+    Raises
+    ------
+    InputError
+        Naming ``source``, the instance (with its characters escaped) and what is allowed.
+    """
+    if name and name.isprintable() and "." not in name and " [" not in name:
+        return
+    bad = next((f"contains the character {c!r} (U+{ord(c):04X})" for c in name
+                if not c.isprintable()),
+               "contains '.'" if "." in name else "contains ' ['" if name else "is empty")
+    raise InputError(f"{source}: instance name {name!r} {bad}; expected a non-empty "
+                     "name of printable characters (no control characters such as newline or "
+                     "tab), without '.' (ports are written instance.variable) and without ' [' "
+                     "(the CSV header writes 'instance.variable [unit]')")
 
 
 def multiple(source: str, label: str, value: float, base: float,

@@ -17,6 +17,11 @@ an axis of its own. ``combine = "product"`` runs every combination of the axes (
 factor varies fastest), ``combine = "zip"`` runs the i-th value of every axis together and
 needs them all of one length. The sampled values depend on the seed only, so a design is the
 same list of runs wherever and however often it is expanded.
+
+A design's size is checked before any value is built: at most ``COSIM_MAX_SWEEP_RUNS`` runs
+(:mod:`cosim.limits`; default 1,000,000: expanding a million runs of three factors takes about
+190 MB and a second, and running them is days of work even at 0.1 s a run on two cores). A
+grid's ``num`` and the sample count are held to it too, before ``numpy`` allocates them.
 """
 from __future__ import annotations
 
@@ -29,6 +34,7 @@ import numpy as np
 
 from .errors import InputError
 from .fmu_info import finite_number
+from .limits import SWEEP_RUNS
 
 KINDS = ("values", "grid", "random", "lhs")
 COMBINE = ("product", "zip")
@@ -66,8 +72,9 @@ def parse_factor(name: str, spec: Any, where: str) -> Factor:
     ------
     InputError
         A name that is not ``instance.variable``, not exactly one kind, an empty list or
-        grid, a grid with ``num`` not a whole number >= 1 (or > 1 with ``start == stop``),
-        a random or lhs range with ``low >= high``, or a non-finite bound.
+        grid, a grid with ``num`` not a whole number >= 1 (or > 1 with ``start == stop``, or
+        more than ``COSIM_MAX_SWEEP_RUNS``), a random or lhs range with ``low >= high``, or a
+        non-finite bound.
     """
     where = f"{where}: factor {name!r}"
     inst, _, var = name.partition(".")
@@ -90,6 +97,9 @@ def parse_factor(name: str, spec: Any, where: str) -> Factor:
         num = body["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
             raise InputError(f"{where}: grid num = {num!r}: expected a whole number >= 1 (an empty grid runs nothing)")
+        if num > SWEEP_RUNS.value():
+            raise InputError(f"{where}: grid num = {num}: more than the limit of "
+                             f"{SWEEP_RUNS.value()} runs of one sweep ({SWEEP_RUNS.env})")
         if num > 1 and start == stop:
             raise InputError(f"{where}: grid from {start!r} to {stop!r} with num = {num}: the "
                              "range is empty; expected start != stop (or num = 1)")
@@ -122,7 +132,9 @@ def expand(factors: tuple[Factor, ...], combine: str, seed: int | None, samples:
     ------
     InputError
         An unknown ``combine``, no factor, a random or lhs factor without a seed or a sample
-        count (a whole number >= 1), or zipped axes of different lengths.
+        count (a whole number >= 1), zipped axes of different lengths, or more runs than
+        ``COSIM_MAX_SWEEP_RUNS`` (checked before anything is built; the message names the
+        factors, their lengths and the product).
     """
     if combine not in COMBINE:
         raise InputError(f"{where}: combine = {combine!r}: expected one of {', '.join(COMBINE)}")
@@ -141,12 +153,13 @@ def expand(factors: tuple[Factor, ...], combine: str, seed: int | None, samples:
         if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
             raise InputError(f"{where}: samples = {samples!r}: expected the number of random "
                              "or lhs points, a whole number >= 1")
+    lengths = {"+".join(names): len(points) for names, points in axes}
+    if sampled:
+        lengths["+".join(f.name for f in sampled)] = samples
+    _check_size(lengths, combine, where)
+    if sampled:
         axes.append((tuple(f.name for f in sampled), _sample(sampled, seed, samples)))
     if combine == "zip":
-        lengths = {names: len(points) for names, points in axes}
-        if len(set(lengths.values())) > 1:
-            listing = ", ".join(f"{'+'.join(n)}: {k}" for n, k in lengths.items())
-            raise InputError(f"{where}: combine = \"zip\" needs factors of one length; found {listing}")
         combos = zip(*(points for _, points in axes))
     else:
         combos = itertools.product(*(points for _, points in axes))
@@ -158,6 +171,20 @@ def expand(factors: tuple[Factor, ...], combine: str, seed: int | None, samples:
             values.update(zip(names, point))
         runs.append({name: values[name] for name in order})
     return runs
+
+
+def _check_size(lengths: dict[str, int], combine: str, where: str) -> None:
+    """InputError when zipped axes differ in length or the design would have more than
+    ``COSIM_MAX_SWEEP_RUNS`` runs; ``lengths``: each axis's factor names and length."""
+    listing = ", ".join(f"{names}: {n}" for names, n in lengths.items())
+    if combine == "zip" and len(set(lengths.values())) > 1:
+        raise InputError(f"{where}: combine = \"zip\" needs factors of one length; found {listing}")
+    runs = math.prod(lengths.values()) if combine == "product" else next(iter(lengths.values()))
+    limit = SWEEP_RUNS.value()
+    if runs > limit:
+        what = " x ".join(map(str, lengths.values())) if combine == "product" else "zipped"
+        raise InputError(f"{where}: the design has {runs} runs ({what}; factors {listing}), "
+                         f"more than the limit of {limit} runs ({SWEEP_RUNS.env})")
 
 
 def _sample(sampled: list[Factor], seed: int, samples: int) -> list[tuple]:
