@@ -61,9 +61,11 @@ def cmd_validate(args) -> int:
     from fmpy.validation import validate_fmu
 
     from .fmu_archive import check_archive
+    from .fmu_info import check_description
 
     path = _fmu_path(args.fmu, args.fmu_dir)
     check_archive(path)
+    check_description(path)  # within the XML limits before FMPy's validation parses it
     problems = validate_fmu(str(path))
     for problem in problems:
         print(f"{path}: {problem}")

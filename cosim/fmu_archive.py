@@ -23,7 +23,7 @@ from .errors import InputError, RunError
 from .fmu_info import FmuInfo, read_fmu
 from .private_temp import private_folder, remove_stale_extractions
 from .safe_zip import (ExtractLimits, check_directory, extract_all, extract_limits,
-                       member_as_file, member_label)
+                       member_as_file, member_label, open_archive)
 
 
 class BinaryLoadError(RunError):
@@ -53,8 +53,9 @@ def check_archive(path: Path, limits: ExtractLimits | None = None, label: str | 
         raise InputError(f"{label}: FMU file not found")
     if not zipfile.is_zipfile(path):
         raise InputError(f"{label}: not an FMU: the file is not a zip archive")
-    with zipfile.ZipFile(path) as z:
-        names = [info.filename for info in check_directory(label, z, limits or extract_limits())]
+    limits = limits or extract_limits()
+    with open_archive(label, Path(path), limits) as z:
+        names = [info.filename for info in check_directory(label, z, limits)]
     if "modelDescription.xml" not in names:
         raise InputError(f"{label}: not an FMU: no modelDescription.xml at the archive's root")
 

@@ -41,9 +41,25 @@ class FmuInfo:
 DESCRIPTION = "modelDescription.xml"
 
 
-def _fmi_version(path: Path, label: str) -> str:
+def check_description(path: Path, label: str | None = None) -> str:
     """The ``fmiVersion`` of the FMU's model description, once the description passes the
-    limits of :mod:`cosim.safe_xml` (read from the archive in chunks, never whole)."""
+    limits of :mod:`cosim.safe_xml` (read from the archive in chunks, never whole): call it
+    before anything (FMPy) builds the description's tree.
+
+    Parameters
+    ----------
+    path
+        The .fmu file.
+    label
+        How messages name the FMU (default ``path``).
+
+    Raises
+    ------
+    InputError
+        Not a zip, no modelDescription.xml, or a description over an XML limit, with a
+        DOCTYPE or malformed; the message names the FMU and the limit.
+    """
+    label = str(path) if label is None else label
     try:
         with zipfile.ZipFile(path) as z, z.open(DESCRIPTION) as description:
             root = check_stream(f"{label}: {DESCRIPTION}", description)
@@ -79,7 +95,8 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     """
     from dataclasses import replace
 
-    from .safe_zip import check_directory, extract_limits, member_as_file, member_label
+    from .safe_zip import (check_directory, extract_limits, member_as_file, member_label,
+                           open_archive)
 
     path = Path(path)
     label = member_label(path, member)
@@ -92,9 +109,9 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     if not path.is_file():
         raise InputError(f"{label}: FMU file not found")
     if zipfile.is_zipfile(path):
-        with zipfile.ZipFile(path) as z:
+        with open_archive(label, path, extract_limits()) as z:
             check_directory(label, z, extract_limits())
-    version = _fmi_version(path, label)
+    version = check_description(path, label)
     if version != "2.0":
         raise InputError(f"{label}: the FMU is FMI {version}; expected FMI 2.0")
     try:

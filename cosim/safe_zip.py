@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import stat
+import struct
 import zipfile
 import zlib
 from contextlib import contextmanager
@@ -34,6 +35,12 @@ ENV_MAX_BYTES = EXTRACT_BYTES.env
 ENV_MAX_ENTRIES = EXTRACT_ENTRIES.env
 ENV_MAX_DEPTH = EXTRACT_DEPTH.env
 _CHUNK = 1 << 20
+#: Bytes of central directory allowed per entry of ``max_entries``: a record is 46 bytes plus
+#: the entry's name and extra fields, far less for the entries of real FMUs and SSPs.
+CENTRAL_BYTES_PER_ENTRY = 1024
+_END = struct.Struct("<4s4H2LH")  # end of central directory record
+_END64_LOCATOR = struct.Struct("<4sLQL")
+_END64 = struct.Struct("<4sQ2H2L4Q")
 
 
 @dataclass(frozen=True)
@@ -82,6 +89,63 @@ def _check_name(label: str, name: str, max_depth: int) -> PurePosixPath:
         raise InputError(f"{label}: zip entry {name!r} would escape the extraction folder; "
                          "expected relative paths inside the archive")
     return PurePosixPath(*parts)
+
+
+def _central_directory_size(f: BinaryIO) -> int | None:
+    """The size the archive's end record declares for its central directory [bytes], or None
+    when there is no end record to read (zipfile then refuses the file)."""
+    size = f.seek(0, os.SEEK_END)
+    start = max(0, size - _END.size - 0xFFFF)  # the record, after it a comment of < 64 KiB
+    f.seek(start)
+    tail = f.read()
+    at = tail.rfind(b"PK\x05\x06")
+    if at < 0 or len(tail) - at < _END.size:
+        return None
+    record = _END.unpack_from(tail, at)
+    if record[5] != 0xFFFFFFFF and record[4] != 0xFFFF:
+        return record[5]
+    if at < _END64_LOCATOR.size:  # zip64: the locator right before the end record
+        return None
+    locator = _END64_LOCATOR.unpack_from(tail, at - _END64_LOCATOR.size)
+    if locator[0] != b"PK\x06\x07":
+        return None
+    f.seek(locator[2])
+    record64 = f.read(_END64.size)
+    if len(record64) < _END64.size or record64[:4] != b"PK\x06\x06":
+        return None
+    return _END64.unpack(record64)[8]
+
+
+@contextmanager
+def open_archive(label: str, path: Path, limits: ExtractLimits) -> Iterator[zipfile.ZipFile]:
+    """The zip archive ``path``, opened once its central directory is small enough to read.
+
+    ``zipfile`` reads an archive's whole central directory into objects when it opens it,
+    however many entries that declares; so the size its end record declares is checked
+    first: at most :data:`CENTRAL_BYTES_PER_ENTRY` per entry the limit allows.
+
+    Raises
+    ------
+    InputError
+        The central directory is too large, or the file is not a readable zip archive.
+    """
+    allowed = limits.max_entries * CENTRAL_BYTES_PER_ENTRY
+    try:
+        f = open(path, "rb")
+    except OSError as err:
+        raise InputError(f"{label}: cannot be read: {err.strerror or err}") from None
+    with f:
+        declared = _central_directory_size(f)
+        if declared is not None and declared > allowed:
+            raise InputError(f"{label}: the archive's central directory declares {declared} "
+                             f"bytes, more than {CENTRAL_BYTES_PER_ENTRY} bytes for each of "
+                             f"the limit of {limits.max_entries} entries ({ENV_MAX_ENTRIES})")
+        try:
+            archive = zipfile.ZipFile(f)
+        except zipfile.BadZipFile as err:
+            raise InputError(f"{label}: not a readable zip archive: {err}") from None
+        with archive:
+            yield archive
 
 
 def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits) -> list[zipfile.ZipInfo]:
@@ -228,7 +292,7 @@ def copy_member(archive_path: Path, member: str, out: BinaryIO, limits: ExtractL
         raise InputError(f"{archive_path}: SSP file not found")
     if not zipfile.is_zipfile(archive_path):
         raise InputError(f"{archive_path}: not an SSP archive: expected a zip file")
-    with zipfile.ZipFile(archive_path) as archive:
+    with open_archive(str(archive_path), archive_path, limits) as archive:
         infos = {info.filename: info for info in check_directory(str(archive_path), archive, limits)}
         info = infos.get(member)
         if info is None or info.is_dir():

@@ -275,6 +275,9 @@ ARCHIVE_CASES = [
      ["the folders their paths imply", "limit of 10000", "COSIM_MAX_EXTRACT_ENTRIES"]),
     ("200 files under 60 folders each", [f"r{k}/" + "d/" * 59 + "f" for k in range(200)],
      ["the folders their paths imply", "limit of 10000", "COSIM_MAX_EXTRACT_ENTRIES"]),
+    ("a central directory of 11 MB", [f"{k:05d}" + "n" * 2700 for k in range(4000)],
+     ["central directory declares", "1024 bytes for each of the limit of 10000 entries",
+      "COSIM_MAX_EXTRACT_ENTRIES"]),
 ]
 
 

@@ -33,7 +33,7 @@ from xml.etree import ElementTree as ET
 
 from ..errors import InputError
 from ..safe_xml import read_checked, xml_limits
-from ..safe_zip import check_directory, extract_limits
+from ..safe_zip import check_directory, extract_limits, open_archive
 from ..scenario import ALGORITHMS, DEFAULTS, Connection, Instance, Scenario, check_experiment
 from .ssp_format import (FMU_TYPE, NESTED_SEPARATOR, OSP_TYPE, PARAMETER_SET_TYPE, SSC_NS,
                          SSD_NAME, SSD_NS, UAMS_NS, UAMS_TYPE, annotations, q)
@@ -476,7 +476,7 @@ def import_ssp(path: Path, step: float | None = None, stop_time: float | None = 
         return _scenario(reader, root, path, step, stop_time)
     if not zipfile.is_zipfile(path):
         raise InputError(f"{path}: not an SSP archive: expected a zip file")
-    with zipfile.ZipFile(path) as archive:
+    with open_archive(str(path), path, extract_limits()) as archive:
         reader = _Reader(f"{path}: {SSD_NAME}", path, archive)
         if SSD_NAME not in reader.entries:
             raise InputError(f"{path}: no {SSD_NAME} at the archive's root; an .ssp must "
