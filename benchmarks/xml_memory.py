@@ -1,17 +1,21 @@
-"""Benchmark: peak memory of reading a large modelDescription.xml with FMPy, per element and
-per byte, for the defaults of the XML limits (cosim.safe_xml).
+"""Benchmark: peak memory of reading a large XML file with FMPy (an FMU's modelDescription.xml)
+and with ElementTree (an SSP's .ssd), per element and per byte, for the defaults of the XML
+limits (cosim.safe_xml).
 
-Each case writes an FMU-like zip holding one generated modelDescription.xml and reads it with
-FMPy's ``read_model_description`` in a fresh subprocess; the figure is that process's peak
-resident set (``ru_maxrss``) minus the same process's peak after importing FMPy and before
-reading. Cases:
+Each case writes an FMU-like zip holding one generated modelDescription.xml and reads it in a
+fresh subprocess, with FMPy's ``read_model_description`` and with ``ElementTree.fromstring``;
+the figure is that process's peak resident set while it reads (Linux ``VmHWM``, reset by
+``/proc/self/clear_refs`` after the imports) minus its resident set before reading. Cases:
 
 * ``realistic``: N ScalarVariables as a modelling tool writes them (name, valueReference,
   description, causality, variability, a Real child with a unit and a start value), a third of
   them outputs listed in ModelStructure;
 * ``minimal``: N ScalarVariables with nothing but a name, a value reference and an empty Real
   (the most FMPy objects per byte);
-* ``attributes``: elements of many short attributes (the most parser nodes per byte).
+* ``attributes``: elements of 100 short attributes (the most parser nodes per byte), N / 10
+  of them, and 96,000 of them (63.5 MiB, just under the default byte limit, and far under the
+  element limit: the most memory a description passing the default limits can take; about
+  2.2 GB with FMPy).
 
 Usage: python benchmarks/xml_memory.py [--variables 100000]
 """
@@ -28,14 +32,30 @@ _HEAD = ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiModelDescription fmiVersio
          'modelName="big" guid="{00000000-0000-0000-0000-000000000000}">\n'
          '<CoSimulation modelIdentifier="big"/>\n<ModelVariables>\n')
 
-_PROBE = """
-import resource, sys
-from fmpy import read_model_description
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-md = read_model_description(sys.argv[1], validate=False)
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print((after - before) * 1024, len(md.modelVariables))
+_MEASURE = """
+import sys, zipfile
+{imports}
+
+
+def kib(field):
+    for line in open("/proc/self/status"):
+        if line.startswith(field):
+            return int(line.split()[1])
+
+
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")  # the peak (VmHWM) starts again from the memory resident now
+before = kib("VmRSS:")
+{read}
+print((kib("VmHWM:") - before) * 1024)
 """
+_PROBES = {
+    "fmpy": _MEASURE.format(imports="from fmpy import read_model_description",
+                            read="tree = read_model_description(sys.argv[1], validate=False)"),
+    "elementtree": _MEASURE.format(
+        imports="from xml.etree import ElementTree as ET",
+        read="tree = ET.fromstring(zipfile.ZipFile(sys.argv[1]).read('modelDescription.xml'))"),
+}
 
 
 def realistic(n: int) -> tuple[str, int]:
@@ -71,16 +91,15 @@ def attributes(n: int) -> tuple[str, int]:
     return "".join(rows), 5 + n
 
 
-def measure(xml: str) -> tuple[int, int]:
-    """(peak memory of reading ``xml`` [bytes], variables read)."""
+def measure(xml: str) -> dict[str, int]:
+    """Peak memory of reading ``xml`` [bytes] by each parser."""
     with tempfile.TemporaryDirectory() as tmp:
         fmu = Path(tmp) / "big.fmu"
         with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", xml)
-        done = subprocess.run([sys.executable, "-c", _PROBE, str(fmu)], capture_output=True,
-                              text=True, check=True)
-    peak, variables = done.stdout.split()
-    return int(peak), int(variables)
+        return {parser: int(subprocess.run([sys.executable, "-c", probe, str(fmu)],
+                                           capture_output=True, text=True, check=True).stdout)
+                for parser, probe in _PROBES.items()}
 
 
 def main() -> None:
@@ -88,14 +107,16 @@ def main() -> None:
     parser.add_argument("--variables", type=int, default=100_000)
     args = parser.parse_args()
     n = args.variables
-    print(f"{'case':<11} {'elements':>9} {'bytes':>11} {'peak MB':>8} {'B/element':>10} {'B/byte':>7}")
-    for name, make in (("realistic", realistic), ("minimal", minimal), ("attributes", attributes)):
-        count = n if make is not attributes else n // 10
+    print(f"{'case':<11} {'elements':>9} {'bytes':>11} {'parser':>12} {'peak MB':>8} "
+          f"{'B/element':>10} {'B/byte':>7}")
+    for name, make, count in (("realistic", realistic, n), ("minimal", minimal, n),
+                              ("attributes", attributes, n // 10),
+                              ("attributes", attributes, 96_000)):
         xml, elements = make(count)
         size = len(xml.encode())
-        peak, _ = measure(xml)
-        print(f"{name:<11} {elements:>9} {size:>11} {peak / 1e6:>8.0f} {peak / elements:>10.0f} "
-              f"{peak / size:>7.1f}")
+        for parser, peak in measure(xml).items():
+            print(f"{name:<11} {elements:>9} {size:>11} {parser:>12} {peak / 1e6:>8.0f} "
+                  f"{peak / elements:>10.0f} {peak / size:>7.1f}")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,11 @@
 """XML files (an FMU's modelDescription.xml, an SSP's .ssd and .ssv files) checked within
 limits before any parser builds a tree of them.
 
-Building a tree takes far more memory than the file: FMPy's reader about 13 bytes per byte
-of a description as modelling tools write it and 28 per byte of one made of short attributes
-(benchmarks/xml_memory.py). So before FMPy or ElementTree reads a file, :func:`check_stream`
-reads it once with expat in chunks, keeping nothing but counters, and refuses
+Building a tree takes far more memory than the file: FMPy's reader about 14 bytes per byte
+of a description as modelling tools write it and up to 35 per byte of one made of short
+attributes, ElementTree (our SSD reader) about 7 (benchmarks/xml_memory.py). So before FMPy
+or ElementTree reads a file, :func:`check_stream` reads it once with expat in chunks, keeping
+nothing but counters, and refuses
 
 * more than ``max_bytes`` bytes (counted as they are read, whatever a zip header says);
 * more than ``max_elements`` elements;
@@ -13,22 +14,24 @@ reads it once with expat in chunks, keeping nothing but counters, and refuses
   one there are no entity definitions to expand (no "billion laughs"), no external entities;
 * malformed XML.
 
+A refusal holds one 64 KiB chunk, never the file.
+
 Limits (:mod:`cosim.limits`): keyword arguments of :func:`xml_limits`, else the environment
 variables ``COSIM_MAX_XML_BYTES`` (default 64 MiB: 2.5 times the 26 MB of a generated
 description of 100,000 variables with descriptions and units), ``COSIM_MAX_XML_ELEMENTS``
 (default 1,000,000: four times that description's 233,000) and ``COSIM_MAX_XML_DEPTH``
 (default 256, the depth libxml2, FMPy's parser, accepts without its "huge" option). At the
-defaults a file that passes takes at most about 64 MiB x 33 bytes per byte, about 2.2 GB,
-to read into a tree (33: the worst ratio measured, see the benchmark and issue #22).
+defaults the worst file that passes (63.5 MiB of short attributes) took 2.3 GB to read with
+FMPy and 0.47 GB with ElementTree (measured); a lower ``COSIM_MAX_XML_BYTES`` lowers that in
+proportion.
 """
 from __future__ import annotations
 
-import io
 import xml.parsers.expat
 import zipfile
 import zlib
 from dataclasses import dataclass
-from typing import BinaryIO
+from typing import BinaryIO, Callable
 
 from .errors import InputError
 from .limits import XML_BYTES, XML_DEPTH, XML_ELEMENTS
@@ -154,21 +157,28 @@ def check_stream(label: str, stream: BinaryIO, limits: XmlLimits | None = None) 
     return counter.root
 
 
-def read_checked(label: str, stream: BinaryIO, limits: XmlLimits | None = None) -> bytes:
-    """The bytes of the XML document ``stream`` (at most ``max_bytes`` of them are read) once
-    they pass :func:`check_stream`: for a parser that takes the whole document (ElementTree).
+def read_checked(label: str, open_stream: Callable[[], BinaryIO],
+                 limits: XmlLimits | None = None) -> bytes:
+    """The bytes of an XML document once they pass :func:`check_stream`: for a parser that
+    takes the whole document (ElementTree).
+
+    ``open_stream`` opens the document; it is called twice: once for :func:`check_stream`,
+    which holds one chunk at a time, then to read at most ``max_bytes`` (a document that
+    grew in between is refused), so that a refusal never holds the file.
 
     Raises
     ------
     InputError
-        As :func:`check_stream`.
+        As :func:`check_stream`, or the document cannot be read.
     """
     limits = limits or xml_limits()
     try:
-        data = stream.read(limits.max_bytes + 1)
+        with open_stream() as stream:
+            check_stream(label, stream, limits)
+        with open_stream() as stream:
+            data = stream.read(limits.max_bytes + 1)
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as err:
-        raise InputError(f"{label}: cannot be read: {err}") from None
+        raise InputError(f"{label}: cannot be read: {getattr(err, 'strerror', None) or err}") from None
     if len(data) > limits.max_bytes:
         raise InputError(f"{label}: {_too_large(limits)}")
-    check_stream(label, io.BytesIO(data), limits)
     return data

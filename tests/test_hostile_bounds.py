@@ -193,24 +193,34 @@ def test_ssp_xml_over_a_limit_is_one_line(case, system, ssv, env, entry, words, 
 # --- peak memory of refusals ------------------------------------------------------------------
 
 _PROBE = """
-import json, resource, sys
+import json, sys
 from cosim.errors import InputError
 from {module} import {function}
+
+
+def kib(field):
+    for line in open("/proc/self/status"):
+        if line.startswith(field):
+            return int(line.split()[1])
+
+
 args = json.loads(sys.argv[1])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")  # the peak (VmHWM) starts again from the memory resident now
+before = kib("VmRSS:")
 try:
     {function}(*args)
     error = None
 except InputError as err:
     error = str(err)
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(json.dumps({{"increase": (after - before) * 1024, "error": error}}))
+print(json.dumps({{"increase": (kib("VmHWM:") - before) * 1024, "error": error}}))
 """
 
 
 def peak_of_refusal(module: str, function: str, *args: str, env: dict | None = None) -> tuple[int, str]:
-    """(increase of a fresh process's peak memory while ``module.function(*args)`` runs
-    [bytes], its InputError's message); fails if nothing was refused."""
+    """(a fresh process's peak resident memory while ``module.function(*args)`` runs, less
+    its resident memory before (Linux: VmHWM reset by /proc/self/clear_refs, VmRSS) [bytes];
+    the InputError's message); fails if nothing was refused."""
     import os
     done = subprocess.run([sys.executable, "-c", _PROBE.format(module=module, function=function),
                            json.dumps(args)], capture_output=True, text=True, timeout=300,

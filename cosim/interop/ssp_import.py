@@ -53,11 +53,7 @@ def _parse(data: bytes, label: str) -> ET.Element:
 
 def _read_file(path: Path, label: str) -> bytes:
     """The bytes of the XML file ``path`` within the limits of :mod:`cosim.safe_xml`."""
-    try:
-        with open(path, "rb") as f:
-            return read_checked(label, f, xml_limits())
-    except OSError as err:
-        raise InputError(f"{label}: cannot be read: {err.strerror or err}") from None
+    return read_checked(label, lambda: open(path, "rb"), xml_limits())
 
 
 class _Reader:
@@ -113,8 +109,7 @@ class _Reader:
     def read(self, entry: str, label: str) -> bytes:
         """The XML file ``entry`` of the archive within the limits of :mod:`cosim.safe_xml`."""
         try:
-            with self.archive.open(self.entries[entry]) as stream:
-                return read_checked(label, stream, xml_limits())
+            return read_checked(label, lambda: self.archive.open(self.entries[entry]), xml_limits())
         except (zipfile.BadZipFile, NotImplementedError, RuntimeError) as err:
             raise InputError(f"{label}: cannot be read: {err}") from None
 
