@@ -9,6 +9,7 @@ environment variable          what it bounds                                    
 ============================  ==================================================  =========
 COSIM_MAX_EXTRACT_BYTES       uncompressed bytes of one archive (safe_zip)        1 GiB
 COSIM_MAX_EXTRACT_ENTRIES     entries of one archive, implied folders included    10000
+                              (and its central directory: 1 KiB per entry)
 COSIM_MAX_EXTRACT_DEPTH       folder levels of one archive entry's path           64
 COSIM_MAX_XML_BYTES           bytes of one XML file (safe_xml)                    64 MiB
 COSIM_MAX_XML_ELEMENTS        elements of one XML file                            1000000

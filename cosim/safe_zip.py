@@ -1,13 +1,15 @@
 """Zip archives (FMUs, SSPs) read within limits, never trusting their headers.
 
-Every archive is checked from its central directory before anything is written: at most
-``max_entries`` entries and folders (the folders an entry's path implies count as entries
-too, listed or not) declaring at most ``max_bytes`` uncompressed bytes in total, no entry
-path deeper than ``max_depth`` levels, no symbolic links (zip external attributes), no entry
-that would land outside the folder it is extracted into, no entry that is both a file and
-the parent folder of another. The bytes
-are then counted again while they are written, so that an entry whose data expands beyond
-its header cannot get past the limit either.
+An archive is opened (:func:`open_archive`) only once the central directory its end record
+declares is at most 1 KiB per entry the limit allows (``zipfile`` reads that directory whole
+into objects). Every archive is checked from its central directory before anything is
+written: at most ``max_entries`` entries and folders (the folders an entry's path implies
+count as entries too, listed or not) declaring at most ``max_bytes`` uncompressed bytes in
+total, no entry path deeper than ``max_depth`` levels, no symbolic links (zip external
+attributes), no entry that would land outside the folder it is extracted into, no entry that
+is both a file and the parent folder of another. The bytes are then counted again while they
+are written, so that an entry whose data expands beyond its header cannot get past the limit
+either.
 
 Limits (:mod:`cosim.limits`): keyword arguments of :func:`extract_limits`, else the
 environment variables ``COSIM_MAX_EXTRACT_BYTES`` (total uncompressed bytes of one archive,
@@ -158,7 +160,8 @@ def check_directory(label: str, archive: zipfile.ZipFile, limits: ExtractLimits)
     archive
         The open archive.
     limits
-        Entry count and declared uncompressed total allowed.
+        Entry count (implied folders included), declared uncompressed total and path depth
+        allowed.
 
     Raises
     ------
