@@ -11,6 +11,7 @@ from fmpy.model_description import ModelDescription, ScalarVariable
 
 from .errors import InputError, did_you_mean
 from .safe_xml import check_stream
+from .safe_zip import extract_limits, open_archive
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,7 @@ def check_description(path: Path, label: str | None = None) -> str:
     """
     label = str(path) if label is None else label
     try:
-        with zipfile.ZipFile(path) as z, z.open(DESCRIPTION) as description:
+        with open_archive(label, path, extract_limits()) as z, z.open(DESCRIPTION) as description:
             root = check_stream(f"{label}: {DESCRIPTION}", description)
     except (zipfile.BadZipFile, KeyError) as err:
         raise InputError(f"{label}: not a readable FMU: {err}") from None
@@ -95,8 +96,7 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     """
     from dataclasses import replace
 
-    from .safe_zip import (check_directory, extract_limits, member_as_file, member_label,
-                           open_archive)
+    from .safe_zip import check_directory, member_as_file, member_label
 
     path = Path(path)
     label = member_label(path, member)
