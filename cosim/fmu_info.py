@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +10,8 @@ from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ScalarVariable
 
 from .errors import InputError, did_you_mean
+from .safe_xml import check_stream
+from .safe_zip import extract_limits, open_archive
 
 
 @dataclass(frozen=True)
@@ -38,13 +39,34 @@ class FmuInfo:
         return self.variable(name).unit or ""
 
 
-def _fmi_version(path: Path) -> str:
+DESCRIPTION = "modelDescription.xml"
+
+
+def check_description(path: Path, label: str | None = None) -> str:
+    """The ``fmiVersion`` of the FMU's model description, once the description passes the
+    limits of :mod:`cosim.safe_xml` (read from the archive in chunks, never whole): call it
+    before anything (FMPy) builds the description's tree.
+
+    Parameters
+    ----------
+    path
+        The .fmu file.
+    label
+        How messages name the FMU (default ``path``).
+
+    Raises
+    ------
+    InputError
+        Not a zip, no modelDescription.xml, or a description over an XML limit, with a
+        DOCTYPE or malformed; the message names the FMU and the limit.
+    """
+    label = str(path) if label is None else label
     try:
-        with zipfile.ZipFile(path) as z:
-            root = ET.fromstring(z.read("modelDescription.xml"))
-    except (zipfile.BadZipFile, KeyError, ET.ParseError) as err:
-        raise InputError(f"{path}: not a readable FMU: {err}") from None
-    return root.get("fmiVersion", "unknown")
+        with open_archive(label, path, extract_limits()) as z, z.open(DESCRIPTION) as description:
+            root = check_stream(f"{label}: {DESCRIPTION}", description)
+    except (zipfile.BadZipFile, KeyError) as err:
+        raise InputError(f"{label}: not a readable FMU: {err}") from None
+    return root.attributes.get("fmiVersion", "unknown")
 
 
 def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
@@ -57,20 +79,24 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     member
         The FMU's entry in the archive (``resources/plant.fmu``), or None. It is copied to
         a private temporary file within the extraction limits of :mod:`cosim.safe_zip`
-        (environment variables ``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``),
-        read, and removed.
+        (environment variables ``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``,
+        ``COSIM_MAX_EXTRACT_DEPTH``), read, and removed.
+
+    The model description must pass the limits of :mod:`cosim.safe_xml` (bytes, elements,
+    depth, no DOCTYPE; ``COSIM_MAX_XML_BYTES``, ``COSIM_MAX_XML_ELEMENTS``,
+    ``COSIM_MAX_XML_DEPTH``) before FMPy builds its tree.
 
     Raises
     ------
     InputError
-        The file or entry is missing, breaks a zip check or limit, or is not an FMI 2.0
-        co-simulation FMU; the message names the file (and entry).
+        The file or entry is missing, breaks a zip check or limit or an XML limit, or is not
+        an FMI 2.0 co-simulation FMU; the message names the file (and entry).
     RunError
         The private copy of ``member`` could not be written (disk full).
     """
     from dataclasses import replace
 
-    from .safe_zip import check_directory, extract_limits, member_as_file, member_label
+    from .safe_zip import check_directory, member_as_file, member_label
 
     path = Path(path)
     label = member_label(path, member)
@@ -83,9 +109,9 @@ def read_fmu(path: str | Path, member: str | None = None) -> FmuInfo:
     if not path.is_file():
         raise InputError(f"{label}: FMU file not found")
     if zipfile.is_zipfile(path):
-        with zipfile.ZipFile(path) as z:
+        with open_archive(label, path, extract_limits()) as z:
             check_directory(label, z, extract_limits())
-    version = _fmi_version(path)
+    version = check_description(path, label)
     if version != "2.0":
         raise InputError(f"{label}: the FMU is FMI {version}; expected FMI 2.0")
     try:
