@@ -60,10 +60,11 @@ def cmd_build(args) -> int:
 def cmd_validate(args) -> int:
     from fmpy.validation import validate_fmu
 
-    from .fmu_archive import check_archive
+    from .fmu_archive import open_fmu, remove_extracted
 
     path = _fmu_path(args.fmu, args.fmu_dir)
-    check_archive(path)
+    _, unzipdir = open_fmu(path)  # every check `cosim run` makes, short of loading the binary
+    remove_extracted(unzipdir)
     problems = validate_fmu(str(path))
     for problem in problems:
         print(f"{path}: {problem}")
@@ -89,6 +90,8 @@ def _run_and_report(s, out: Path) -> int:
           f"{s.algorithm}, {wall:.2f} s wall ({(reached - s.start_time) / wall:.1f}x real time)")
     if meta["status"] != "completed":
         print(f"{meta['status']}: {meta['reason']}")
+    if result.previous is not None:
+        print(f"the run that was in {out} is kept in {result.previous}")
     return 0
 
 
@@ -217,7 +220,8 @@ def make_parser() -> argparse.ArgumentParser:
                    "when mingw-w64 is installed")
     p.set_defaults(func=cmd_build)
 
-    p = sub.add_parser("validate", help="check an FMU with FMPy's validation")
+    p = sub.add_parser("validate", help="check an FMU as `cosim run` does (archive, limits, "
+                       "modelIdentifier, binary; nothing loaded), then with FMPy's validation")
     _fmu_arguments(p)
     p.set_defaults(func=cmd_validate)
 

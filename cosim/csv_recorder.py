@@ -20,6 +20,8 @@ class CsvRecorder:
     """A CSV file with a ``name [unit]`` header; every row is flushed when written.
 
     ``kinds`` gives each column's FMI type (default: all Real); ``rows`` counts the rows.
+    The file is created new (``"x"``: an existing file or a link at ``path`` is an error,
+    FileExistsError, never written through).
     """
 
     def __init__(self, path: Path, names: Sequence[str], units: Sequence[str],
@@ -28,7 +30,7 @@ class CsvRecorder:
         self.path = path
         self.rows = 0
         self._format = [_FORMAT[k] for k in (kinds or ["Real"] * len(names))]
-        self._file = path.open("w", newline="")
+        self._file = path.open("x", newline="")
         self._writer = csv.writer(self._file)
         self._writer.writerow([f"{n} [{u}]" if u else n for n, u in zip(names, units)])
         self._file.flush()

@@ -5,11 +5,18 @@ fresh private temporary folder (:mod:`cosim.private_temp`) within the limits of
 :mod:`cosim.safe_zip` (``COSIM_MAX_EXTRACT_BYTES``, ``COSIM_MAX_EXTRACT_ENTRIES``); a failed
 extraction removes its folder. Folders left by processes that died are removed by the next
 :func:`open_fmu`.
+
+The shared library loaded is ``binaries/linux64/<modelIdentifier>.so`` of the extraction
+folder, and nothing else: the modelIdentifier must be a C identifier (as FMI 2.0 requires; an
+absolute path or ``../x`` would name a library outside the FMU), and the binary a regular
+file whose real path is inside the folder (:func:`binary_path`).
 """
 from __future__ import annotations
 
 import os
+import re
 import shutil
+import stat
 import zipfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -60,20 +67,9 @@ def check_archive(path: Path, limits: ExtractLimits | None = None, label: str | 
 
 
 @contextmanager
-def fmu_file(path: str | Path, member: str | None = None,
-             limits: ExtractLimits | None = None) -> Iterator[Path]:
-    """A real ``.fmu`` file for an FMU: ``path`` itself, or a private copy of ``member``.
-
-    For another importer that takes a file name (libcosim). The copy is removed when the
-    block ends.
-
-    Raises
-    ------
-    InputError, RunError
-        As :func:`cosim.safe_zip.member_as_file` (checked with :func:`check_archive`).
-    """
-    path = Path(path)
-    limits = limits or extract_limits()
+def _archive_file(path: Path, member: str | None, limits: ExtractLimits) -> Iterator[Path]:
+    """``path`` itself, or a private copy of its entry ``member``, once it passes
+    :func:`check_archive`; the copy is removed when the block ends."""
     if member is None:
         check_archive(path, limits)
         yield path
@@ -81,6 +77,27 @@ def fmu_file(path: str | Path, member: str | None = None,
     with member_as_file(path, member, limits) as copy:
         check_archive(copy, limits, member_label(path, member))
         yield copy
+
+
+@contextmanager
+def fmu_file(path: str | Path, member: str | None = None,
+             limits: ExtractLimits | None = None) -> Iterator[Path]:
+    """A real ``.fmu`` file for an FMU: ``path`` itself, or a private copy of ``member``.
+
+    For another importer that takes a file name (libcosim): the file passes the checks
+    :func:`open_fmu` makes before extracting (:func:`check_fmu`), so that no importer is
+    handed an FMU whose modelIdentifier names a library outside it. The copy is removed when
+    the block ends.
+
+    Raises
+    ------
+    InputError, RunError
+        As :func:`cosim.safe_zip.member_as_file`, :func:`check_archive` and :func:`check_fmu`.
+    """
+    path = Path(path)
+    with _archive_file(path, member, limits or extract_limits()) as fmu:
+        check_fmu(path, member, fmu)
+        yield fmu
 
 
 def _extract(fmu: Path, label: str, model: str, limits: ExtractLimits) -> Path:
@@ -92,6 +109,77 @@ def _extract(fmu: Path, label: str, model: str, limits: ExtractLimits) -> Path:
         shutil.rmtree(folder, ignore_errors=True)
         raise
     return folder
+
+
+#: What a modelIdentifier must be: a C identifier (FMI 2.0 uses it as the prefix of the C
+#: function names and as the binary's file name), ASCII.
+_C_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*", re.ASCII)
+
+
+def _binary_name(label: str, info: FmuInfo) -> str:
+    """``binaries/<platform>/<modelIdentifier>.so``, once the identifier is a plain name.
+
+    Raises
+    ------
+    InputError
+        The co-simulation modelIdentifier is not a C identifier.
+    """
+    identifier = info.description.coSimulation.modelIdentifier
+    if not isinstance(identifier, str) or not _C_IDENTIFIER.fullmatch(identifier):
+        raise InputError(f"{label}: FMU {info.name}: CoSimulation modelIdentifier = "
+                         f"{identifier!r}; expected a C identifier (letters, digits and '_', "
+                         "not starting with a digit): it names the binary inside the FMU")
+    return f"binaries/{PLATFORM}/{identifier}.so"
+
+
+def check_fmu(path: Path, member: str | None, fmu: Path) -> FmuInfo:
+    """The checks :func:`open_fmu` makes before extracting (and ``cosim validate`` shares):
+    the model description read, a plain modelIdentifier, a binary for this platform.
+
+    Parameters
+    ----------
+    path, member
+        The FMU as the user named it (messages name it).
+    fmu
+        The real ``.fmu`` file, checked by :func:`check_archive`: ``path``, or the private
+        copy of ``member``.
+
+    Raises
+    ------
+    InputError
+        As :func:`cosim.fmu_info.read_fmu`; a modelIdentifier that is not a C identifier;
+        no ``binaries/<platform>/<modelIdentifier>.so`` entry.
+    """
+    label = member_label(path, member)
+    info = read_fmu(path, member)
+    binary = _binary_name(label, info)
+    with zipfile.ZipFile(fmu) as z:
+        if binary not in z.namelist():
+            raise InputError(f"{label}: FMU {info.name} has no binary for {PLATFORM} ({binary})")
+    return info
+
+
+def binary_path(info: FmuInfo, unzipdir: Path, label: str | None = None) -> Path:
+    """The FMU's shared library in its extraction folder, resolved strictly inside it.
+
+    Raises
+    ------
+    InputError
+        The modelIdentifier is not a C identifier, or the binary is missing, a link, not a
+        regular file, or resolves outside ``unzipdir``.
+    """
+    label = str(info.path) if label is None else label
+    binary = Path(unzipdir, *_binary_name(label, info).split("/"))
+    try:
+        mode = binary.lstat().st_mode
+    except OSError as err:
+        raise InputError(f"{label}: FMU {info.name}: binary {binary} cannot be found in its "
+                         f"extraction folder ({err.strerror})") from None
+    inside = Path(os.path.realpath(binary)).is_relative_to(os.path.realpath(unzipdir))
+    if not stat.S_ISREG(mode) or not inside:
+        raise InputError(f"{label}: FMU {info.name}: binary {binary} is not a regular file "
+                         f"inside its extraction folder {unzipdir}; expected the FMU's own library")
+    return binary
 
 
 def open_fmu(path: str | Path, member: str | None = None, *, max_bytes: int | None = None,
@@ -112,14 +200,16 @@ def open_fmu(path: str | Path, member: str | None = None, *, max_bytes: int | No
     The folder is new and private (``uams-<model>-<pid>-XXXXXXXX`` in the temporary folder);
     the caller removes it (:func:`remove_extracted`) when the FMU is freed. Before extracting,
     folders that dead processes of this user left behind are removed
-    (:func:`cosim.private_temp.remove_stale_extractions`).
+    (:func:`cosim.private_temp.remove_stale_extractions`). ``cosim validate`` opens an FMU
+    with this function too, so that it refuses what ``cosim run`` refuses.
 
     Raises
     ------
     InputError
-        A missing or malformed file, an FMU that is not FMI 2.0 co-simulation or has no
-        binary for this platform, or an archive that breaks a limit or a zip check; names
-        the file (and entry), what is wrong and what was expected.
+        A missing or malformed file, an FMU that is not FMI 2.0 co-simulation, whose
+        modelIdentifier is not a C identifier or that has no binary for this platform
+        (:func:`check_fmu`, :func:`binary_path`), or an archive that breaks a limit or a zip
+        check; names the file (and entry), what is wrong and what was expected.
     RunError
         Writing the extracted files failed (disk full, quota); the partial folder is removed.
     """
@@ -127,13 +217,15 @@ def open_fmu(path: str | Path, member: str | None = None, *, max_bytes: int | No
     limits = extract_limits(max_bytes, max_entries)
     path = Path(path)
     label = member_label(path, member)
-    with fmu_file(path, member, limits) as fmu:
-        info = read_fmu(path, member)
-        binary = f"binaries/{PLATFORM}/{info.description.coSimulation.modelIdentifier}.so"
-        with zipfile.ZipFile(fmu) as z:
-            if binary not in z.namelist():
-                raise InputError(f"{label}: FMU {info.name} has no binary for {PLATFORM} ({binary})")
-        return info, _extract(fmu, label, info.name, limits)
+    with _archive_file(path, member, limits) as fmu:
+        info = check_fmu(path, member, fmu)
+        folder = _extract(fmu, label, info.name, limits)
+    try:
+        binary_path(info, folder, label)
+    except BaseException:
+        remove_extracted(folder)
+        raise
+    return info, folder
 
 
 def remove_extracted(unzipdir: Path) -> None:
@@ -144,13 +236,23 @@ def remove_extracted(unzipdir: Path) -> None:
 def load_binary(info: FmuInfo, unzipdir: Path, instance_name: str) -> FMU2Slave:
     """Load the FMU's shared library (not yet instantiated); BinaryLoadError if it fails.
 
-    FMPy changes the working folder while it loads; it is restored.
+    The library is the one :func:`binary_path` resolves inside ``unzipdir`` (checked again
+    here, just before loading); FMPy is given that path. FMPy changes the working folder
+    while it loads; it is restored.
+
+    Raises
+    ------
+    InputError
+        As :func:`binary_path`.
+    BinaryLoadError
+        The loader refused the library, or FMPy found a function missing.
     """
+    library = binary_path(info, unzipdir)
     cwd = os.getcwd()
     try:
         return FMU2Slave(guid=info.description.guid, unzipDirectory=str(unzipdir),
                          modelIdentifier=info.description.coSimulation.modelIdentifier,
-                         instanceName=instance_name)
+                         instanceName=instance_name, libraryPath=str(library))
     except Exception as err:
         raise BinaryLoadError(str(err)) from None
     finally:

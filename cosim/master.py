@@ -66,6 +66,7 @@ from .interrupts import Guard
 from .results import Result, scenario_dict, sha256, versions, write_metadata
 from .run_folder import METADATA, RESULTS, RunFolder
 from .scenario import Scenario, Timing, check_experiment
+from .step_grid import StepGrid
 from .wiring import Link, check_links, gauss_seidel_order
 
 #: The variable types the master moves and records.
@@ -243,7 +244,10 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     Result
         ``data`` (a numpy record array: ``time`` [s] and one field per ``instance.variable``;
         Integer and Boolean values as numbers), ``metadata`` (what run.json holds; ``status``
-        "completed" or "stopped by FMU") and the CSV path.
+        "completed" or "stopped by FMU") and the CSV path; ``previous`` is the folder the
+        result folder's earlier finished run was moved to (``out_dir/previous``), or None.
+        The recorded time is the decimal step grid ``start_time + k step``
+        (:mod:`cosim.step_grid`).
 
     Raises
     ------
@@ -255,7 +259,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
         call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
         :class:`cosim.errors.TimeLimit` past ``deadline``.
-        What was recorded until then is in the result folder.
+        What was recorded until then is in the result folder; if the results could not be
+        moved into it (disk full), the message names the folder they are kept in instead.
     """
     loop = compiled_loop.choice(loop)
     timing = check_experiment(scenario)
@@ -268,6 +273,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     instances: dict[str, RunningInstance] = {}
     opened: dict[str, tuple[FmuInfo, Path]] = {}
     recorder: CsvRecorder | None = None
+    result: Result | None = None
     clock = time.perf_counter()
     folder_kept = False
     if folder is not None:
@@ -316,7 +322,8 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                 meta["reason"] = stop[0]
             meta["rows"] = recorder.rows if recorder else len(rows)
             data = None if recorder else _as_records(rows, columns)
-            return Result(data, meta, folder.path / RESULTS if folder else None)
+            result = Result(data, meta, folder.path / RESULTS if folder else None)
+            return result
         except Interrupted as err:
             meta["status"], meta["reason"] = INTERRUPTED, str(err)
             raise
@@ -340,24 +347,28 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             meta["step_timing"] = {name: {"do_step_s": s.step_timing[0], "steps": s.step_timing[1]}
                                    for name, s in instances.items()}
             meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
-            unpublished = None
+            unpublished, kept = None, None
             try:
                 if recorder is not None:
                     recorder.close()
                     meta["rows"] = recorder.rows
                 if folder is not None and not folder_kept:
                     write_metadata(folder.staging / METADATA, meta)
-                    folder.publish(completed=meta["status"] == COMPLETED)
-            except OSError as err:  # the results stay in the staging folder, which is kept
+                    kept = folder.publish()
+            except OSError as err:  # the results are set aside where no run removes them
                 unpublished = err
+                kept = folder.keep_unpublished() if folder is not None else None  # where they are
             finally:
                 _release(instances, opened, fmus)
                 if folder is not None:
-                    folder.release(keep_staging=unpublished is not None)
+                    folder.release()
             if unpublished is not None:
                 raise RunError(f"result folder {folder.path}: the run ended ({meta['status']}) but "
-                               f"its results could not be moved into place ({unpublished}); they "
-                               f"are kept in {folder.staging}") from unpublished
+                               f"its results could not be moved into place "
+                               f"({unpublished.strerror or unpublished}); they are kept in {kept} "
+                               "until you remove them") from None
+            if result is not None:
+                result.previous = kept
 
 
 def _interrupted(guard: Guard, t: float | None) -> None:
@@ -570,7 +581,12 @@ def _execute(scenario: Scenario, timing: Timing, instances: dict[str, RunningIns
     order = [instances[n] for n in order_names]
     _initialise(scenario, instances, order, starts, sink)
     rows: list[list[float]] = []
-    keep = rows.append if recorder is None else recorder.write
+    store, grid = rows.append if recorder is None else recorder.write, StepGrid(scenario.start_time, scenario.step)
+
+    def keep(row: list[float]) -> None:  # the recorded time is the decimal grid point
+        row[0] = grid.nearest(row[0])
+        store(row)
+
     keep(_sample(scenario.start_time, record, sink, fresh=True))
     stepper = _step_compiled if loop == "compiled" else _step_python
     try:

@@ -27,13 +27,15 @@ class Result:
     """Recorded values (field ``time`` and one field per ``instance.variable``) and metadata.
 
     A run with a result folder keeps no rows in memory: ``data`` reads them from ``csv_path``
-    when first asked for.
+    when first asked for. ``previous`` is where the run moved the finished run it replaced
+    (the result folder's ``previous/``), or None.
     """
 
     def __init__(self, data: np.ndarray | None, metadata: dict, csv_path: Path | None = None):
         if data is None and csv_path is None:
             raise ValueError("a Result needs its data or the CSV file holding them")
         self._data, self.metadata, self.csv_path = data, metadata, csv_path
+        self.previous: Path | None = None
 
     @property
     def data(self) -> np.ndarray:

@@ -58,6 +58,24 @@ def test_failing_rerun_keeps_the_completed_results_in_previous(fmu_paths, tmp_pa
     assert _meta(out / "previous")["status"] == "completed"
     master.run(_sine(fmu_paths), out)  # a completed run replaces the failed one
     assert _meta(out)["status"] == "completed" and _meta(out / "previous")["status"] == "completed"
+    assert (out / "previous" / "results.csv").read_text() == good_csv  # the failed run is gone
+
+
+def test_a_completed_run_replaced_by_a_rerun_is_kept_in_previous(fmu_paths, tmp_path):
+    """A rerun of any outcome moves the finished run before it to previous/ and says so
+    (Result.previous), replacing what previous/ held."""
+    out = tmp_path / "out"
+    first = master.run(_sine(fmu_paths, A=0.5), out)
+    assert first.previous is None
+    first_csv = (out / "results.csv").read_text()
+    second = master.run(_sine(fmu_paths, A=2.0), out)
+    assert second.previous == out / "previous"
+    assert (out / "previous" / "results.csv").read_text() == first_csv
+    assert _meta(out / "previous")["scenario"]["instances"][0]["parameters"] == {"A": 0.5}
+    second_csv = (out / "results.csv").read_text()
+    assert second_csv != first_csv
+    master.run(_sine(fmu_paths), out)
+    assert (out / "previous" / "results.csv").read_text() == second_csv
 
 
 def test_input_error_before_the_folder_leaves_it_as_it_was(fmu_paths, tmp_path):
@@ -79,14 +97,18 @@ def test_input_error_into_a_new_folder_leaves_no_folder(fmu_paths, tmp_path):
 
 
 def test_staging_of_a_run_that_no_longer_holds_the_lock_is_removed(fmu_paths, tmp_path):
-    """Another run's .run-<pid> is removed by the run that holds the lock, even when that pid
-    is alive now (a reused pid: here our parent's)."""
+    """Another run's .run-<pid>-<random> is removed by the run that holds the lock, even when
+    that pid is alive now (a reused pid: here our parent's); set-aside results stay."""
     out = tmp_path / "out"
-    stale = out / f".run-{os.getppid()}"
+    stale = out / f".run-{os.getppid()}-0123456789abcdef"
     stale.mkdir(parents=True)
     (stale / "results.csv").write_text("time\n0\n")
+    kept = out / "unpublished-0123456789abcdef"
+    kept.mkdir()
+    (kept / "results.csv").write_text("time\n0\n")
     master.run(_sine(fmu_paths), out)
     assert not stale.exists() and _meta(out)["status"] == "completed"
+    assert (kept / "results.csv").read_text() == "time\n0\n"
 
 
 def test_mixed_folder_is_detected_on_load(fmu_paths, tmp_path):
@@ -105,14 +127,14 @@ def _start(args: list[str], env_tmp: Path) -> subprocess.Popen:
 
 
 def _wait_for_rows(folder: Path, proc: subprocess.Popen, rows: int, timeout: float = 120.0) -> None:
-    staging = folder / f".run-{proc.pid}" / "results.csv"
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         assert proc.poll() is None, proc.communicate()
-        if staging.exists() and len(staging.read_text().splitlines()) > rows:
-            return
+        for staging in folder.glob(f".run-{proc.pid}-*/results.csv"):
+            if len(staging.read_text().splitlines()) > rows:
+                return
         time.sleep(0.05)
-    raise AssertionError(f"no {rows} rows in {staging} after {timeout} s")
+    raise AssertionError(f"no {rows} rows in {folder}/.run-{proc.pid}-*/results.csv after {timeout} s")
 
 
 @pytest.mark.slow
@@ -201,17 +223,18 @@ def test_deadline_ends_the_run_as_time_limit(fmu_paths, tmp_path):
     assert meta["status"] == "time limit" and meta["rows"] == len(_csv_rows(tmp_path / "out")) == 1
 
 
-def test_results_that_cannot_be_published_are_kept_and_named(fmu_paths, tmp_path):
-    """A folder named run.json where the run must put its metadata: the run's results stay in
-    its staging folder and the error says where (no traceback, nothing lost)."""
+def test_a_folder_in_the_place_of_run_json_is_refused_before_the_run(fmu_paths, tmp_path):
+    """A folder named run.json where the run must put its metadata is not ours: refused
+    before the run, naming it, and left as it was (the disk-full case, where results cannot
+    be moved into place, is in tests/test_hostile_files.py)."""
     out = tmp_path / "out"
     (out / "run.json").mkdir(parents=True)
     (out / "run.json" / "x").write_text("in the way")
-    with pytest.raises(RunError) as err:
+    with pytest.raises(InputError) as err:
         master.run(_sine(fmu_paths), out)
-    staging = out / f".run-{os.getpid()}"
-    assert f"they are kept in {staging}" in str(err.value)
-    assert len(_csv_rows(staging)) == 101 and _meta(staging)["status"] == "completed"
+    assert f"{out / 'run.json'}: is not a regular file" in str(err.value)
+    assert (out / "run.json" / "x").read_text() == "in the way"
+    assert sorted(p.name for p in out.iterdir()) == [".lock", "run.json"]
 
 
 def test_a_second_signal_has_its_usual_effect():
