@@ -150,6 +150,19 @@ def test_stale_staging_of_a_dead_run_is_removed_without_following_links(fmu_path
     outside.assert_unchanged()
 
 
+def test_the_staging_folder_is_private_and_not_predictable(tmp_path):
+    """Two runs of one process pick different staging names; the folder is the owner's only."""
+    first, second = run_folder.RunFolder(tmp_path / "a"), run_folder.RunFolder(tmp_path / "a")
+    assert first.staging != second.staging
+    assert first.staging.name.startswith(f".run-{os.getpid()}-") and len(first.staging.name) > 20
+    first.acquire("2026-01-01T00:00:00+00:00")
+    try:
+        assert first.staging.is_dir() and first.staging.stat().st_mode & 0o777 == 0o700
+    finally:
+        first.release()
+    assert not (tmp_path / "a").exists()  # a folder made for nothing is removed again
+
+
 # ------------------------------------------------------------------------- modelIdentifier
 
 EVIL_SOURCE = r"""
