@@ -1,12 +1,16 @@
 """Write result rows to CSV as they are produced (a crash keeps what was recorded).
 
 Real values are written with ``repr`` (the shortest text that reads back to the same double),
-Integer and Boolean values as whole numbers (Boolean 0 or 1). Rows are written and flushed
-one by one and not kept, so memory stays flat however long the run.
+Integer and Boolean values as whole numbers (Boolean 0 or 1). Rows are written one by one,
+each with one ``write`` call to the file (no buffer of ours), and not kept, so memory stays
+flat however long the run. A row that cannot be written whole (disk full) is cut off again:
+the file always ends with the last whole row.
 """
 from __future__ import annotations
 
 import csv
+import io
+import os
 from pathlib import Path
 from typing import Sequence
 
@@ -17,31 +21,57 @@ _FORMAT = {"Real": lambda v: repr(float(v)), "Integer": lambda v: str(int(v)),
 
 
 class CsvRecorder:
-    """A CSV file with a ``name [unit]`` header; every row is flushed when written.
+    """A CSV file with a ``name [unit]`` header; every row is in the file when written.
 
     ``kinds`` gives each column's FMI type (default: all Real); ``rows`` counts the rows.
-    The file is created new (``"x"``: an existing file or a link at ``path`` is an error,
-    FileExistsError, never written through).
+    The file is created new (``O_EXCL``, ``O_NOFOLLOW``: an existing file or a link at
+    ``path`` is an error, FileExistsError, never written through).
+
+    Raises
+    ------
+    OSError
+        Creating the file, or writing the header or a row, failed (disk full); the file
+        then ends with the last whole row (or is empty, for the header).
     """
 
     def __init__(self, path: Path, names: Sequence[str], units: Sequence[str],
                  kinds: Sequence[str] | None = None):
-        path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
         self.rows = 0
         self._format = [_FORMAT[k] for k in (kinds or ["Real"] * len(names))]
-        self._file = path.open("x", newline="")
-        self._writer = csv.writer(self._file)
-        self._writer.writerow([f"{n} [{u}]" if u else n for n, u in zip(names, units)])
-        self._file.flush()
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW
+                           | os.O_APPEND | os.O_CLOEXEC, 0o644)
+        self._size = 0  # bytes of whole rows (and the header) in the file
+        self._line = io.StringIO()
+        self._writer = csv.writer(self._line)
+        try:
+            self._emit([f"{n} [{u}]" if u else n for n, u in zip(names, units)])
+        except BaseException:
+            self.close()
+            raise
+
+    def _emit(self, fields: Sequence[str]) -> None:
+        self._line.seek(0)
+        self._line.truncate()
+        self._writer.writerow(fields)
+        data = self._line.getvalue().encode()
+        try:
+            done = 0
+            while done < len(data):
+                done += os.write(self._fd, data[done:])
+        except BaseException:
+            os.ftruncate(self._fd, self._size)  # the file ends with the last whole row
+            raise
+        self._size += len(data)
 
     def write(self, row: Sequence[float]) -> None:
-        self._writer.writerow([f(v) for f, v in zip(self._format, row)])
-        self._file.flush()
+        self._emit([f(v) for f, v in zip(self._format, row)])
         self.rows += 1
 
     def close(self) -> None:
-        self._file.close()
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
     def __enter__(self) -> "CsvRecorder":
         return self

@@ -339,6 +339,14 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
         except RunError as err:
             meta["status"], meta["reason"] = FAILED, str(err)
             raise
+        except OSError as err:  # writing the results (disk full, quota): the run fails
+            if folder is None:
+                raise
+            meta["status"] = FAILED
+            meta["reason"] = (f"result folder {folder.path}: writing the results failed "
+                              f"({err.strerror or err}); the run stopped there and what was "
+                              "recorded until then is kept")
+            raise RunError(meta["reason"]) from None
         except BaseException as err:  # an unexpected fault: say so in run.json
             meta["status"], meta["reason"] = FAILED, f"{type(err).__name__}: {err}"
             raise
@@ -353,6 +361,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                     recorder.close()
                     meta["rows"] = recorder.rows
                 if folder is not None and not folder_kept:
+                    folder.free_reserve()  # room for run.json, also when the disk is full
                     write_metadata(folder.staging / METADATA, meta)
                     kept = folder.publish()
             except OSError as err:  # the results are set aside where no run removes them

@@ -5,7 +5,8 @@ Layout of a result folder ``out/``::
     out/results.csv, out/run.json     the last finished run (a matching pair)
     out/previous/                     the finished run before it (one rerun back)
     out/.lock                         held (flock) by the run writing here: pid, start time
-    out/.run-<pid>-<random>/          that run's results while it runs (mode 0700)
+    out/.run-<pid>-<random>/          that run's results while it runs (mode 0700), with
+                                      1 MiB of disk held for its final run.json
     out/unpublished-<random>/         results of a run that could not move them into place
                                       (disk full): kept until the user removes them
 
@@ -53,6 +54,8 @@ STAGING_PREFIX = ".run-"
 UNPUBLISHED_PREFIX = "unpublished-"
 #: Statuses of a finished run, which a rerun moves to ``previous/`` rather than deletes.
 KEPT_STATUSES = ("completed", "stopped by FMU")
+#: The staging folder's file holding disk space for the final run.json, and its size [bytes].
+RESERVE, RESERVE_BYTES = ".reserve", 1 << 20
 #: The most of an old run.json read to learn its status [bytes].
 MAX_METADATA_BYTES = 64 << 20
 
@@ -106,6 +109,7 @@ class RunFolder:
             os.write(self._lock_fd, json.dumps({"pid": os.getpid(), "started": started}).encode())
             self._remove_other_staging()
             os.mkdir(self._staging_name, 0o700, dir_fd=self._fd)
+            self._reserve()
         except OSError as err:
             self.release()
             raise InputError(f"{where}: cannot write in it ({err.strerror}); expected a "
@@ -113,6 +117,28 @@ class RunFolder:
         except BaseException:
             self.release()
             raise
+
+    def _reserve(self) -> None:
+        """Take :data:`RESERVE_BYTES` of disk in the staging folder, given back by
+        :meth:`free_reserve` when the run ends, so that a run that filled the disk can still
+        write its final run.json."""
+        fd = os.open(f"{self._staging_name}/{RESERVE}", os.O_WRONLY | os.O_CREAT | os.O_EXCL
+                     | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600, dir_fd=self._fd)
+        try:
+            os.posix_fallocate(fd, 0, RESERVE_BYTES)
+        except OSError as err:
+            if err.errno not in (errno.EOPNOTSUPP, errno.EINVAL):
+                raise
+            os.write(fd, bytes(RESERVE_BYTES))  # a file system without fallocate
+        finally:
+            os.close(fd)
+
+    def free_reserve(self) -> None:
+        """Give back the disk space taken for the final run.json (see :meth:`_reserve`)."""
+        try:
+            os.unlink(f"{self._staging_name}/{RESERVE}", dir_fd=self._fd)
+        except FileNotFoundError:
+            pass
 
     def _open_folder(self, where: str) -> int:
         """The folder opened (created first if missing) without following a link."""
@@ -230,6 +256,7 @@ class RunFolder:
         itself if even that failed)."""
         name = f"{UNPUBLISHED_PREFIX}{self._staging_name.rpartition('-')[2]}"
         try:
+            self.free_reserve()
             if self._csv_moved:  # its run.json did not follow: the CSV goes back beside it
                 _move(RESULTS, f"{self._staging_name}/{RESULTS}", self._fd)
                 self._csv_moved = False

@@ -358,6 +358,52 @@ def test_results_that_cannot_be_published_are_kept_where_the_message_says(
     assert len(load_results(kept).data) == 101 and _meta(out)["status"] == "completed"
 
 
+def _small_disk(mount_point: Path) -> list[str]:
+    """A command prefix running its command with a 1.5 MiB tmpfs mounted at ``mount_point``
+    (a private mount namespace: a disk that really fills up, for root too); skips where
+    mount namespaces are not allowed."""
+    prefix = ["unshare", "-m", "sh", "-c",
+              f'mount -t tmpfs -o size=1536k tmpfs "{mount_point}" && "$0" "$@"']
+    if shutil.which("unshare") is None:
+        pytest.skip("no unshare: a small disk cannot be mounted for the test")
+    mount_point.mkdir()
+    probe = subprocess.run([*prefix, "true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip(f"a tmpfs cannot be mounted here (needs a mount namespace): {probe.stderr.strip()}")
+    return prefix
+
+
+@pytest.mark.parametrize("command", ["run", "simulate"])
+def test_a_run_that_fills_the_disk_keeps_its_whole_rows_and_says_so(fmu_paths, tmp_path, command):
+    """The CSV outgrows a 1.5 MiB disk: the run fails with one line naming the folder, and
+    the folder holds the rows written until then, whole, with a final run.json that counts
+    them (the run kept disk space for it). The folder is copied out before the disk goes."""
+    disk = tmp_path / "disk"
+    prefix = _small_disk(disk)
+    scenario = tmp_path / "long.toml"
+    scenario.write_text(f'[experiment]\nstop_time = 100.0\nstep = 0.001\n\n'
+                        f'[instances.ref]\nfmu = "{fmu_paths["Sine"]}"\n')
+    args = (["run", str(scenario)] if command == "run" else
+            ["simulate", str(fmu_paths["Sine"]), "--stop-time", "100"])
+    out, copy = disk / "out", tmp_path / "copy"
+    script = [sys.executable, "-c", "import subprocess, shutil, sys\n"
+              "done = subprocess.run(sys.argv[1:-2], capture_output=True, text=True)\n"
+              "shutil.copytree(sys.argv[-2], sys.argv[-1], symlinks=True)\n"
+              "sys.stdout.write(done.stdout); sys.stderr.write(done.stderr); sys.exit(done.returncode)\n",
+              sys.executable, "-m", "cosim.cli", *args, "--out", str(out), str(out), str(copy)]
+    result = subprocess.run([*prefix, *script], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    one_error_line(result.stderr, f"result folder {out}", "No space left on device",
+                   "what was recorded until then is kept")
+    meta = _meta(copy)
+    assert meta["status"] == "failed" and "No space left on device" in meta["reason"]
+    rows = (copy / "results.csv").read_text().splitlines()[1:]
+    assert len(rows) == meta["rows"] > 1000  # every row whole, as many as run.json says
+    assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
+    assert len(load_results(copy).data) == meta["rows"]
+    assert sorted(p.name for p in copy.iterdir()) == [".lock", "results.csv", "run.json"]
+
+
 # ---------------------------------------------------------- read-only and impossible output
 
 def _without_root_privileges() -> list[str]:
