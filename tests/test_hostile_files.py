@@ -125,7 +125,7 @@ def test_planted_links_in_the_result_folder(fmu_paths, tmp_path, case, plant, re
     if words is None:
         assert result.returncode == 0, result.stderr
         assert _meta(out)["status"] == "completed"
-        assert not list(out.glob(f".run-{os.getpid()}-*"))  # no staging of ours left
+        assert all(p.is_symlink() for p in out.glob(".run-*"))  # no staging folder left
     else:
         assert result.returncode == 2, (result.stdout, result.stderr)
         one_error_line(result.stderr, *words)
