@@ -15,8 +15,8 @@ into its own staging folder, whose name no one can guess beforehand, and when it
 completed, failed, interrupted or stopped by an FMU -- moves its results into place: first
 the old ``run.json`` goes (moved to ``previous/`` with its CSV when the old run finished:
 completed or stopped by FMU, replacing what ``previous/`` held; deleted otherwise, so that a
-finished run kept in ``previous/`` outlives any number of failed reruns), then the new ``results.csv``, then the
-new ``run.json``. A reader who finds a ``run.json`` therefore finds the CSV of that run
+finished run kept in ``previous/`` outlives any number of failed reruns), then the new
+``results.csv``, then the new ``run.json``. A reader who finds a ``run.json`` therefore finds the CSV of that run
 beside it; ``run.json`` records its row count, which :func:`cosim.results.load_results`
 checks. A run that fails before its first step (bad input) leaves the folder as it was (a
 folder it created for the run is removed again). Any other ``.run-*`` folder found by the
@@ -161,9 +161,11 @@ class RunFolder:
                 raise InputError(_not_made(where, self.path, err)) from None
         try:
             return os.open(self.path, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW | os.O_CLOEXEC)
-        except OSError as err:  # replaced by a link or a file since the check
-            raise InputError(f"{where}: cannot be opened as a folder without following a link "
-                             f"({err.strerror}); expected a real folder") from None
+        except OSError as err:
+            if err.errno in (errno.ELOOP, errno.ENOTDIR):  # replaced since the check
+                raise InputError(f"{where}: became a link or a file while it was opened; "
+                                 "expected a real folder") from None
+            raise InputError(_not_made(where, self.path, err)) from None
 
     def _open_lock(self, where: str) -> int:
         """``.lock`` opened (created if missing) without following a link; a regular file
