@@ -210,7 +210,7 @@ IDENTIFIER_CASES = [
     ("with a space", "a b", ["modelIdentifier = 'a b'", "expected a C identifier"]),
     ("starting with a digit", "1abc", ["modelIdentifier = '1abc'", "expected a C identifier"]),
     ("not ASCII", "Pend\u00fcbot", ["modelIdentifier = 'Pend\u00fcbot'", "expected a C identifier"]),
-    ("with a NUL", "a&#0;b", ["not a readable FMU"]),  # XML cannot hold a NUL at all
+    ("with a NUL", "a&#0;b", ["modelDescription.xml", "malformed XML"]),  # XML cannot hold a NUL at all
 ]
 
 
