@@ -3,6 +3,9 @@
 Both link the C runtime only (libc and libm on Linux; msvcrt/ucrt and KERNEL32 on Windows):
 ``-static-libgcc`` keeps the compiler's support library inside the binary and
 ``-fvisibility=hidden`` exports only the fmi2 functions (``FMI2_Export`` in the FMI headers).
+On linux64 every compilation unit starts with :data:`GLIBC_BASELINE` (``-include``), which
+pins the symbol versions to at most GLIBC_2.17 (manylinux2014), so the binaries load on
+glibc 2.17 and later whatever glibc built them.
 """
 from __future__ import annotations
 
@@ -18,6 +21,8 @@ from builders.status_shim import BuildError
 #: The FMI 2.0 headers that FMPy ships.
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 RUNTIME = Path(__file__).parent / "runtime"
+#: Header included first in every linux64 compilation unit: glibc symbol versions <= 2.17.
+GLIBC_BASELINE = Path(__file__).parent / "linux64" / "glibc_baseline.h"
 CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fvisibility=hidden",
           "-static-libgcc")
 WIN64_COMPILER = "x86_64-w64-mingw32-gcc"
@@ -43,7 +48,7 @@ def linux64() -> Target:
     if compiler is None:
         raise CompileError("no C compiler (cc or gcc) on PATH: it builds the native FMUs' "
                            "binaries/linux64")
-    return Target("linux64", compiler, ".so", ("-fPIC",))
+    return Target("linux64", compiler, ".so", ("-fPIC", "-include", str(GLIBC_BASELINE)))
 
 
 def win64() -> Target | None:
