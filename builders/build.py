@@ -25,6 +25,8 @@ import fmus
 
 from fmpy import platform as PLATFORM
 
+from cosim.zip_entries import write_bytes, write_file
+
 from . import model_description
 from .catalog import CATALOG
 from .status_shim import BuildError, compile_shim
@@ -111,16 +113,16 @@ def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
         for item in src.infolist():
             path = item.filename
             if path == "modelDescription.xml":
-                dst.writestr(path, model_description.complete(
+                write_bytes(dst, path, model_description.complete(
                     src.read(path), instance.units, type(instance).output_dependencies,
                     type(instance).description or name))
             elif path.startswith("binaries/"):
                 if path == f"binaries/{PLATFORM}/{name}.so":
-                    dst.writestr(f"binaries/{PLATFORM}/pythonfmu-export.so", src.read(path))
+                    write_bytes(dst, f"binaries/{PLATFORM}/pythonfmu-export.so", src.read(path))
             else:
-                dst.writestr(item, src.read(path))
-        dst.write(shim, f"binaries/{PLATFORM}/{name}.so")
-        dst.writestr("resources/requirements.txt", REQUIREMENTS)
+                write_bytes(dst, path, src.read(path))
+        write_file(dst, shim, f"binaries/{PLATFORM}/{name}.so")
+        write_bytes(dst, "resources/requirements.txt", REQUIREMENTS)
     shutil.move(partial, target)
 
 

@@ -7,7 +7,9 @@ holds modelDescription.xml (:mod:`builders.native.model_description`),
 ``binaries/linux64/<Name>.so``, ``binaries/win64/<Name>.dll`` when mingw-w64 is installed
 (else the build says it skips win64 and why) and the C sources under ``sources/`` (the
 generated model file and every runtime file: ``uams_runtime``, ``uams_control``,
-``uams_linalg``).
+``uams_linalg``), of which ``<SourceFiles>`` lists the compilation units (``.c``) only: some
+importers compile every listed file. Every entry is stored with mode 0644
+(:mod:`cosim.zip_entries`).
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from pathlib import Path
 from typing import Callable
 
 from builders.status_shim import BuildError
+from cosim.zip_entries import write_bytes, write_file
 
 from .compiler import RUNTIME, WIN64_COMPILER, compile_library, linux64, win64
 from .generator import generate, slave_variables
@@ -82,12 +85,12 @@ def build_native_fmu(name: str, out_dir: Path, note: Callable[[str], None] = pri
                 target, c_files, library)
         partial = target_path.with_suffix(".fmu.partial")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
-            fmu.writestr("modelDescription.xml", native_description(slave, guid, sources))
+            write_bytes(fmu, "modelDescription.xml", native_description(slave, guid, sources))
             for arcname, path in binaries.items():
-                fmu.write(path, arcname)
-            fmu.writestr(f"sources/{MODEL_SOURCE}", source)
+                write_file(fmu, path, arcname)
+            write_bytes(fmu, f"sources/{MODEL_SOURCE}", source)
             for runtime_file in RUNTIME_SOURCES:
-                fmu.write(RUNTIME / runtime_file, f"sources/{runtime_file}")
+                write_file(fmu, RUNTIME / runtime_file, f"sources/{runtime_file}")
         partial.replace(target_path)
     return target_path
 

@@ -53,6 +53,7 @@ from ..errors import InputError
 from ..fmu_info import FmuInfo, read_fmu
 from ..safe_zip import copy_member, extract_limits
 from ..scenario import Instance, Scenario, check_experiment
+from ..zip_entries import open_entry, write_bytes, write_file
 from .ssp_format import (FMU_TYPE, OSP_TYPE, SSD_NAME, START_VALUES, START_VALUES_FILE,
                          UAMS_TYPE, q)
 
@@ -273,16 +274,18 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
     partial = Path(partial_name)
     try:
         with os.fdopen(fd, "wb") as out, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr(SSD_NAME, ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True))
+            write_bytes(z, SSD_NAME,
+                        ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True))
             if with_values:
                 pset = _parameter_set(scenario, infos, with_values, qualified=True)
                 ET.indent(pset)
-                z.writestr(START_VALUES_FILE, ET.tostring(pset, encoding="UTF-8", xml_declaration=True))
+                write_bytes(z, START_VALUES_FILE,
+                            ET.tostring(pset, encoding="UTF-8", xml_declaration=True))
             for (fmu, member), arcname in files.items():
                 if member is None:
-                    z.write(fmu, arcname)
+                    write_file(z, fmu, arcname)
                 else:
-                    with z.open(arcname, "w") as entry:
+                    with open_entry(z, arcname) as entry:
                         copy_member(fmu, member, entry, extract_limits())
         partial.chmod(0o644)  # mkstemp made it private; an exported archive is for sharing
         partial.replace(path)
