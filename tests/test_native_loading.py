@@ -2,7 +2,8 @@
 need at most GLIBC_2.17 symbol versions (manylinux2014); every archive we write (native FMUs,
 Python FMUs, SSPs) stores files 0644 and folders 0755, readable by everyone after ``unzip``;
 ``<SourceFiles>`` lists the compilation units only; and FMPy's CMake build of a native FMU's
-sources gives the shipped binary's numbers."""
+sources gives the shipped binary's numbers (in a plain C host too once libm is linked, which
+FMPy's template does not do)."""
 from __future__ import annotations
 
 import re
@@ -21,7 +22,7 @@ from fmpy.fmi2 import FMU2Slave
 from builders.native.build import ALL_MODELS
 from cosim.interop.ssp import export_ssp
 from cosim.interop.ssp_import import import_ssp
-from tests.native_host.fixtures import native_dir
+from tests.native_host.fixtures import linux_host, native_dir
 from tests.test_ssp import motor_pendulum
 
 NAMES = list(ALL_MODELS)
@@ -179,27 +180,64 @@ def _run(folder: Path, guid: str, identifier: str, values: dict) -> np.ndarray:
     return np.array(rows)
 
 
-@pytest.mark.parametrize("name", RUNS)
-def test_fmpy_cmake_build_of_the_sources_gives_the_shipped_numbers(native, tmp_path, name):
-    """FMPy's source import (``fmpy.build.build_platform_binary``: CMake over exactly the
-    ``<SourceFiles>``, ``sources/`` on the include path) builds a binary giving the shipped
-    binary's numbers. (FMPy's CMake template links no libm: the result loads in a process
-    that has libm, as Python does.)"""
+def _fmpy_build(native: Path, folder: Path, name: str,
+                cmake_options: dict[str, str] | None = None) -> tuple[Path, Path, str]:
+    """``name``'s FMU unzipped twice under ``folder``: as shipped, and with its linux64
+    binary rebuilt from the sources by FMPy's source import (``fmpy.build``: CMake over
+    exactly the ``<SourceFiles>``, ``sources/`` on the include path); and its GUID."""
     build_platform_binary = pytest.importorskip("fmpy.build").build_platform_binary
     if shutil.which("cmake") is None:
         pytest.skip("cmake is not installed: FMPy's source build needs it")
-    shipped, rebuilt = tmp_path / "shipped", tmp_path / "rebuilt"
-    for folder in (shipped, rebuilt):
+    shipped, rebuilt = folder / "shipped", folder / "rebuilt"
+    for target in (shipped, rebuilt):
         with zipfile.ZipFile(native / f"{name}.fmu") as archive:
-            archive.extractall(folder)
+            archive.extractall(target)
     library = rebuilt / "binaries" / "linux64" / f"{name}.so"
     library.unlink()
-    (tmp_path / "cmake").mkdir()
-    build_platform_binary(rebuilt, tmp_path / "cmake")
+    (folder / "cmake").mkdir()
+    build_platform_binary(rebuilt, folder / "cmake", cmake_options=cmake_options)
     assert library.is_file()
     assert library.read_bytes() != (shipped / library.relative_to(rebuilt)).read_bytes()
-    guid = read_model_description(str(shipped / "modelDescription.xml")).guid
+    return shipped, rebuilt, read_model_description(str(shipped / "modelDescription.xml")).guid
+
+
+def _needed(library: Path) -> set[str]:
+    """The shared libraries ``library`` names as NEEDED (``readelf -d``)."""
+    dynamic = subprocess.run(["readelf", "-d", str(library)], capture_output=True, text=True,
+                             check=True).stdout
+    return set(re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", dynamic))
+
+
+@pytest.mark.parametrize("name", RUNS)
+def test_fmpy_cmake_build_of_the_sources_gives_the_shipped_numbers(native, tmp_path, name):
+    """In FMPy (a Python process, which has libm loaded: FMPy's CMake template links none)."""
+    shipped, rebuilt, guid = _fmpy_build(native, tmp_path, name)
     expected = _run(shipped, guid, name, RUNS[name])
     assert np.ptp(expected[:, 1:], axis=0).max() > 0  # the run moves
     np.testing.assert_allclose(_run(rebuilt, guid, name, RUNS[name]), expected,
+                               rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", RUNS)
+def test_fmpy_cmake_build_with_libm_runs_in_a_plain_c_host(native, tmp_path, name):
+    """With ``CMAKE_C_STANDARD_LIBRARIES=-lm`` (the README's advice for FMPy's source import)
+    the rebuilt binary needs libm itself and runs in a C host that links no libm."""
+    if shutil.which("readelf") is None:
+        pytest.fail("readelf (binutils) is not installed: the libraries needed cannot be read")
+    shipped, rebuilt, guid = _fmpy_build(native, tmp_path, name,
+                                         {"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm"})
+    library = rebuilt / "binaries" / "linux64" / f"{name}.so"
+    assert "libm.so.6" in _needed(library)
+    host = linux_host()
+    assert "libm.so.6" not in _needed(host)
+    md = read_model_description(str(shipped / "modelDescription.xml"))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = ",".join(str(v.valueReference) for v in md.modelVariables
+                       if v.causality == "output")
+    result = subprocess.run([str(host), str(library), guid, repr(STEP), str(N_STEPS), outputs,
+                             *(f"r:{refs[n]}={v!r}" for n, v in RUNS[name].items())],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    rows = np.array([[float(x) for x in line.split()] for line in result.stdout.splitlines()])
+    np.testing.assert_allclose(rows, _run(shipped, guid, name, RUNS[name]),
                                rtol=1e-12, atol=1e-12)
