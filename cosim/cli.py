@@ -1,23 +1,30 @@
-"""The ``cosim`` command line: build, inspect and validate FMUs; run scenarios, sweeps and the report."""
+"""The ``cosim`` command line: build, inspect and validate FMUs; run scenarios, sweeps and the report.
+
+Only the standard library and two small modules are imported before :func:`main` starts:
+everything else (numpy, FMPy, Dask) is imported inside it, under
+:class:`cosim.interrupts.Raising`, so that Ctrl-C, SIGTERM or SIGHUP at any time, also
+while the imports or a cluster start, ends the command with one line and exit code 128 + the
+signal's number, never a traceback.
+"""
 from __future__ import annotations
 
 import argparse
 import signal
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .blas_threads import prefer_single_threaded_blas
-
-prefer_single_threaded_blas()  # before numpy is first imported
-
-from builders.status_shim import BuildError
-
 from .errors import CosimError, InputError, Interrupted
-from .locations import default_fmu_dir
-from .scenario import ALGORITHMS, Value, resolve_fmu
+from .interrupts import Raising, signal_name
+
+if TYPE_CHECKING:
+    from .scenario import Value
 
 
 def _fmu_path(text: str, fmu_dir: str) -> Path:
+    from .scenario import resolve_fmu
+
     return resolve_fmu(text, Path.cwd(), Path(fmu_dir), "cosim")
 
 
@@ -45,6 +52,8 @@ def _parse_sets(items: list[str]) -> dict[str, Value]:
 
 
 def cmd_build(args) -> int:
+    from .locations import default_fmu_dir
+
     if args.native:
         from builders.native.build import build_all_native
         out = Path(args.out) if args.out else default_fmu_dir().parent / "native"
@@ -159,7 +168,8 @@ def cmd_sweep(args) -> int:
     clock = time.perf_counter()
     loaded = sweep.load(sweep.require_sweep_file(args.sweep), Path(args.fmu_dir), args.out)
     table = sweep.run(loaded, workers=args.workers, scheduler=args.scheduler,
-                      rerun_failed=args.rerun_failed, progress=True)
+                      rerun_failed=args.rerun_failed, progress=True,
+                      dashboard_address=args.dashboard_address)
     print(sweep.summary(table, time.perf_counter() - clock))
     print(f"table: {loaded.out / 'results.parquet'}")
     return 0
@@ -186,6 +196,8 @@ def cmd_report(args) -> int:
 
 
 def _fmu_dir_argument(p: argparse.ArgumentParser) -> None:
+    from .locations import default_fmu_dir
+
     p.add_argument("--fmu-dir", default=str(default_fmu_dir()),
                    help="where FMUs named without a path are (default %(default)s)")
 
@@ -205,6 +217,9 @@ def _set_argument(p: argparse.ArgumentParser, metavar: str) -> None:
 
 
 def make_parser() -> argparse.ArgumentParser:
+    from .locations import default_fmu_dir
+    from .scenario import ALGORITHMS
+
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -254,6 +269,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("sweep", help="a sweep file (TOML), or the name of one in cosim/sweeps/")
     p.add_argument("--workers", type=int, help="worker processes of the local cluster (default: the cores)")
     p.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask scheduler, instead of a local cluster")
+    p.add_argument("--dashboard-address", metavar="HOST:PORT",
+                   help="where the local cluster's Dask dashboard listens (default 127.0.0.1:0, "
+                   "this machine only, a free port; :PORT listens on every interface)")
     p.add_argument("--out", help="sweep folder (default: the file's out, else results/sweeps/<stem>)")
     p.add_argument("--rerun-failed", action="store_true", help="run again the recorded runs that failed or hit the time limit")
     _fmu_dir_argument(p)
@@ -270,7 +288,12 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def _main(argv: list[str] | None) -> int:
+    """Parse ``argv`` and run its command; a user's error is one line (exit 2), a failed run
+    or build one line (exit 1), an interrupted run one line (128 + the signal's number)."""
+    prefer_single_threaded_blas()  # before numpy is first imported
+    from builders.status_shim import BuildError
+
     args = make_parser().parse_args(argv)
     try:
         return args.func(args)
@@ -283,6 +306,22 @@ def main(argv: list[str] | None = None) -> int:
     except (CosimError, BuildError) as err:  # a run or a build failed: the message names it
         print(f"cosim: error: {err}", file=sys.stderr)
         return 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line (module docstring); returns the exit code.
+
+    SIGINT, SIGTERM or SIGHUP outside a run (while the imports, the checks or a sweep's
+    cluster start, or while a sweep waits for its runs) ends the command as Ctrl-C does:
+    one line ``cosim: ... interrupted ...`` and 128 + the signal's number.
+    """
+    with Raising():
+        try:
+            return _main(argv)
+        except KeyboardInterrupt as err:
+            name = signal_name(err)
+            print(f"cosim: interrupted by {name}", file=sys.stderr)
+            return 128 + signal.Signals[name].value
 
 
 if __name__ == "__main__":

@@ -9,6 +9,12 @@ container stops send) and SIGHUP (the terminal closing) kill the process before 
 between steps and ends the run as ``interrupted`` with everything cleaned up. A second signal
 has its usual effect at once (for a run stuck inside an FMU call). Outside the main thread
 signals cannot be handled, and the guard does nothing.
+
+Outside a run (the command line's start-up, a sweep's client waiting for its tasks),
+:class:`Raising` makes the first of these signals raise :class:`SignalInterrupt`, a
+``KeyboardInterrupt`` naming its signal: SIGTERM and SIGHUP then end the program as Ctrl-C
+does, through every ``finally`` (temporary folders removed, the rows so far written), and the
+command line prints one line and exits with 128 + the signal's number.
 """
 from __future__ import annotations
 
@@ -45,5 +51,46 @@ class Guard:
 
     def _restore(self) -> None:
         for signum, handler in self._previous.items():  # None: not installed from Python
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+        self._previous.clear()
+
+
+class SignalInterrupt(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP raised as an interruption (:class:`Raising`);
+    ``signal_name`` is the signal's name."""
+
+    def __init__(self, signal_name: str):
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+
+
+def signal_name(err: KeyboardInterrupt) -> str:
+    """The name of the signal behind ``err``: its own for a :class:`SignalInterrupt`, else
+    SIGINT (Python's own KeyboardInterrupt)."""
+    return getattr(err, "signal_name", "SIGINT")
+
+
+class Raising:
+    """Context manager: while inside, the first SIGINT, SIGTERM or SIGHUP raises
+    :class:`SignalInterrupt` in the main thread; it also gives all three their default
+    action, so that a second signal (while the first one's clean-up runs) ends the process at
+    once. The previous handlers come back on exit. Outside the main thread it does nothing."""
+
+    def __init__(self) -> None:
+        self._previous: dict[int, object] = {}
+
+    def _raise(self, signum: int, frame: FrameType | None) -> None:
+        for other in SIGNALS:
+            signal.signal(other, signal.SIG_DFL)
+        raise SignalInterrupt(signal.Signals(signum).name)
+
+    def __enter__(self) -> "Raising":
+        if threading.current_thread() is threading.main_thread():
+            for signum in SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._raise)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
         self._previous.clear()

@@ -17,6 +17,11 @@ and returns the table of every run of the design.
   worker (up to ``distributed.scheduler.allowed-failures`` times, then each row of its runs
   says so); a run is recorded once because its file is named by its key and the client
   writes it only for the first result of that task.
+* Interruption: SIGINT (Ctrl-C), SIGTERM and SIGHUP while the sweep runs all end it alike
+  (:class:`cosim.interrupts.Raising`): the rows recorded so far are written to the table,
+  the tasks cancelled, the FMU files removed from the workers, the local cluster closed,
+  and :class:`~cosim.errors.Interrupted` names the signal (the command line: one line and
+  exit code 128 + its number). A second signal ends the process at once.
 * Determinism: the design comes from the sweep file and its seed only; every row is computed
   from its own run alone; the table is sorted by design index. The same sweep gives the same
   rows (wall time and worker aside) whatever the number of workers or the order runs finish.
@@ -33,6 +38,8 @@ from typing import Any
 import pyarrow as pa
 
 from .errors import InputError, Interrupted
+from .interrupts import Raising, signal_name
+from .private_temp import remove_stale_extractions
 from .results import scenario_dict
 from .sweep_file import Sweep, load
 from .sweep_store import SweepStore
@@ -131,8 +138,10 @@ def _unregister(client: Any, name: str) -> None:
 
 
 def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict,
-             workers: int | None, scheduler: str | None, show: bool) -> None:
-    """Run ``todo`` on the cluster in tasks of one or more runs (:mod:`cosim.sweep_batches`),
+             workers: int | None, scheduler: str | None, show: bool,
+             dashboard_address: str | None, runs_per_task: int | None) -> None:
+    """Run ``todo`` on the cluster in tasks of one or more runs (:mod:`cosim.sweep_batches`;
+    ``runs_per_task`` each when given),
     :data:`~cosim.sweep_batches.IN_FLIGHT` tasks per worker thread submitted at a time, and
     record each row as its task's result arrives. A task of several runs that fails itself
     (its worker died more often than Dask allows) is split into one-run tasks; a one-run task
@@ -141,12 +150,12 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
 
     from .sweep_cluster import connect, dashboard
 
-    with connect(workers, scheduler) as client:
+    with connect(workers, scheduler, dashboard_address) as client:
         link = dashboard(client)
         if link and show:
             print(f"cosim sweep: Dask dashboard at {link}", file=sys.stderr)
         plugin = FmuFiles(blobs)
-        batches = Batches(todo, 1)
+        batches = Batches(todo, 1, runs_per_task)
         # results come with the completions (no round trip to the client's loop per task)
         completions = as_completed(loop=client.loop, with_results=True, raise_errors=False)
         submitted: dict[Any, list[RunSpec]] = {}
@@ -192,8 +201,9 @@ def _execute(todo: list[RunSpec], blobs: dict, store: SweepStore, recorded: dict
 
 
 def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int | None = None,
-        scheduler: str | None = None, rerun_failed: bool = False, progress: bool = False,
-        fmu_dir: Path | None = None) -> pa.Table:
+        scheduler: str | None = None, rerun_failed: bool = False, progress: bool = True,
+        fmu_dir: Path | None = None, dashboard_address: str | None = None,
+        runs_per_task: int | None = None) -> pa.Table:
     """Run a sweep and return its table of results (one row per run of the design).
 
     Parameters
@@ -209,9 +219,16 @@ def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int |
     rerun_failed : bool
         Run again the recorded runs that failed or hit their time limit.
     progress : bool
-        Show a progress bar (and the dashboard's address) on stderr.
+        Show a progress bar, the dashboard's address and how many recorded runs are reused,
+        on stderr (default; False: nothing but the lines on row files set aside).
     fmu_dir : Path, optional
         Where FMUs named without a path are.
+    dashboard_address : str, optional
+        ``HOST:PORT`` where the local cluster's dashboard listens (default ``127.0.0.1:0``:
+        this machine only, a free port; ``:PORT`` every interface). Not with ``scheduler``.
+    runs_per_task : int, optional
+        Runs in every Dask task (the last one the rest) instead of sizing the tasks by the
+        runs' wall time (:mod:`cosim.sweep_batches`); no row depends on it.
 
     Returns
     -------
@@ -224,32 +241,50 @@ def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int |
     Raises
     ------
     InputError
-        Anything wrong in the sweep file, the folder, the worker count or the scheduler
-        address, before any run starts.
+        Anything wrong in the sweep file, the folder (a symbolic link among them:
+        :mod:`cosim.sweep_store`), the worker count, the scheduler or dashboard address,
+        before any run starts.
     Interrupted
-        SIGINT (Ctrl-C) during the sweep; the rows recorded so far are in the table on disk
-        and a new run of the same sweep resumes.
+        SIGINT (Ctrl-C), SIGTERM or SIGHUP during the sweep; the rows recorded so far are in
+        the table on disk and a new run of the same sweep resumes.
     """
     if not isinstance(sweep, Sweep):
         sweep = load(sweep, fmu_dir, out)
     elif out is not None:
         sweep = replace(sweep, out=Path(out))
+    if runs_per_task is not None and (isinstance(runs_per_task, bool) or not isinstance(runs_per_task, int)
+                                      or runs_per_task < 1):
+        raise InputError(f"runs_per_task = {runs_per_task!r}: expected a whole number of runs >= 1")
+    from .sweep_cluster import check_arguments
+
+    check_arguments(workers, scheduler, dashboard_address)
     specs, blobs = plan(sweep)
-    with SweepStore(sweep.out) as store:
+    remove_stale_extractions()  # also the FMU copies of this machine's dead workers
+    with Raising(), SweepStore(sweep.out) as store:
         recorded = store.recorded()
+        for line in store.set_aside:
+            print(f"cosim sweep: {line}", file=sys.stderr)
         todo, keys = [], set()
         for s in specs:  # runs of equal scenarios (a value listed twice) share a key: run once
             if s.key not in keys and (s.key not in recorded
                                       or (rerun_failed and recorded[s.key]["status"] not in FINISHED)):
                 todo.append(s)
                 keys.add(s.key)
+        reused = [s for s in specs if s.key in recorded and s.key not in keys]
+        if reused and progress:
+            unfinished = sum(recorded[s.key]["status"] not in FINISHED for s in reused)
+            print(f"cosim sweep: {len(reused)} of {len(specs)} runs already recorded in "
+                  f"{sweep.out / 'runs'}: not run again"
+                  + (f" ({unfinished} of them failed or hit the time limit: --rerun-failed runs "
+                     "those again)" if unfinished else ""), file=sys.stderr)
         try:
             if todo:
-                _execute(todo, blobs, store, recorded, workers, scheduler, progress)
-        except KeyboardInterrupt:
-            raise Interrupted(f"sweep {sweep.source} interrupted; {sum(s.key in recorded for s in specs)} "
-                              f"of {len(specs)} runs recorded in {sweep.out}; run it again to resume",
-                              "SIGINT") from None
+                _execute(todo, blobs, store, recorded, workers, scheduler, progress, dashboard_address,
+                         runs_per_task)
+        except KeyboardInterrupt as err:
+            raise Interrupted(f"sweep {sweep.source} interrupted by {signal_name(err)}; "
+                              f"{sum(s.key in recorded for s in specs)} of {len(specs)} runs recorded "
+                              f"in {sweep.out}; run it again to resume", signal_name(err)) from None
         finally:
             rows = [{**recorded[s.key], "index": s.index, **s.values} for s in specs if s.key in recorded]
             table = store.write_table(rows, columns(sweep))

@@ -14,6 +14,11 @@ several runs, sized by :meth:`Batches.take`:
   tasks shrink as the sweep nears its end, so that no worker is left with a long task while
   the others have nothing to do.
 
+A fixed number of runs per task can be asked instead (``Batches(..., size=n)``,
+``sweep.run(..., runs_per_task=n)``): every task then holds ``n`` runs (the last one the
+rest), whatever the run times, so that which runs share a task does not depend on the speed
+of the machine (tests that need tasks of several runs use it).
+
 A task's runs are consecutive in the order the sweep gives them. Which runs share a task
 changes no row: each row is computed from its own run alone (:func:`cosim.sweep_worker.run_one`).
 """
@@ -67,10 +72,19 @@ def batch_size(remaining: int, threads: int, mean_run_s: float | None) -> int:
 
 
 class Batches(Generic[T]):
-    """The runs of a sweep still to give to tasks, handed out by :func:`batch_size`;
-    :attr:`threads` may be changed as workers join or leave."""
+    """The runs of a sweep still to give to tasks, handed out by :func:`batch_size`, or
+    ``size`` to a task when given; :attr:`threads` may be changed as workers join or leave.
 
-    def __init__(self, runs: Sequence[T], threads: int):
+    Raises
+    ------
+    ValueError
+        ``size`` is given and not a whole number >= 1.
+    """
+
+    def __init__(self, runs: Sequence[T], threads: int, size: int | None = None):
+        if size is not None and (isinstance(size, bool) or not isinstance(size, int) or size < 1):
+            raise ValueError(f"Batches: size = {size!r}, expected a whole number of runs >= 1")
+        self.size = size
         self._runs = list(runs)
         self._next = 0
         self.threads = max(1, threads)
@@ -87,7 +101,7 @@ class Batches(Generic[T]):
         if not self.remaining:
             return []
         mean = self._seconds / self._timed if self._timed else None
-        n = batch_size(self.remaining, self.threads, mean)
+        n = self.size or batch_size(self.remaining, self.threads, mean)
         chunk = self._runs[self._next:self._next + n]
         self._next += n
         return chunk

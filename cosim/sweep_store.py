@@ -2,9 +2,12 @@
 
 Layout of a sweep folder ``out/``::
 
-    out/runs/<key>.parquet     one row per finished run, written (to a temporary name, then
-                               renamed) as soon as the result of the run's task (one or more
-                               runs, cosim.sweep_batches) reaches the client
+    out/runs/<key>.parquet     one row per finished run, written as soon as the result of the
+                               run's task (one or more runs, cosim.sweep_batches) reaches the
+                               client
+    out/runs/<key>.parquet.corrupt
+                               a row file that could not be read, set aside by a resumed
+                               sweep (its run is run again)
     out/results.parquet        every run of the sweep's design, sorted by its design index;
                                rewritten when the sweep ends (also when it is interrupted)
     out/series/<key>.parquet   the run's time series, when the sweep keeps them
@@ -14,12 +17,24 @@ Layout of a sweep folder ``out/``::
 asked of it (:func:`cosim.sweep.run_key`). A run is therefore recorded under one name only: a
 run repeated after a lost worker, or by a resumed sweep, replaces its own file, never adds a
 row. A resumed sweep reads ``runs/`` to know which runs are done.
+
+No link is followed where the store writes. Every file is written to a new temporary name
+in its own folder (``.<name>.<random>.partial``, created exclusively by
+``tempfile.mkstemp``: no planted name or link can be written through), then renamed over
+its name, which replaces a link there, never its target. The sweep folder itself, ``runs/``,
+``series/`` and ``.lock`` are refused when they are symbolic links (checked when the sweep
+starts; the folders above the sweep folder are the user's path and are followed). A row
+file is read only if it is a regular file (not a link) of at most :data:`ROW_MAX_BYTES`
+holding one row of its own key; anything else is set aside as ``<name>.corrupt`` and its run
+is run again.
 """
 from __future__ import annotations
 
 import errno
 import fcntl
 import os
+import stat
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -30,25 +45,87 @@ import pyarrow.parquet as pq
 from .errors import InputError
 
 RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
+#: The suffix given to a row file set aside because it could not be read.
+CORRUPT = ".corrupt"
+#: The largest row file read [bytes]: a row is a few values and an error message (a few KB).
+ROW_MAX_BYTES = 1 << 20
 
 
 def _write(table: pa.Table, path: Path, small: bool = False) -> None:
-    """Write ``table`` to ``path`` through a temporary name; ``small``: a file of one row,
-    written without compression, dictionaries or statistics (none helps one row, and the
-    client writes one such file per run while the workers run)."""
-    partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    if small:
-        pq.write_table(table, partial, compression="none", use_dictionary=False, write_statistics=False)
-    else:
-        pq.write_table(table, partial)
-    partial.replace(path)
+    """Write ``table`` to ``path`` through a new private temporary name in its folder, then
+    rename it over ``path``; ``small``: a file of one row, written without compression,
+    dictionaries or statistics (none helps one row, and the client writes one such file per
+    run while the workers run)."""
+    fd, partial = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as sink:
+            if small:
+                pq.write_table(table, sink, compression="none", use_dictionary=False,
+                               write_statistics=False)
+            else:
+                pq.write_table(table, sink)
+        os.replace(partial, path)
+    except BaseException:
+        try:
+            os.unlink(partial)
+        except OSError:
+            pass
+        raise
+
+
+def _real_folder(path: Path, what: str) -> None:
+    """Create ``path`` if missing; InputError if it is a link or not a folder."""
+    try:
+        path.mkdir(exist_ok=True)
+    except OSError:
+        pass  # reported below by what the path is
+    try:
+        info = path.lstat()
+    except OSError as err:
+        raise InputError(f"{path}: cannot use as {what}: {err.strerror}") from None
+    if stat.S_ISLNK(info.st_mode):
+        raise InputError(f"{path}: {what} is a symbolic link; a sweep writes only into real "
+                         "folders (links are not followed): remove the link or give another --out")
+    if not stat.S_ISDIR(info.st_mode):
+        raise InputError(f"{path}: cannot use as {what}: not a folder")
+
+
+def _read_row(path: Path) -> dict[str, Any]:
+    """The one row of the row file ``path``.
+
+    Raises
+    ------
+    ValueError
+        It is not a regular file, is larger than :data:`ROW_MAX_BYTES`, cannot be read as
+        Parquet, or does not hold exactly one row whose key is the file's name.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK)
+    except OSError as err:
+        raise ValueError("a symbolic link" if err.errno == errno.ELOOP else err.strerror) from None
+    with os.fdopen(fd, "rb") as source:
+        info = os.fstat(source.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError("not a regular file")
+        if info.st_size > ROW_MAX_BYTES:
+            raise ValueError(f"{info.st_size} bytes, more than a row file's {ROW_MAX_BYTES}")
+        try:
+            rows = pq.read_table(source).to_pylist()
+        except (OSError, pa.ArrowException) as err:
+            raise ValueError(f"not a Parquet file: {type(err).__name__}: {err}") from None
+    key = path.name.removesuffix(".parquet")
+    if len(rows) != 1 or rows[0].get("key") != key or not isinstance(rows[0].get("status"), str):
+        raise ValueError(f"{len(rows)} rows, expected one row of key {key[:12]}... with a status")
+    return rows[0]
 
 
 class SweepStore:
-    """A sweep folder (module docstring), locked while a sweep writes it."""
+    """A sweep folder (module docstring), locked while a sweep writes it; :attr:`set_aside`
+    says which row files :meth:`recorded` set aside, one line each."""
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
+        self.set_aside: list[str] = []
         self._lock: int | None = None
 
     def __enter__(self) -> "SweepStore":
@@ -57,12 +134,27 @@ class SweepStore:
         Raises
         ------
         InputError
-            The folder cannot be created or written, or another sweep holds it.
+            The folder, ``runs/``, ``series/`` or ``.lock`` is a symbolic link, the folder
+            cannot be created or written, or another sweep holds it.
         """
+        if self.folder.is_symlink():
+            raise InputError(f"{self.folder}: the sweep folder is a symbolic link; a sweep writes "
+                             "only into real folders (links are not followed): remove the link or "
+                             "give another --out")
         try:
-            (self.folder / RUNS).mkdir(parents=True, exist_ok=True)
-            fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+            self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as err:
+            raise InputError(f"{self.folder}: cannot use as a sweep folder: {err.strerror}") from None
+        _real_folder(self.folder, "a sweep folder")
+        _real_folder(self.folder / RUNS, "the sweep's runs folder")
+        if os.path.lexists(self.folder / SERIES):
+            _real_folder(self.folder / SERIES, "the sweep's series folder")
+        try:
+            fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as err:
+            if err.errno == errno.ELOOP:
+                raise InputError(f"{self.folder / LOCK}: the sweep's lock file is a symbolic link; "
+                                 "remove it (links are not followed)") from None
             raise InputError(f"{self.folder}: cannot use as a sweep folder: {err.strerror}") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -73,7 +165,18 @@ class SweepStore:
                                  "wait for it or give another --out") from None
             raise
         self._lock = fd
+        self._remove_partials()
         return self
+
+    def _remove_partials(self) -> None:
+        """Remove the temporary files a writer that died left here (the lock is ours, so no
+        writer is at work; unlinking a link removes the link, not its target)."""
+        for folder in (self.folder, self.folder / RUNS, self.folder / SERIES):
+            for partial in folder.glob(".*.partial"):
+                try:
+                    partial.unlink()
+                except OSError:
+                    pass
 
     def __exit__(self, *exc: Any) -> None:
         if self._lock is not None:
@@ -81,18 +184,33 @@ class SweepStore:
             self._lock = None
 
     def recorded(self) -> dict[str, dict[str, Any]]:
-        """The rows of the runs recorded so far, by key."""
+        """The rows of the runs recorded so far, by key. A row file that cannot be read
+        (:func:`_read_row`) is renamed ``<name>.corrupt`` and a line saying so is added to
+        :attr:`set_aside`; its run counts as not recorded."""
         rows = {}
         for part in sorted((self.folder / RUNS).glob("*.parquet")):
-            for row in pq.read_table(part).to_pylist():
-                rows[row["key"]] = row
+            try:
+                row = _read_row(part)
+            except ValueError as err:
+                aside = part.with_name(part.name + CORRUPT)
+                os.replace(part, aside)
+                self.set_aside.append(f"{part}: not a readable row file ({err}); set aside as "
+                                      f"{aside.name}, its run is run again")
+                continue
+            rows[row["key"]] = row
         return rows
 
     def add(self, row: dict[str, Any]) -> None:
-        """Record one run's row (and its series, if the row carries one)."""
+        """Record one run's row (and its series, if the row carries one).
+
+        Raises
+        ------
+        InputError
+            ``series/`` is a symbolic link or not a folder.
+        """
         series = row.pop("series", None)
         if series is not None:
-            (self.folder / SERIES).mkdir(exist_ok=True)
+            _real_folder(self.folder / SERIES, "the sweep's series folder")
             _write(pa.table({name: np.asarray(series[name]) for name in series.dtype.names}),
                    self.folder / SERIES / f"{row['key']}.parquet")
         _write(pa.Table.from_pylist([row]), self.folder / RUNS / f"{row['key']}.parquet", small=True)

@@ -4,8 +4,12 @@ FMU files reach the workers by a Dask worker plugin (:class:`FmuFiles`) that the
 registers with the FMUs' bytes (the sweep's FMUs, read once on the client). Dask runs the
 plugin's ``setup`` on every worker of the cluster, including workers that join or are
 restarted later; it writes each FMU into a private temporary folder of that worker process
-(``$TMPDIR/uams-sweep-fmus-*``, mode 0700), one file per SHA-256, checked after writing, and
-removes the folder at teardown. The plugin also holds the worker's cache of extracted FMUs
+(``$TMPDIR/uams-sweep_fmus-<pid>-*``, mode 0700, :func:`cosim.private_temp.private_folder`),
+one file per SHA-256, checked after writing, and removes the folder at teardown. The folder
+of a worker that died without its teardown (SIGKILL, out of memory) is removed by the next
+setup on that machine, by the next sweep's client, or by any later FMU extraction
+(:func:`cosim.private_temp.remove_stale_extractions`: the current user's, not a link, its
+process gone). The plugin also holds the worker's cache of extracted FMUs
 (:class:`cosim.fmu_cache.ExtractedFmus`): each FMU is extracted once per worker process and
 sweep, not once per run, and the extracted folders go at teardown too. Each plugin is the
 sweep's own (its name is a new random token), so sweeps sharing a cluster, even of the same
@@ -29,7 +33,6 @@ import math
 import os
 import secrets
 import shutil
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -40,8 +43,11 @@ from distributed import WorkerPlugin
 from .errors import InputError, RunError, TimeLimit
 from .fmu_cache import ExtractedFmus
 from .metrics import Bound, Metric, passes
+from .private_temp import private_folder, remove_stale_extractions
 from .scenario import Scenario
 
+#: The label of a worker's folder of FMU files (``uams-sweep_fmus-<pid>-<random>``).
+FOLDER_LABEL = "sweep_fmus"
 #: Statuses of a sweep row.
 COMPLETED, STOPPED, FAILED, TIME_LIMIT = "completed", "stopped by FMU", "failed", "time limit"
 #: Statuses of runs that a resumed sweep keeps unless told ``--rerun-failed``.
@@ -76,14 +82,16 @@ class FmuFiles(WorkerPlugin):
         self.name = f"uams-cosim-fmus-{self.token}"
 
     def setup(self, worker: Any = None) -> None:
-        """Write every FMU into this worker's private folder, keyed by its SHA-256.
+        """Remove the FMU copies and extractions of dead processes, then write every FMU
+        into this worker's private folder, keyed by its SHA-256.
 
         Raises
         ------
         RunError
             The bytes of a file do not have the SHA-256 they were sent under.
         """
-        folder = Path(tempfile.mkdtemp(prefix="uams-sweep-fmus-"))
+        remove_stale_extractions()
+        folder = private_folder(FOLDER_LABEL)
         files = {}
         try:
             for digest, (name, data) in self.blobs.items():
