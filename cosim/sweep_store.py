@@ -103,10 +103,11 @@ def _read_row(path: Path) -> dict[str, Any]:
         fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK)
     except OSError as err:
         raise ValueError("a symbolic link" if err.errno == errno.ELOOP else err.strerror) from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        os.close(fd)
+        raise ValueError("not a regular file")
     with os.fdopen(fd, "rb") as source:
-        info = os.fstat(source.fileno())
-        if not stat.S_ISREG(info.st_mode):
-            raise ValueError("not a regular file")
         if info.st_size > ROW_MAX_BYTES:
             raise ValueError(f"{info.st_size} bytes, more than a row file's {ROW_MAX_BYTES}")
         try:
@@ -186,14 +187,25 @@ class SweepStore:
     def recorded(self) -> dict[str, dict[str, Any]]:
         """The rows of the runs recorded so far, by key. A row file that cannot be read
         (:func:`_read_row`) is renamed ``<name>.corrupt`` and a line saying so is added to
-        :attr:`set_aside`; its run counts as not recorded."""
+        :attr:`set_aside`; its run counts as not recorded.
+
+        Raises
+        ------
+        InputError
+            An unreadable row file cannot be renamed (a folder of that name is in the way).
+        """
         rows = {}
         for part in sorted((self.folder / RUNS).glob("*.parquet")):
             try:
                 row = _read_row(part)
             except ValueError as err:
                 aside = part.with_name(part.name + CORRUPT)
-                os.replace(part, aside)
+                try:
+                    os.replace(part, aside)
+                except OSError as failed:
+                    raise InputError(f"{part}: not a readable row file ({err}), and it cannot be set "
+                                     f"aside as {aside.name} ({failed.strerror}); move it out of "
+                                     f"{part.parent}") from None
                 self.set_aside.append(f"{part}: not a readable row file ({err}); set aside as "
                                       f"{aside.name}, its run is run again")
                 continue
