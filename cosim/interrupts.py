@@ -38,7 +38,7 @@ class Guard:
         second one (a second Ctrl-C, a stuck FMU call) acts at once as it would have."""
         if self.signal is None:
             self.signal = signal.Signals(signum).name
-        self._restore()
+        self._restore(spent=True)
 
     def __enter__(self) -> "Guard":
         if threading.current_thread() is threading.main_thread():
@@ -49,9 +49,15 @@ class Guard:
     def __exit__(self, *exc) -> None:
         self._restore()
 
-    def _restore(self) -> None:
+    def _restore(self, spent: bool = False) -> None:
+        """Give the signals their previous handlers back; ``spent`` (a signal was noted): a
+        :class:`Raising` handler is replaced by the default action, as :class:`Raising` does
+        after its own first signal, so that the second signal ends the process at once, also
+        inside an FMU call that never returns."""
         for signum, handler in self._previous.items():  # None: not installed from Python
-            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+            if handler is None or (spent and isinstance(getattr(handler, "__self__", None), Raising)):
+                handler = signal.SIG_DFL
+            signal.signal(signum, handler)
         self._previous.clear()
 
 

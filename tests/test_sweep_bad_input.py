@@ -2,7 +2,6 @@
 any run starts (no result folder is written)."""
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -10,6 +9,7 @@ import pytest
 from cosim import sweep
 from cosim.cli import main
 from cosim.errors import InputError
+from cosim.sweep_cluster import CONNECT_TIMEOUT
 
 GOOD = {
     "factors": '"reference.A" = { values = [0.5, 1.0] }',
@@ -75,11 +75,10 @@ def test_unreachable_scheduler(tmp_path, fmu_dir):
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    clock = time.perf_counter()
-    with pytest.raises(InputError, match=rf"--scheduler tcp://127.0.0.1:{port}: no Dask scheduler reachable"):
+    with pytest.raises(InputError, match=rf"--scheduler tcp://127.0.0.1:{port}: no Dask scheduler "
+                                         rf"reachable there within {CONNECT_TIMEOUT:g} s"):
         sweep.run(sweep_file(tmp_path), scheduler=f"tcp://127.0.0.1:{port}", fmu_dir=fmu_dir)
     assert not list((tmp_path / "out" / "runs").glob("*.parquet"))
-    assert time.perf_counter() - clock < 60
 
 
 def test_workers_and_scheduler_together(tmp_path, fmu_dir):

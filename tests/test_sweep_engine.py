@@ -6,6 +6,7 @@ Python FMUs) built by the session's ``fmu_dir`` fixture.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -19,8 +20,13 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from distributed import WorkerPlugin
 
 from cosim import master, scenario, sweep
+from cosim.sweep_store import SweepStore
+
+#: The safety net of every wait [s]: far beyond any normal duration, only against a hang.
+SAFETY_S = 300.0
 
 METRICS = """
 [metrics]
@@ -82,40 +88,56 @@ def test_two_workers_and_determinism_across_worker_counts(tmp_path, fmu_dir):
         np.testing.assert_allclose(series.column(name).to_numpy(), data[name], rtol=1e-12, atol=0)
 
 
-def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path, runs: int = 6, stop_time: float = 3.0,
-                             min_batch: int = 1) -> tuple[list[dict], dict[str, str]]:
-    """A sweep of ``runs`` runs on a 2-worker cluster in which the worker running a task of
-    at least ``min_batch`` runs is SIGKILLed 0.1 s into it; the rows, and the worker's
-    address, the key of the task's first run and the task's number of runs."""
+class KillOnce(WorkerPlugin):
+    """Kills its worker's process (SIGKILL) as the first task of at least ``min_batch`` runs
+    starts executing on it: before the task can end, so the task is always lost. Once for
+    the whole cluster: the ``marker`` file, created exclusively, names the worker's address,
+    the key of the task's first run and the task's number of runs."""
+
+    name = "kill-once"
+
+    def __init__(self, marker: Path, min_batch: int):
+        self.marker, self.min_batch = marker, min_batch
+        self.worker = None
+
+    def setup(self, worker=None) -> None:
+        self.worker = worker
+
+    def transition(self, key, start, finish, **kwargs) -> None:
+        # a task's key: cosim-runs-<its first run's key>-<its number of runs>-<sweep token>
+        if finish != "executing" or not str(key).startswith("cosim-runs-"):
+            return
+        first, runs = str(key).removeprefix("cosim-runs-").split("-")[:2]
+        if int(runs) < self.min_batch:
+            return
+        try:
+            fd = os.open(self.marker, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except FileExistsError:
+            return
+        os.write(fd, json.dumps({"address": self.worker.address, "key": first, "runs": runs}).encode())
+        os.close(fd)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def sweep_killing_one_worker(tmp_path: Path, fmu_dir: Path, runs: int = 6, stop_time: float = 1.0,
+                             runs_per_task: int = 1, min_batch: int = 1) -> tuple[list[dict], dict[str, str]]:
+    """A sweep of ``runs`` runs, ``runs_per_task`` to a task, on a 2-worker cluster whose
+    worker running the first task of at least ``min_batch`` runs is SIGKILLed as that task
+    starts (:class:`KillOnce`); the rows, and the worker's address, the key of the task's
+    first run and the task's number of runs. Nothing depends on how long a run takes."""
     from distributed import Client, LocalCluster
 
     path = sweep_file(tmp_path, f'"reference.A" = {{ grid = {{ start = 0.2, stop = 1.2, num = {runs} }} }}',
                       stop_time=stop_time)
-    killed: dict[str, str] = {}
+    marker = tmp_path / "killed.json"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster, set_as_default=False) as watcher:
-
-        def kill_one_running() -> None:
-            deadline = time.monotonic() + 120
-            while time.monotonic() < deadline and not killed:
-                for address, keys in watcher.processing().items():
-                    # a task's key: cosim-runs-<its first run's key>-<its number of runs>-<sweep token>
-                    running = [str(k).removeprefix("cosim-runs-").split("-")[:2] for k in keys
-                               if str(k).startswith("cosim-runs-")]
-                    running = [(key, n) for key, n in running if int(n) >= min_batch]
-                    if running:
-                        time.sleep(0.1)  # inside the task
-                        pid = watcher.run(os.getpid, workers=[address])[address]
-                        os.kill(pid, signal.SIGKILL)
-                        killed.update(address=address, key=running[0][0], runs=running[0][1])
-                        return
-                time.sleep(0.05)
-
-        killer = threading.Thread(target=kill_one_running)
-        killer.start()
-        table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir)
-        killer.join()
-    assert killed, "no task was seen running, so no worker was killed"
+        watcher.register_plugin(KillOnce(marker, min_batch))
+        table = sweep.run(path, out=tmp_path / "out", scheduler=cluster.scheduler_address, fmu_dir=fmu_dir,
+                          runs_per_task=runs_per_task)
+    assert marker.exists(), "no task was seen starting, so no worker was killed"
+    killed = json.loads(marker.read_text())
+    assert int(killed["runs"]) == runs_per_task
     assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == runs
     return table.to_pylist(), killed
 
@@ -130,11 +152,11 @@ def test_a_worker_killed_mid_run_every_run_recorded_once(tmp_path, fmu_dir):
 
 
 def test_a_worker_killed_in_a_task_of_several_runs_every_run_recorded_once(tmp_path, fmu_dir):
-    """Short runs go several to a task (cosim.sweep_batches); the worker running such a task
-    is killed and the task runs again elsewhere: each of its runs is one completed row."""
-    rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=40, stop_time=2.0, min_batch=2)
-    assert [r["index"] for r in rows] == list(range(40))
-    assert len({r["key"] for r in rows}) == 40
+    """Runs go three to a task; the worker running such a task is killed and the task runs
+    again elsewhere: each of its runs is one completed row."""
+    rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=12, runs_per_task=3, min_batch=2)
+    assert [r["index"] for r in rows] == list(range(12))
+    assert len({r["key"] for r in rows}) == 12
     assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
     again = next(r for r in rows if r["key"] == killed["key"])
     assert again["worker"] != killed["address"]
@@ -147,8 +169,8 @@ def test_a_failed_task_of_several_runs_is_split_and_only_a_lone_failure_is_a_fai
     import dask
 
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=40, stop_time=2.0, min_batch=2)
-    assert [r["index"] for r in rows] == list(range(40))
+        rows, killed = sweep_killing_one_worker(tmp_path, fmu_dir, runs=12, runs_per_task=3, min_batch=2)
+    assert [r["index"] for r in rows] == list(range(12))
     assert all(r["status"] == "completed" for r in rows), [r["error"] for r in rows]
     again = next(r for r in rows if r["key"] == killed["key"])
     assert again["worker"] != killed["address"]
@@ -179,11 +201,13 @@ def test_a_task_that_fails_itself_is_a_failed_row(tmp_path, fmu_dir):
         assert r["error"].startswith("the task failed: KilledWorker"), r["error"]
 
 
-def test_two_sweeps_of_the_same_fmus_at_once_on_one_cluster(tmp_path, fmu_dir):
+def test_two_sweeps_of_the_same_fmus_at_once_on_one_cluster(tmp_path, fmu_dir, monkeypatch):
     """Each sweep ships its own copy of the FMU files: a second sweep of the same files that
     starts and ends while the first runs leaves the first's copies on the workers. The first
     sweep reads copies of the FMUs that are deleted on the client once it runs, as on a remote
-    cluster, whose workers cannot read the client's files."""
+    cluster, whose workers cannot read the client's files. The first sweep is held after its
+    first row until the second has ended (its tasks wait on the client), so the second
+    always runs in the middle of the first, however fast the runs are."""
     import shutil
 
     from distributed import LocalCluster
@@ -192,26 +216,37 @@ def test_two_sweeps_of_the_same_fmus_at_once_on_one_cluster(tmp_path, fmu_dir):
     shutil.copytree(fmu_dir, copies)
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    first = sweep_file(tmp_path / "a", '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 40 } }',
-                       stop_time=3.0)
+    first = sweep_file(tmp_path / "a", '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 12 } }')
     second = sweep_file(tmp_path / "b", '"reference.A" = { values = [0.5] }', stop_time=0.5)
     done: dict = {}
+    first_row, second_ended = threading.Event(), threading.Event()
+    record = SweepStore.add
+
+    def add_then_wait(store: SweepStore, row: dict) -> None:
+        """The first sweep records its first row, then waits until the second sweep ended."""
+        record(store, row)
+        if store.folder == tmp_path / "first" and not first_row.is_set():
+            first_row.set()
+            second_ended.wait(SAFETY_S)
+
+    monkeypatch.setattr(SweepStore, "add", add_then_wait)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         address = cluster.scheduler_address
         runner = threading.Thread(target=lambda: done.update(table=sweep.run(
-            first, out=tmp_path / "first", scheduler=address, fmu_dir=copies)))
+            first, out=tmp_path / "first", scheduler=address, fmu_dir=copies, runs_per_task=1)))
         runner.start()
-        deadline = time.monotonic() + 120
-        while not list((tmp_path / "first" / "runs").glob("*.parquet")) and time.monotonic() < deadline:
-            time.sleep(0.01)
-        shutil.rmtree(copies)
-        other = sweep.run(second, out=tmp_path / "second", scheduler=address, fmu_dir=fmu_dir)
-        first_done = len(list((tmp_path / "first" / "runs").glob("*.parquet")))
-        runner.join()
-    assert first_done < 40, "the second sweep did not run while the first ran"
+        try:
+            assert first_row.wait(SAFETY_S), "the first sweep recorded no row"
+            shutil.rmtree(copies)
+            other = sweep.run(second, out=tmp_path / "second", scheduler=address, fmu_dir=fmu_dir)
+            first_done = len(list((tmp_path / "first" / "runs").glob("*.parquet")))
+        finally:
+            second_ended.set()
+            runner.join()
+    assert first_done == 1  # the second sweep ran while the first had 11 runs to go
     assert [r["status"] for r in other.to_pylist()] == ["completed"]
     rows = done["table"].to_pylist()
-    assert [r["status"] for r in rows] == ["completed"] * 40, {r["error"] for r in rows}
+    assert [r["status"] for r in rows] == ["completed"] * 12, {r["error"] for r in rows}
 
 
 def _worker_settings() -> tuple[dict, bool]:
@@ -236,27 +271,32 @@ def test_the_local_cluster_workers_settings(monkeypatch):
 
 
 def test_resume_after_an_interrupted_sweep(tmp_path, fmu_dir):
-    path = sweep_file(tmp_path, '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }', stop_time=2.0)
+    """Run 0 fails at once (a negative mass) and the other runs simulate 10^4 s, so the sweep
+    is always interrupted (SIGINT once run 0's row is written) with exactly run 0 recorded.
+    The resumed sweep (a wall-clock limit of 0.5 s: not part of a run's key) keeps run 0 and
+    runs the other five, which stop at their limit."""
+    design = ('"plant.mp" = { values = [-1.0, 0.127, 0.127, 0.127, 0.127, 0.127] }\n'
+              '"reference.A" = { grid = { start = 0.2, stop = 1.2, num = 6 } }')
+    path = sweep_file(tmp_path, design, top='combine = "zip"\ntime_limit = 36000', stop_time=1e4)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "sweep", str(path), "--workers", "1",
                              "--out", str(out), "--fmu-dir", str(fmu_dir)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + SAFETY_S  # a safety net only
     while not list((out / "runs").glob("*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=SAFETY_S)
     assert proc.returncode == 130, err
-    assert "interrupted" in err and "run it again to resume" in err
-    before = {r["key"]: r for r in pq.read_table(out / "results.parquet").to_pylist()}
-    assert 1 <= len(before) < 6
-    table = sweep.run(path, out=out, workers=1, fmu_dir=fmu_dir)
-    rows = table.to_pylist()
+    assert "interrupted by SIGINT" in err and "run it again to resume" in err
+    before = pq.read_table(out / "results.parquet").to_pylist()
+    assert [(r["index"], r["status"]) for r in before] == [(0, "failed")]
+    resumed = sweep_file(tmp_path, design, top='combine = "zip"\ntime_limit = 0.5', stop_time=1e4)
+    rows = sweep.run(resumed, out=out, workers=1, fmu_dir=fmu_dir).to_pylist()
     assert [r["index"] for r in rows] == list(range(6)) and len({r["key"] for r in rows}) == 6
-    assert all(r["status"] == "completed" for r in rows)
-    for key, old in before.items():  # recorded before the interruption: not run again
-        new = next(r for r in rows if r["key"] == key)
-        assert (new["wall_time_s"], new["worker"]) == (old["wall_time_s"], old["worker"])
+    assert comparable_row(rows[0]) == comparable_row(before[0])  # recorded before the interruption:
+    assert (rows[0]["wall_time_s"], rows[0]["worker"]) == (before[0]["wall_time_s"], before[0]["worker"])  # not run again
+    assert [r["status"] for r in rows[1:]] == ["time limit"] * 5, [r["error"] for r in rows]
 
 
 def test_time_limit_then_rerun_failed(tmp_path, fmu_dir):
