@@ -62,13 +62,14 @@ def main() -> None:
                     (seen,) = client.run(_trim_seen).values()
                 print(f"{name}: the worker's MALLOC_TRIM_THRESHOLD_ is {seen}", flush=True)
                 sweep.run(warm, out=folder / f"warm{k}", scheduler=cluster.scheduler_address,
-                          fmu_dir=args.fmu_dir)
+                          fmu_dir=args.fmu_dir, progress=False)
             seconds: dict[str, list[float]] = {name: [] for name in clusters}
             for r in range(args.rounds):
                 for k, name in enumerate(list(clusters)[::1 if r % 2 == 0 else -1]):
                     clock = time.perf_counter()
                     sweep.run(big, out=folder / f"round{r}-{k}",
-                              scheduler=clusters[name].scheduler_address, fmu_dir=args.fmu_dir)
+                              scheduler=clusters[name].scheduler_address, fmu_dir=args.fmu_dir,
+                              progress=False)
                     seconds[name].append(time.perf_counter() - clock)
                 print(f"round {r + 1}: " + ", ".join(f"{n} {s[-1]:.2f} s" for n, s in seconds.items()), flush=True)
     for name, values in seconds.items():

@@ -71,7 +71,7 @@ def main() -> None:
                     tasks = median_ms(row["wall_time_s"] for row in rows)
                     client.unregister_worker_plugin(plugin.name)
                     table = sweep.run(path, out=Path(tmp) / f"round{r}", scheduler=client.scheduler.address,
-                                      fmu_dir=args.fmu_dir)
+                                      fmu_dir=args.fmu_dir, progress=False)
                     swept = median_ms(table.column("wall_time_s").to_pylist())
                 print(f"round {r + 1}, median run: plain loop {plain:.1f} ms; loop in one task "
                       f"{one_task:.1f} ms; a task per run, gathered at the end {tasks:.1f} ms; "

@@ -81,7 +81,7 @@ def on_cluster(address: str, workers: int, big: Path, out: Path, fmu_dir: Path) 
     """Seconds of the 64-run sweep into the folder ``out`` on the running, warmed-up local
     cluster of ``workers`` processes at ``address``."""
     clock = time.perf_counter()
-    table = sweep.run(big, out=out, scheduler=address, fmu_dir=fmu_dir)
+    table = sweep.run(big, out=out, scheduler=address, fmu_dir=fmu_dir, progress=False)
     seconds = time.perf_counter() - clock
     failed = [r for r in table.to_pylist() if r["status"] != "completed"]
     if failed:
@@ -161,7 +161,7 @@ def main() -> None:
             clock = time.perf_counter()
             address = up.enter_context(connect(workers=n)).scheduler.address
             sweep.run(sweep_file(folder, f"warm{n}", args.stop_time, 1, n), out=folder / f"warm{n}",
-                      scheduler=address, fmu_dir=args.fmu_dir)  # imports in every worker
+                      scheduler=address, fmu_dir=args.fmu_dir, progress=False)  # imports in every worker
             clusters[n] = address
             print(f"{n} worker(s): cluster up and warmed up in {time.perf_counter() - clock:.2f} s", flush=True)
         start = up.enter_context(context.Manager()).Barrier(2)
