@@ -398,3 +398,47 @@ def test_sweep_run_shows_progress_and_the_runs_it_reuses(tmp_path, fmu_dir, caps
         in capsys.readouterr().err
     sweep.run(path, out=out, workers=1, fmu_dir=fmu_dir, progress=False)
     assert capsys.readouterr().err == ""
+
+
+# ---------------------------------------------------------------- the parts, one by one
+
+@pytest.mark.parametrize("size, runs, expected", [(3, 10, [3, 3, 3, 1]), (1, 3, [1, 1, 1]), (8, 5, [5])])
+def test_a_forced_batch_size_does_not_follow_the_run_times(size, runs, expected):
+    """Batches(size=n): n runs a task whatever the runs' wall times (tests rely on it)."""
+    from cosim.sweep_batches import Batches
+
+    batches = Batches(list(range(runs)), threads=4, size=size)
+    sizes, taken = [], []
+    while chunk := batches.take():
+        batches.finished([1e-6] * len(chunk))  # runs this short would make tasks of many runs
+        sizes.append(len(chunk))
+        taken += chunk
+    assert sizes == expected and taken == list(range(runs))
+
+
+@pytest.mark.parametrize("size", [0, -1, 1.5, True])
+def test_a_batch_size_that_is_not_a_count_is_refused(size, tmp_path, fmu_dir):
+    from cosim.errors import InputError
+    from cosim.sweep_batches import Batches
+
+    with pytest.raises(ValueError, match="size"):
+        Batches([1, 2], threads=1, size=size)
+    with pytest.raises(InputError, match=rf"runs_per_task = {size!r}: expected a whole number of runs >= 1"):
+        sweep.run(short_sweep(tmp_path), out=tmp_path / "out", fmu_dir=fmu_dir, runs_per_task=size)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_signal_noted_by_a_run_leaves_the_second_one_its_default_action():
+    """Inside Raising (the command line), a run's Guard notes the first SIGTERM; the second
+    then has the default action (it kills, even inside an FMU call), not a Python exception
+    that a call that never returns would never see."""
+    from cosim.interrupts import Guard, Raising
+
+    previous = signal.getsignal(signal.SIGTERM)
+    with Raising():
+        with Guard() as guard:
+            signal.raise_signal(signal.SIGTERM)  # its handler has run when this returns
+            assert guard.signal == "SIGTERM"
+            assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    assert signal.getsignal(signal.SIGTERM) == previous
