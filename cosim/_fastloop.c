@@ -8,7 +8,12 @@
  * It returns to Python only at a pause (the row buffer is full, a progress point) and at an
  * event Python must act on (the end, a signal, the deadline, a failed call, a non-finite
  * value): Loop.run(k) returns (code, k, index, kind, status, time) and Python raises the
- * pure-Python loop's error with the same message (cosim.master._execute_compiled).
+ * pure-Python loop's error with the same message (cosim.master._raise_event).
+ *
+ * A call fails when it returns more than fmi2Warning or when, after it, the log sink's flag
+ * (an int whose address Python passes: cosim.fmu_logging.LogSink.error_logged) says that an
+ * FMU logged an ERROR or FATAL message; the event then carries the call's status. A scaled
+ * input (factor * output + offset) that is not finite fails before it is set.
  *
  * Per base step k, with t = t0 + k h (the same floating-point operations as the Python loop):
  *   due instances: k % period == 0; published: period > 1 and (k + 1) % period == 0;
@@ -31,7 +36,8 @@ enum { WARNING = 1, DISCARD = 3 };
 /* Loop.run's return codes (cosim.master names them). */
 enum {
     DONE = 0, PAUSE = 1, SIGNAL = 2, DEADLINE = 3, SET_FAILED = 4, STEP_FAILED = 5,
-    GET_FAILED = 6, OUTPUT_NOT_FINITE = 7, RECORD_GET_FAILED = 8, RECORD_NOT_FINITE = 9
+    GET_FAILED = 6, OUTPUT_NOT_FINITE = 7, RECORD_GET_FAILED = 8, RECORD_NOT_FINITE = 9,
+    INPUT_NOT_FINITE = 10
 };
 
 typedef int (*array_call)(void *component, const unsigned *refs, size_t n, void *values);
@@ -63,6 +69,7 @@ typedef struct {
     int n_sets, n_gets;
     double step_seconds;
     long long step_calls;
+    const int *error_logged;    /* the loop's flag: non-zero once an FMU logged an error */
 } Instance;
 
 typedef struct {
@@ -84,6 +91,7 @@ typedef struct {
     PyObject *guard;        /* has .signal (None until a signal) */
     int has_deadline;
     double deadline;
+    const int *error_logged; /* set by the log sink (Python) when an FMU logs an error */
 } Loop;
 
 static void *address(PyObject *item)
@@ -189,12 +197,13 @@ static void Loop_dealloc(Loop *self)
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
 {
     static char *names[] = {"instances", "record", "jacobi", "t0", "h", "n_steps", "every",
-                            "rows", "capacity", "progress", "guard", "deadline", NULL};
-    PyObject *instances, *record, *rows, *guard, *deadline;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpddLLOnpOO", names, &instances, &record,
+                            "rows", "capacity", "progress", "guard", "deadline", "error_logged",
+                            NULL};
+    PyObject *instances, *record, *rows, *guard, *deadline, *error_logged;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpddLLOnpOOO", names, &instances, &record,
                                      &self->jacobi, &self->t0, &self->h, &self->n_steps,
                                      &self->every, &rows, &self->capacity, &self->progress,
-                                     &guard, &deadline))
+                                     &guard, &deadline, &error_logged))
         return -1;
     if (self->instances != NULL) {
         PyErr_SetString(PyExc_RuntimeError, "Loop is initialised once");
@@ -208,6 +217,12 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
     self->n_record = PySequence_Size(record);
     if (self->n_instances < 0 || self->n_record < 0)
         return -1;
+    self->error_logged = address(error_logged);
+    if (self->error_logged == NULL) {
+        if (!PyErr_Occurred())
+            PyErr_SetString(PyExc_ValueError, "error_logged is the address of an int");
+        return -1;
+    }
     self->instances = PyMem_Calloc(self->n_instances ? self->n_instances : 1, sizeof(Instance));
     self->record = PyMem_Calloc(self->n_record ? self->n_record : 1, sizeof(Recorded));
     if (self->instances == NULL || self->record == NULL) {
@@ -220,6 +235,7 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
         Py_XDECREF(t);
         if (bad)
             return -1;
+        self->instances[i].error_logged = self->error_logged;
     }
     self->n_columns = 1;
     for (Py_ssize_t i = 0; i < self->n_record; i++) {
@@ -289,12 +305,18 @@ static int fail(Event *e, int code, int index, int kind, int status, double time
     return -1;
 }
 
+/* The inputs from the producers' outputs; a scaled one that is not finite is an event whose
+ * status is the source's position (it is written, for Python's message, but not set). */
 static int set_inputs(Instance *s, int i, double t, Event *e)
 {
     for (Py_ssize_t q = 0; q < s->n_sources; q++) {
         Source *src = &s->sources[q];
-        if (src->scaled)
-            *(double *)src->dst = src->factor * value_of(src->src, src->src_kind) + src->offset;
+        if (src->scaled) {
+            double value = src->factor * value_of(src->src, src->src_kind) + src->offset;
+            *(double *)src->dst = value;
+            if (!isfinite(value))
+                return fail(e, INPUT_NOT_FINITE, i, REAL, (int)q, t);
+        }
         else if (src->dst_kind == REAL)
             *(double *)src->dst = *(const double *)src->src;
         else
@@ -302,8 +324,9 @@ static int set_inputs(Instance *s, int i, double t, Event *e)
     }
     for (int j = 0; j < s->n_sets; j++) {
         Transfer *x = &s->sets[j];
-        if (x->call(s->component, x->refs, x->n, x->values) > WARNING)
-            return fail(e, SET_FAILED, i, x->kind, 0, t);
+        int status = x->call(s->component, x->refs, x->n, x->values);
+        if (status > WARNING || *s->error_logged)
+            return fail(e, SET_FAILED, i, x->kind, status, t);
     }
     return 0;
 }
@@ -314,7 +337,7 @@ static int step_instance(Instance *s, int i, double t, Event *e)
     int status = s->do_step(s->component, t, s->step, 1);
     s->step_seconds += monotonic_seconds() - started;
     s->step_calls += 1;
-    if (status > WARNING)
+    if (status > WARNING || *s->error_logged)
         return fail(e, STEP_FAILED, i, 0, status, t);
     return 0;
 }
@@ -323,8 +346,9 @@ static int get_outputs(Instance *s, int i, double t, Event *e)
 {
     for (int j = 0; j < s->n_gets; j++) {
         Transfer *x = &s->gets[j];
-        if (x->call(s->component, x->refs, x->n, x->values) > WARNING)
-            return fail(e, GET_FAILED, i, x->kind, 0, t);
+        int status = x->call(s->component, x->refs, x->n, x->values);
+        if (status > WARNING || *s->error_logged)
+            return fail(e, GET_FAILED, i, x->kind, status, t);
         if (x->kind == REAL && not_finite(x))
             return fail(e, OUTPUT_NOT_FINITE, i, REAL, 0, t);
     }
@@ -335,8 +359,9 @@ static int read_record(Loop *self, Py_ssize_t r, double t, Event *e)
 {
     Recorded *rec = &self->record[r];
     Transfer *x = &rec->get;
-    if (x->call(self->instances[rec->instance].component, x->refs, x->n, x->values) > WARNING)
-        return fail(e, RECORD_GET_FAILED, (int)r, x->kind, 0, t);
+    int status = x->call(self->instances[rec->instance].component, x->refs, x->n, x->values);
+    if (status > WARNING || *self->error_logged)
+        return fail(e, RECORD_GET_FAILED, (int)r, x->kind, status, t);
     if (x->kind == REAL && not_finite(x))
         return fail(e, RECORD_NOT_FINITE, (int)r, REAL, 0, t);
     return 0;
@@ -413,8 +438,9 @@ PyDoc_STRVAR(Loop_run_doc,
 "Step from base step k on. Returns at the end (DONE, k = n_steps), at a pause (PAUSE: the\n"
 "row buffer is full or a progress point; continue with run(k)) or at an event of base step k\n"
 "(SIGNAL, DEADLINE, or a failure: the instance or recorded entry ``index``, the variable type\n"
-"``kind``, fmi2DoStep's ``status``, the ``time`` the message names). Rows recorded so far are\n"
-"in the buffer (``n_rows``; reset them with ``clear_rows``).");
+"``kind``, the call's ``status`` (for INPUT_NOT_FINITE the source's position), the ``time``\n"
+"the message names). Rows recorded so far are in the buffer (``n_rows``; reset them with\n"
+"``clear_rows``).");
 
 static PyObject *Loop_run(Loop *self, PyObject *arg)
 {
@@ -545,7 +571,8 @@ PyMODINIT_FUNC PyInit__fastloop(void)
         {"DONE", DONE}, {"PAUSE", PAUSE}, {"SIGNAL", SIGNAL}, {"DEADLINE", DEADLINE},
         {"SET_FAILED", SET_FAILED}, {"STEP_FAILED", STEP_FAILED}, {"GET_FAILED", GET_FAILED},
         {"OUTPUT_NOT_FINITE", OUTPUT_NOT_FINITE}, {"RECORD_GET_FAILED", RECORD_GET_FAILED},
-        {"RECORD_NOT_FINITE", RECORD_NOT_FINITE}, {"REAL", REAL}, {"INTEGER", INTEGER},
+        {"RECORD_NOT_FINITE", RECORD_NOT_FINITE}, {"INPUT_NOT_FINITE", INPUT_NOT_FINITE},
+        {"REAL", REAL}, {"INTEGER", INTEGER},
         {"BOOLEAN", BOOLEAN},
     };
     for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++)

@@ -5,7 +5,9 @@ fmi2Set<Type> through their addresses in the loaded library (the ctypes function
 :mod:`cosim.fmi_calls`) on the very arrays the pure-Python loop uses
 (:meth:`cosim.master.RunningInstance.bind`), so the two loops move the same values with the
 same floating-point operations; :func:`cosim.master._execute` drives it and turns its events
-into the pure-Python loop's errors.
+into the pure-Python loop's errors. After every FMU call it tests the log sink's
+``error_logged`` flag (:class:`cosim.fmu_logging.LogSink`, through its address), as the
+Python loop does, so that an error logged with fmi2OK fails the same call in both.
 
 Which loop a run uses (:func:`choice`): ``"compiled"`` when the extension is importable,
 else ``"python"``; the environment variable ``COSIM_LOOP=python`` (or ``compiled``) or the
@@ -76,6 +78,12 @@ def _element(array, position: int) -> int:
     return ctypes.addressof(array) + position * ctypes.sizeof(array._type_)
 
 
+def scaled_position(s, source: int) -> int:
+    """The position in ``s.scaled`` of the C loop's source ``source`` of instance ``s``
+    (:func:`_instance` lists its copies, then its scaled inputs)."""
+    return source - len(s.copies)
+
+
 def _instance(s) -> tuple:
     """The C loop's description of a bound :class:`cosim.master.RunningInstance`."""
     sources = []
@@ -91,15 +99,17 @@ def _instance(s) -> tuple:
 
 
 def build(order: list, record: list, jacobi: bool, t0: float, h: float, n_steps: int,
-          every: int, progress: bool, guard, deadline: float | None):
+          every: int, progress: bool, guard, deadline: float | None, error_logged: ctypes.c_int):
     """A C loop over the bound instances ``order`` (the master's order) and the recorded
-    entries ``record`` (:class:`cosim.master.Recorded`); returns (loop, row buffer)."""
+    entries ``record`` (:class:`cosim.master.Recorded`), failing a call after which
+    ``error_logged`` (the log sink's flag) is non-zero; returns (loop, row buffer)."""
     index = {id(s): i for i, s in enumerate(order)}
     entries = [(index[id(r.instance)], _transfer(r.kind, r.instance.calls.get[r.kind], r.refs,
                                                  r.values, r.n)) for r in record]
     columns = 1 + sum(r.n for r in record)
     rows = np.zeros((ROW_CAPACITY, columns))
     loop = _fastloop.Loop([_instance(s) for s in order], entries, jacobi, t0, h, n_steps, every,
-                          rows.ctypes.data, ROW_CAPACITY, progress, guard, deadline)
+                          rows.ctypes.data, ROW_CAPACITY, progress, guard, deadline,
+                          ctypes.addressof(error_logged))
     return loop, rows
 

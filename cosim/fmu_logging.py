@@ -1,6 +1,19 @@
-"""FMI logger callbacks that collect an FMU's messages for error reports."""
+"""FMI logger callbacks that collect an FMU's messages for error reports, in bounded memory.
+
+Per instance the sink keeps the first :data:`DEFAULT_KEEP_FIRST` and the last
+:data:`DEFAULT_KEEP_LAST` messages (``COSIM_LOG_KEEP_FIRST``, ``COSIM_LOG_KEEP_LAST``), each cut
+to :data:`MAX_MESSAGE_CHARS` characters, and counts the others; the instance's first error is
+kept whatever came before it. So a chatty FMU over many steps takes a fixed amount of memory.
+
+An ERROR or FATAL message sets :attr:`LogSink.error_logged`, a C int that the master's loops
+(the Python one and the compiled one, which gets its address) test after every FMI call: an
+FMU that logs an error fails the run even when the call returned fmi2OK.
+"""
 from __future__ import annotations
 
+import ctypes
+import os
+from collections import deque
 from ctypes import byref
 from dataclasses import dataclass, field
 
@@ -9,28 +22,133 @@ from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYP
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
+from .errors import InputError
+
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")  # fmi2Status, by value
 STATUS_NAMES = tuple(name.upper() for name in STATUS)  # as the logger reports them
+ERROR_NAMES = ("ERROR", "FATAL")
+#: Messages kept per instance: the first ones and the last ones (the others are counted).
+DEFAULT_KEEP_FIRST, DEFAULT_KEEP_LAST = 100, 100
+ENV_KEEP_FIRST, ENV_KEEP_LAST = "COSIM_LOG_KEEP_FIRST", "COSIM_LOG_KEEP_LAST"
+#: A longer message is kept cut to this many characters, saying how many were cut.
+MAX_MESSAGE_CHARS = 2000
+
+
+def _keep(value: int | None, env: str, default: int) -> int:
+    source = "argument"
+    if value is None:
+        text = os.environ.get(env)
+        if text is None:
+            return default
+        source = f"environment variable {env}"
+        try:
+            value = int(text.strip())
+        except ValueError:
+            raise InputError(f"{source} = {text!r}: expected a whole number >= 0") from None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise InputError(f"FMU log messages kept ({source}, {env}) = {value!r}: expected a "
+                         "whole number >= 0")
+    return value
+
+
+def _cut(text: str) -> str:
+    if len(text) <= MAX_MESSAGE_CHARS:
+        return text
+    return f"{text[:MAX_MESSAGE_CHARS]}... ({len(text) - MAX_MESSAGE_CHARS} more characters not kept)"
+
+
+@dataclass
+class _InstanceLog:
+    """One instance's kept messages, as (sequence number, status name, message)."""
+
+    first: list[tuple[int, str, str]]
+    last: deque
+    count: int = 0
+    first_error: tuple[int, str, str] | None = None
+
+    def kept(self) -> list[tuple[int, str, str]]:
+        entries = self.first + list(self.last)
+        if self.first_error is not None and self.first_error not in entries:
+            entries.append(self.first_error)
+        return sorted(entries)
 
 
 @dataclass
 class LogSink:
-    """Messages logged by FMU instances: (instance, status name, message) tuples."""
+    """Messages logged by FMU instances, kept up to a bound per instance.
 
-    messages: list[tuple[str, str, str]] = field(default_factory=list)
+    Parameters
+    ----------
+    echo : bool
+        Print every message as it comes (kept or not).
+    keep_first, keep_last : int, optional
+        Messages kept per instance, the first and the last ones; None:
+        ``$COSIM_LOG_KEEP_FIRST`` / ``$COSIM_LOG_KEEP_LAST``, else 100 each.
+
+    Raises
+    ------
+    InputError
+        A bound (argument or environment variable) that is not a whole number >= 0.
+    """
+
     echo: bool = False
+    keep_first: int | None = None
+    keep_last: int | None = None
+    #: 1 once an instance logged an ERROR or FATAL message (the loops test it after each call).
+    error_logged: ctypes.c_int = field(default_factory=ctypes.c_int)
+    _logs: dict[str, _InstanceLog] = field(default_factory=dict)
+    _sequence: int = 0
+
+    def __post_init__(self) -> None:
+        self.keep_first = _keep(self.keep_first, ENV_KEEP_FIRST, DEFAULT_KEEP_FIRST)
+        self.keep_last = _keep(self.keep_last, ENV_KEEP_LAST, DEFAULT_KEEP_LAST)
 
     def __call__(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
-        entry = (instance.decode(errors="replace"), STATUS_NAMES[status],
-                 message.decode(errors="replace"))
-        self.messages.append(entry)
+        name = instance.decode(errors="replace") if instance else ""
+        status_name = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"STATUS {status}"
+        text = message.decode(errors="replace") if message else ""
         if self.echo:
-            print(f"[{entry[1]}] {entry[2]}")
+            print(f"[{status_name}] {text}")
+        log = self._logs.get(name)
+        if log is None:
+            log = self._logs[name] = _InstanceLog([], deque(maxlen=self.keep_last))
+        entry = (self._sequence, status_name, _cut(text))
+        self._sequence += 1
+        log.count += 1
+        if len(log.first) < self.keep_first:
+            log.first.append(entry)
+        elif self.keep_last:
+            log.last.append(entry)
+        if status_name in ERROR_NAMES:
+            self.error_logged.value = 1
+            if log.first_error is None:
+                log.first_error = entry
+
+    @property
+    def messages(self) -> list[tuple[str, str, str]]:
+        """The kept messages of every instance, as (instance, status name, message), in the
+        order they came."""
+        entries = sorted((seq, name, status, text) for name, log in self._logs.items()
+                         for seq, status, text in log.kept())
+        return [(name, status, text) for _, name, status, text in entries]
 
     def errors(self, instance: str | None = None) -> list[str]:
-        """Messages at ERROR or FATAL status (of one instance, if given)."""
+        """Kept messages at ERROR or FATAL status (of one instance, if given), in order; an
+        instance's first error is always among them."""
         return [m for i, s, m in self.messages
-                if s in ("ERROR", "FATAL") and (instance is None or i == instance)]
+                if s in ERROR_NAMES and (instance is None or i == instance)]
+
+    def first_errors(self) -> dict[str, str]:
+        """Each instance's first ERROR or FATAL message, by the name it logged with."""
+        return {name: log.first_error[2] for name, log in self._logs.items()
+                if log.first_error is not None}
+
+    def summary(self) -> dict[str, dict]:
+        """Per instance that logged: ``logged`` (messages), ``not_kept`` (counted only) and
+        ``first_error`` (its first ERROR or FATAL message, or None), for ``run.json``."""
+        return {name: {"logged": log.count, "not_kept": log.count - len(log.kept()),
+                       "first_error": None if log.first_error is None else log.first_error[2]}
+                for name, log in self._logs.items()}
 
 
 def callbacks_for(sink: LogSink) -> fmi2CallbackFunctions:

@@ -28,9 +28,10 @@ How a run ends (``run.json`` ``status``):
   :class:`cosim.errors.Interrupted` is raised;
 * ``time limit``: the ``deadline`` given to :func:`run` passed (checked between steps);
   :class:`cosim.errors.TimeLimit` is raised;
-* ``failed``: a failing FMI call, an FMU error message, or a non-finite value in any
-  connected or recorded output: :class:`cosim.errors.RunError` names the instance, the call
-  or variable and the time.
+* ``failed``: a failing FMI call, an FMU error message (an ERROR or FATAL message fails the
+  call that logged it even if it returned fmi2OK), or a non-finite value in any connected or
+  recorded output or in any Real input after its connection's factor and offset:
+  :class:`cosim.errors.RunError` names the instance, the call or variable and the time.
 
 The result folder (:mod:`cosim.run_folder`) is owned by one run at a time and receives the
 run's ``results.csv`` and ``run.json`` whole when it ends, whatever the status. With a result
@@ -86,7 +87,8 @@ class RunningInstance:
 
     ``outputs[type]`` are the names of its connected outputs of that type (value-reference
     order); ``out_values[type]`` the array they are read into; ``sources`` per input
-    (target type, source instance, source type, position, factor, offset).
+    (target type, source instance, source type, position, factor, offset, input name,
+    output name).
     """
 
     name: str
@@ -96,7 +98,8 @@ class RunningInstance:
     outputs: dict[str, list[str]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
     out_values: dict[str, object] = field(default_factory=dict)
     inputs: dict[str, list[int]] = field(default_factory=lambda: {t: [] for t in MOVED_TYPES})
-    sources: list[tuple[str, "RunningInstance", str, int, float, float]] = field(default_factory=list)
+    sources: list[tuple[str, "RunningInstance", str, int, float, float, str, str]] = field(
+        default_factory=list)
     #: [seconds, calls]: wall time spent in this instance's fmi2DoStep and the number of calls
     step_timing: list = field(default_factory=lambda: [0.0, 0])
 
@@ -109,19 +112,22 @@ class RunningInstance:
         """After instantiation: closures over the FMU's C functions and the arrays, so the
         loop does no attribute or name lookup: ``set_inputs`` (inputs from the producers'
         outputs), ``step_fmu`` (fmi2DoStep over this instance's step) and ``get_outputs``
-        (read the outputs, refusing non-finite Reals)."""
+        (read the outputs, refusing non-finite Reals). A scaled input (factor, offset) that
+        is not finite, and an ERROR or FATAL message logged during any of the calls
+        (``sink.error_logged``), fail the run."""
         calls = fmi_calls.calls(self.fmu.dll, self.fmu.component)
         c, name, step = calls.component, self.name, self.period * h
         in_values = {t: array(C_TYPES[t], [0] * len(self.inputs[t])) for t in MOVED_TYPES}
         counters = {t: 0 for t in MOVED_TYPES}
-        copies, scaled = [], []
-        for target_type, src, src_type, pos, factor, offset in self.sources:
+        copies, scaled, scaled_names = [], [], []
+        for target_type, src, src_type, pos, factor, offset, input_name, output_name in self.sources:
             j = counters[target_type]
             counters[target_type] += 1
             if factor == 1.0 and offset == 0.0 and src_type == target_type:
                 copies.append((in_values[target_type], j, src.out_values[src_type], pos))
             else:
                 scaled.append((in_values[target_type], j, src.out_values[src_type], pos, factor, offset))
+                scaled_names.append((input_name, src.name, output_name))
         setters = [(t, calls.set[t], array(VR, self.inputs[t]), in_values[t], len(self.inputs[t]))
                    for t in MOVED_TYPES if self.inputs[t]]
         real_names = self.outputs["Real"]
@@ -133,42 +139,60 @@ class RunningInstance:
                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
                   if t != "Real" and self.outputs[t]]
         do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
+        logged = sink.error_logged
         self.copies, self.scaled, self.setters, self.step = copies, scaled, setters, step
+        self.scaled_names = scaled_names
         self.getters = ([("Real", get_real, real_refs, real_values, n_real)] if n_real else []) + others
         clock, timing = time.perf_counter, self.step_timing
 
         def set_inputs(t):
             for dst, j, src, pos in copies:
                 dst[j] = src[pos]
-            for dst, j, src, pos, factor, offset in scaled:
-                dst[j] = factor * src[pos] + offset
+            for q, (dst, j, src, pos, factor, offset) in enumerate(scaled):
+                value = factor * src[pos] + offset
+                if value - value != 0.0:  # NaN or infinite
+                    raise RunError(self.input_not_finite(q, value, t))
+                dst[j] = value
             for kind, fn, refs, values, n in setters:
-                if fn(c, refs, n, values) > warning:
-                    raise RunError(_failure(sink, name, f"fmi2Set{kind}", "Error", t))
+                status = fn(c, refs, n, values)
+                if status > warning or logged.value:
+                    raise RunError(_call_failed(sink, name, f"fmi2Set{kind}", status, t))
 
         def step_fmu(t):
             started = clock()
             status = do_step(c, t, step, 1)
             timing[0] += clock() - started
             timing[1] += 1
-            if status > warning:
+            if status > warning or logged.value:
                 if status == discard:
                     self._discarded(sink, t)
-                raise RunError(_failure(sink, name, "fmi2DoStep", _status_name(status), t))
+                raise RunError(_call_failed(sink, name, "fmi2DoStep", status, t))
 
         def get_outputs(t):
             if n_real:
-                if get_real(c, real_refs, n_real, real_values) > warning:
-                    raise RunError(_failure(sink, name, "fmi2GetReal", "Error", t))
+                status = get_real(c, real_refs, n_real, real_values)
+                if status > warning or logged.value:
+                    raise RunError(_call_failed(sink, name, "fmi2GetReal", status, t))
                 total = sum(real_values)
                 if total - total != 0.0:  # some value is NaN or infinite (or the sum overflowed)
                     _check_finite(name, real_names, real_values, n_real, t, "output")
             for kind, fn, refs, values, n in others:
-                if fn(c, refs, n, values) > warning:
-                    raise RunError(_failure(sink, name, f"fmi2Get{kind}", "Error", t))
+                status = fn(c, refs, n, values)
+                if status > warning or logged.value:
+                    raise RunError(_call_failed(sink, name, f"fmi2Get{kind}", status, t))
 
         self.set_inputs, self.step_fmu, self.get_outputs = set_inputs, step_fmu, get_outputs
         self.calls = calls
+
+    def input_not_finite(self, q: int, value: float, t: float | None) -> str:
+        """The failure of the ``q``-th scaled input (of ``scaled``), whose value ``value``
+        (factor * output + offset) is NaN or infinite: the input, the output it comes from,
+        the output's value, the factor, the offset and the time."""
+        dst, j, src, pos, factor, offset = self.scaled[q]
+        input_name, source, output_name = self.scaled_names[q]
+        when = " in initialisation mode" if t is None else f" at t = {t:.9g} s"
+        return (f"instance {self.name}: input {input_name} = factor * {source}.{output_name} + "
+                f"offset = {factor!r} * {src[pos]!r} + {offset!r} became {value!r}{when}")
 
     def _discarded(self, sink: LogSink, t: float) -> None:
         """fmi2DoStep returned Discard: the FMU ends the simulation if it says terminated
@@ -178,7 +202,7 @@ class RunningInstance:
         except Exception:
             terminated = False
         if not terminated:
-            raise RunError(_failure(sink, self.name, "fmi2DoStep", "Discard", t)
+            raise RunError(_call_failed(sink, self.name, "fmi2DoStep", fmi_calls.DISCARD, t)
                            + " (and fmi2Terminated is not set: a fixed-step master cannot retry "
                            "the step)")
         try:
@@ -310,6 +334,9 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                                   sink, progress, guard, deadline, loop)
             for running in instances.values():
                 _call(sink, running.name, "fmi2Terminate", running.fmu.terminate)
+            if sink.error_logged.value:  # outside the calls checked one by one
+                raise RunError("; ".join(f"instance {i}: logged an error: {m}"
+                                         for i, m in sink.first_errors().items()))
             meta["status"] = COMPLETED if stop is None else STOPPED
             meta["time_reached"] = scenario.stop_time if stop is None else stop[1]
             if stop is not None:
@@ -340,6 +367,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
             meta["step_timing"] = {name: {"do_step_s": s.step_timing[0], "steps": s.step_timing[1]}
                                    for name, s in instances.items()}
             meta["finished"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            meta["fmu_log"] = sink.summary()
             unpublished = None
             try:
                 if recorder is not None:
@@ -398,18 +426,50 @@ def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuI
 
 
 def _call(sink: LogSink, name: str, what: str, action: Callable, t: float | None = None):
+    """``action()`` (an FMPy call of instance ``name``); RunError if it fails or logs an
+    error."""
     try:
-        return action()
+        value = action()
     except FMICallException as err:
         raise RunError(_failure(sink, name, what, _status_name(err.status), t)) from None
     except Exception as err:
         raise RunError(_failure(sink, name, what, str(err), t)) from None
+    if sink.error_logged.value:
+        raise RunError(_logged_error(sink, name, what, t))
+    return value
+
+
+#: At most this many of an instance's error messages are quoted in a failure's reason.
+MAX_QUOTED_ERRORS = 4
+
+
+def _quoted_errors(sink: LogSink, name: str) -> str:
+    errors = sink.errors(name)
+    if not errors:  # logged under another instance name, if at all
+        errors = [f"(logged as instance {i!r}) {m}" for i, m in sink.first_errors().items()]
+    if len(errors) > MAX_QUOTED_ERRORS:
+        errors = errors[:MAX_QUOTED_ERRORS - 1] + [
+            f"... {len(errors) - MAX_QUOTED_ERRORS} more ...", errors[-1]]
+    return "; ".join(errors)
 
 
 def _failure(sink: LogSink, name: str, what: str, status: str, t: float | None) -> str:
     when = "" if t is None else f" at t = {t:.9g} s"
-    messages = "; ".join(sink.errors(name)) or "the FMU logged no message"
+    messages = _quoted_errors(sink, name) or "the FMU logged no message"
     return f"instance {name}: {what} returned {status}{when}: {messages}"
+
+
+def _logged_error(sink: LogSink, name: str, what: str, t: float | None) -> str:
+    """The failure of a call that returned fmi2OK or fmi2Warning but logged an error."""
+    when = "" if t is None else f" at t = {t:.9g} s"
+    return f"instance {name}: {what} logged an error{when}: {_quoted_errors(sink, name)}"
+
+
+def _call_failed(sink: LogSink, name: str, what: str, status: int, t: float | None) -> str:
+    """The failure of a loop's call that returned ``status``, or logged an error."""
+    if status > fmi_calls.WARNING:
+        return _failure(sink, name, what, _status_name(status), t)
+    return _logged_error(sink, name, what, t)
 
 
 def _wire(instances: dict[str, RunningInstance], links: list[Link]) -> None:
@@ -428,7 +488,8 @@ def _wire(instances: dict[str, RunningInstance], links: list[Link]) -> None:
             running.inputs[link.target.type].append(link.target.valueReference)
             running.sources.append((link.target.type, src, link.source.type,
                                     src.outputs[link.source.type].index(link.source.name),
-                                    link.connection.factor, link.connection.offset))
+                                    link.connection.factor, link.connection.offset,
+                                    link.target.name, link.source.name))
 
 
 def _record_plan(scenario: Scenario, instances: dict[str, RunningInstance]):
@@ -500,8 +561,9 @@ def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> lis
 
 def _read_record(r: Recorded, sink: LogSink, t) -> None:
     s = r.instance
-    if s.calls.get[r.kind](s.calls.component, r.refs, r.n, r.values) > fmi_calls.WARNING:
-        raise RunError(_failure(sink, s.name, f"fmi2Get{r.kind} (recording)", "Error", t))
+    status = s.calls.get[r.kind](s.calls.component, r.refs, r.n, r.values)
+    if status > fmi_calls.WARNING or sink.error_logged.value:
+        raise RunError(_call_failed(sink, s.name, f"fmi2Get{r.kind} (recording)", status, t))
     if r.kind == "Real":
         _check_finite(s.name, r.names, r.values, r.n, t, "recorded output")
 
@@ -634,7 +696,8 @@ def _step_compiled(scenario: Scenario, timing: Timing, order: list[RunningInstan
     c = compiled_loop._fastloop
     loop, rows = compiled_loop.build(order, record, scenario.algorithm == "jacobi",
                                      scenario.start_time, scenario.step, timing.n_steps,
-                                     timing.record_every, progress is not None, guard, deadline)
+                                     timing.record_every, progress is not None, guard, deadline,
+                                     sink.error_logged)
     k = 0
     try:
         while True:
@@ -672,18 +735,23 @@ def _raise_event(scenario: Scenario, order: list[RunningInstance], record: list[
                 s._discarded(sink, t)
             except _StoppedByFmu as stop:
                 raise _StoppedByFmu(str(stop), t) from None
-        raise RunError(_failure(sink, s.name, "fmi2DoStep", _status_name(status), t))
+        raise RunError(_call_failed(sink, s.name, "fmi2DoStep", status, t))
     if code == c.SET_FAILED:
-        raise RunError(_failure(sink, order[index].name, f"fmi2Set{type_name}", "Error", t))
+        raise RunError(_call_failed(sink, order[index].name, f"fmi2Set{type_name}", status, t))
     if code == c.GET_FAILED:
-        raise RunError(_failure(sink, order[index].name, f"fmi2Get{type_name}", "Error", t))
+        raise RunError(_call_failed(sink, order[index].name, f"fmi2Get{type_name}", status, t))
+    if code == c.INPUT_NOT_FINITE:
+        s = order[index]
+        q = compiled_loop.scaled_position(s, status)
+        raise RunError(s.input_not_finite(q, s.scaled[q][0][s.scaled[q][1]], t))
     if code == c.OUTPUT_NOT_FINITE:
         s = order[index]
         _check_finite(s.name, s.outputs["Real"], s.out_values["Real"], len(s.outputs["Real"]),
                       t, "output")
     if code == c.RECORD_GET_FAILED:
         r = record[index]
-        raise RunError(_failure(sink, r.instance.name, f"fmi2Get{type_name} (recording)", "Error", t))
+        raise RunError(_call_failed(sink, r.instance.name, f"fmi2Get{type_name} (recording)",
+                                    status, t))
     if code == c.RECORD_NOT_FINITE:
         r = record[index]
         _check_finite(r.instance.name, r.names, r.values, r.n, t, "recorded output")
