@@ -11,7 +11,8 @@
  * pure-Python loop's error with the same message (cosim.master._raise_event).
  *
  * A call fails when it returns more than fmi2Warning or when, after it, the log sink's flag
- * (an int whose address Python passes: cosim.fmu_logging.LogSink.error_logged) says that an
+ * (a ctypes int the Loop holds through its buffer: cosim.fmu_logging.LogSink.error_logged)
+ * says that an
  * FMU logged an ERROR or FATAL message; the event then carries the call's status. A scaled
  * input (factor * output + offset) that is not finite fails before it is set.
  *
@@ -91,7 +92,8 @@ typedef struct {
     PyObject *guard;        /* has .signal (None until a signal) */
     int has_deadline;
     double deadline;
-    const int *error_logged; /* set by the log sink (Python) when an FMU logs an error */
+    Py_buffer flag;         /* the log sink's ctypes int, held while the loop lives */
+    const int *error_logged; /* flag.buf: set by the log sink (Python) when an FMU logs an error */
 } Loop;
 
 static void *address(PyObject *item)
@@ -190,6 +192,8 @@ static void Loop_dealloc(Loop *self)
             PyMem_Free(self->instances[i].sources);
     PyMem_Free(self->instances);
     PyMem_Free(self->record);
+    if (self->flag.obj != NULL)
+        PyBuffer_Release(&self->flag);
     Py_XDECREF(self->guard);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
@@ -217,12 +221,13 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
     self->n_record = PySequence_Size(record);
     if (self->n_instances < 0 || self->n_record < 0)
         return -1;
-    self->error_logged = address(error_logged);
-    if (self->error_logged == NULL) {
-        if (!PyErr_Occurred())
-            PyErr_SetString(PyExc_ValueError, "error_logged is the address of an int");
+    if (PyObject_GetBuffer(error_logged, &self->flag, PyBUF_SIMPLE) < 0)
+        return -1;
+    if (self->flag.len != (Py_ssize_t)sizeof(int)) {
+        PyErr_SetString(PyExc_ValueError, "error_logged is a ctypes.c_int");
         return -1;
     }
+    self->error_logged = self->flag.buf;
     self->instances = PyMem_Calloc(self->n_instances ? self->n_instances : 1, sizeof(Instance));
     self->record = PyMem_Calloc(self->n_record ? self->n_record : 1, sizeof(Recorded));
     if (self->instances == NULL || self->record == NULL) {

@@ -6,7 +6,8 @@ fmi2Set<Type> through their addresses in the loaded library (the ctypes function
 (:meth:`cosim.master.RunningInstance.bind`), so the two loops move the same values with the
 same floating-point operations; :func:`cosim.master._execute` drives it and turns its events
 into the pure-Python loop's errors. After every FMU call it tests the log sink's
-``error_logged`` flag (:class:`cosim.fmu_logging.LogSink`, through its address), as the
+``error_logged`` flag (:class:`cosim.fmu_logging.LogSink`, a ctypes int it reads through its
+buffer), as the
 Python loop does, so that an error logged with fmi2OK fails the same call in both.
 
 Which loop a run uses (:func:`choice`): ``"compiled"`` when the extension is importable,
@@ -109,7 +110,6 @@ def build(order: list, record: list, jacobi: bool, t0: float, h: float, n_steps:
     columns = 1 + sum(r.n for r in record)
     rows = np.zeros((ROW_CAPACITY, columns))
     loop = _fastloop.Loop([_instance(s) for s in order], entries, jacobi, t0, h, n_steps, every,
-                          rows.ctypes.data, ROW_CAPACITY, progress, guard, deadline,
-                          ctypes.addressof(error_logged))
+                          rows.ctypes.data, ROW_CAPACITY, progress, guard, deadline, error_logged)
     return loop, rows
 
