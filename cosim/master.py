@@ -267,18 +267,22 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
     Result
         ``data`` (a numpy record array: ``time`` [s] and one field per ``instance.variable``;
         Integer and Boolean values as numbers), ``metadata`` (what run.json holds; ``status``
-        "completed" or "stopped by FMU") and the CSV path.
+        "completed" or "stopped by FMU"; ``fmu_log`` per instance that logged: messages
+        ``logged``, ``not_kept`` and its ``first_error``) and the CSV path.
 
     Raises
     ------
     InputError
         A bad scenario, FMU file, connection, start value, recorded variable or result folder,
-        or a ``loop`` that is not "python" or "compiled" (or not built); raised before any FMU
-        is instantiated.
+        a ``loop`` that is not "python" or "compiled" (or not built), or a bound on the FMU
+        log messages kept (``COSIM_LOG_KEEP_FIRST``, ``COSIM_LOG_KEEP_LAST``,
+        :mod:`cosim.fmu_logging`) that is not a whole number >= 0; raised before any FMU is
+        instantiated.
     RunError
-        The run failed (an FMI call, an FMU's error, a non-finite value), naming instance,
-        call or variable and time; :class:`cosim.errors.Interrupted` after SIGINT/SIGTERM/SIGHUP,
-        :class:`cosim.errors.TimeLimit` past ``deadline``.
+        The run failed (an FMI call, an error an FMU logged, even with fmi2OK, a non-finite
+        output, or a Real input that is not finite after its factor and offset), naming
+        instance, call or variable and time; :class:`cosim.errors.Interrupted` after
+        SIGINT/SIGTERM/SIGHUP, :class:`cosim.errors.TimeLimit` past ``deadline``.
         What was recorded until then is in the result folder.
     """
     loop = compiled_loop.choice(loop)
