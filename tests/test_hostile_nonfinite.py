@@ -286,6 +286,22 @@ def test_a_chatty_fmu_over_many_steps_keeps_the_bound(fmus, tmp_path, monkeypatc
     assert out["meta"]["fmu_log"] == {"loud": {"logged": 5000, "not_kept": 4950, "first_error": None}}
 
 
+@pytest.mark.parametrize("loop", LOOPS)
+def test_the_first_error_after_many_messages_is_in_the_reason_and_run_json(fmus, tmp_path, monkeypatch,
+                                                                           loop):
+    """500 warnings, then an error, with 5 + 5 messages kept: the reason quotes the error,
+    run.json's fmu_log has it as first_error and counts the warnings not kept."""
+    monkeypatch.setenv("COSIM_LOG_KEEP_FIRST", "5")
+    monkeypatch.setenv("COSIM_LOG_KEEP_LAST", "5")
+    s = scenario(fmus, {"loud": ("LoudC", {"chatter": 100, "error_in": 2, "switch_at": 0.4995})},
+                 record=["loud.y"], stop_time=1.0, step=0.001)
+    message = loud_message("fmi2DoStep", "0.5")
+    out = fails(s, tmp_path / "out", loop,
+                f"instance loud: fmi2DoStep logged an error at t = 0.499 s: {message}")
+    # 500 steps: 499 warnings before the error, the error, then the warning of that step; 10 kept
+    assert out["meta"]["fmu_log"] == {"loud": {"logged": 501, "not_kept": 491, "first_error": message}}
+
+
 @pytest.mark.parametrize("env, value, expected", [
     ("COSIM_LOG_KEEP_FIRST", "many", "environment variable COSIM_LOG_KEEP_FIRST = 'many': expected a whole number >= 0"),
     ("COSIM_LOG_KEEP_LAST", "-1", "FMU log messages kept (environment variable COSIM_LOG_KEEP_LAST, "
