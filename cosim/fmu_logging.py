@@ -5,9 +5,10 @@ Per instance the sink keeps the first :data:`DEFAULT_KEEP_FIRST` and the last
 to :data:`MAX_MESSAGE_CHARS` characters, and counts the others; the instance's first error is
 kept whatever came before it. So a chatty FMU over many steps takes a fixed amount of memory.
 
-An ERROR or FATAL message sets :attr:`LogSink.error_logged`, a C int that the master's loops
-(the Python one and the compiled one, which gets its address) test after every FMI call: an
-FMU that logs an error fails the run even when the call returned fmi2OK.
+An ERROR or FATAL message sets :attr:`LogSink.error_logged`, a C int that the compiled loop
+tests after every FMI call, and :attr:`LogSink.error_seen`, the same as a list that the
+Python loop tests (the truth of a list costs less than a ctypes attribute): an FMU that logs
+an error fails the run even when the call returned fmi2OK.
 """
 from __future__ import annotations
 
@@ -94,8 +95,10 @@ class LogSink:
     echo: bool = False
     keep_first: int | None = None
     keep_last: int | None = None
-    #: 1 once an instance logged an ERROR or FATAL message (the loops test it after each call).
+    #: 1 once an instance logged an ERROR or FATAL message (the compiled loop tests it).
     error_logged: ctypes.c_int = field(default_factory=ctypes.c_int)
+    #: ``[True]`` from then on, empty before (the Python loop tests it).
+    error_seen: list = field(default_factory=list)
     _logs: dict[str, _InstanceLog] = field(default_factory=dict)
     _sequence: int = 0
 
@@ -121,6 +124,7 @@ class LogSink:
             log.last.append(entry)
         if status_name in ERROR_NAMES:
             self.error_logged.value = 1
+            self.error_seen[:] = [True]
             if log.first_error is None:
                 log.first_error = entry
 

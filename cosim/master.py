@@ -114,7 +114,7 @@ class RunningInstance:
         outputs), ``step_fmu`` (fmi2DoStep over this instance's step) and ``get_outputs``
         (read the outputs, refusing non-finite Reals). A scaled input (factor, offset) that
         is not finite, and an ERROR or FATAL message logged during any of the calls
-        (``sink.error_logged``), fail the run."""
+        (``sink.error_seen``), fail the run."""
         calls = fmi_calls.calls(self.fmu.dll, self.fmu.component)
         c, name, step = calls.component, self.name, self.period * h
         in_values = {t: array(C_TYPES[t], [0] * len(self.inputs[t])) for t in MOVED_TYPES}
@@ -139,7 +139,7 @@ class RunningInstance:
                    self.out_values[t], len(self.outputs[t])) for t in MOVED_TYPES
                   if t != "Real" and self.outputs[t]]
         do_step, warning, discard = calls.do_step, fmi_calls.WARNING, fmi_calls.DISCARD
-        logged = sink.error_logged
+        logged = sink.error_seen
         self.copies, self.scaled, self.setters, self.step = copies, scaled, setters, step
         self.scaled_names = scaled_names
         self.getters = ([("Real", get_real, real_refs, real_values, n_real)] if n_real else []) + others
@@ -155,7 +155,7 @@ class RunningInstance:
                 dst[j] = value
             for kind, fn, refs, values, n in setters:
                 status = fn(c, refs, n, values)
-                if status > warning or logged.value:
+                if status > warning or logged:
                     raise RunError(_call_failed(sink, name, f"fmi2Set{kind}", status, t))
 
         def step_fmu(t):
@@ -163,7 +163,7 @@ class RunningInstance:
             status = do_step(c, t, step, 1)
             timing[0] += clock() - started
             timing[1] += 1
-            if status > warning or logged.value:
+            if status > warning or logged:
                 if status == discard:
                     self._discarded(sink, t)
                 raise RunError(_call_failed(sink, name, "fmi2DoStep", status, t))
@@ -171,14 +171,14 @@ class RunningInstance:
         def get_outputs(t):
             if n_real:
                 status = get_real(c, real_refs, n_real, real_values)
-                if status > warning or logged.value:
+                if status > warning or logged:
                     raise RunError(_call_failed(sink, name, "fmi2GetReal", status, t))
                 total = sum(real_values)
                 if total - total != 0.0:  # some value is NaN or infinite (or the sum overflowed)
                     _check_finite(name, real_names, real_values, n_real, t, "output")
             for kind, fn, refs, values, n in others:
                 status = fn(c, refs, n, values)
-                if status > warning or logged.value:
+                if status > warning or logged:
                     raise RunError(_call_failed(sink, name, f"fmi2Get{kind}", status, t))
 
         self.set_inputs, self.step_fmu, self.get_outputs = set_inputs, step_fmu, get_outputs
@@ -566,7 +566,7 @@ def _sample(t: float, record: list[Recorded], sink: LogSink, fresh: bool) -> lis
 def _read_record(r: Recorded, sink: LogSink, t) -> None:
     s = r.instance
     status = s.calls.get[r.kind](s.calls.component, r.refs, r.n, r.values)
-    if status > fmi_calls.WARNING or sink.error_logged.value:
+    if status > fmi_calls.WARNING or sink.error_seen:
         raise RunError(_call_failed(sink, s.name, f"fmi2Get{r.kind} (recording)", status, t))
     if r.kind == "Real":
         _check_finite(s.name, r.names, r.values, r.n, t, "recorded output")
