@@ -15,6 +15,9 @@ COSIM_MAX_XML_BYTES           bytes of one XML file (safe_xml)                  
 COSIM_MAX_XML_ELEMENTS        elements of one XML file                            1000000
 COSIM_MAX_XML_DEPTH           element nesting depth of one XML file               256
 COSIM_MAX_SWEEP_RUNS          runs of one sweep design (sweep_design)             1000000
+COSIM_MAX_INPUT_BYTES         bytes of one TOML or JSON file (safe_input)         16 MiB
+COSIM_MAX_INPUT_DEPTH         nesting levels of one TOML or JSON file             64
+COSIM_MAX_INPUT_ITEMS         keys, values and tables of one TOML or JSON file    100000
 ============================  ==================================================  =========
 """
 from __future__ import annotations
@@ -64,3 +67,6 @@ XML_BYTES = Limit("COSIM_MAX_XML_BYTES", 64 << 20)
 XML_ELEMENTS = Limit("COSIM_MAX_XML_ELEMENTS", 1_000_000)
 XML_DEPTH = Limit("COSIM_MAX_XML_DEPTH", 256)
 SWEEP_RUNS = Limit("COSIM_MAX_SWEEP_RUNS", 1_000_000)
+INPUT_BYTES = Limit("COSIM_MAX_INPUT_BYTES", 16 << 20)
+INPUT_DEPTH = Limit("COSIM_MAX_INPUT_DEPTH", 64)
+INPUT_ITEMS = Limit("COSIM_MAX_INPUT_ITEMS", 100_000)

@@ -44,7 +44,6 @@ A scenario is frozen data (picklable), so a worker process can run it with one c
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -52,6 +51,7 @@ from typing import Any
 from .errors import InputError, did_you_mean
 from .fmu_info import finite_number
 from .locations import default_fmu_dir
+from .safe_input import load_toml
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 #: The scenarios shipped with the package: ``cosim run NAME`` runs ``SHIPPED / "NAME.toml"``.
@@ -465,23 +465,9 @@ def load(path: str | Path, fmu_dir: Path | None = None) -> Scenario:
     Raises
     ------
     InputError
-        The file is missing, not a file, not UTF-8, not TOML, or its content is refused by
-        :func:`from_dict`.
+        The file is missing, not a regular file, over a limit of :mod:`cosim.safe_input`,
+        not UTF-8, not TOML, or its content is refused by :func:`from_dict`.
     """
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"{path}: scenario file not found")
-    if not path.is_file():
-        raise InputError(f"{path}: not a file; expected a TOML scenario file")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise InputError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at offset "
-                         f"{err.start}); a TOML scenario must be UTF-8") from None
-    except OSError as err:
-        raise InputError(f"{path}: cannot read the scenario file: {err.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(f"{path}: malformed TOML: {err}") from None
+    data = load_toml(path, "TOML scenario file")
     return from_dict(data, str(path), path.parent, fmu_dir)

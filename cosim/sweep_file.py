@@ -27,16 +27,16 @@ A sweep file is TOML::
     track = { max = 0.2 }
     upright = { max = 0.3 }
 
-Checked before any run (one :class:`cosim.errors.InputError` naming the sweep file, the key
-and the value): unknown keys, the base scenario (as :func:`cosim.scenario.load`), every
-factor's instance and variable and every value of every run against the FMU's model
-description (:func:`cosim.fmu_info.start_value`), empty or inconsistent ranges, a random
-design without a seed, metrics over signals the scenario does not record, a criterion over a
-metric that is not defined, and the time limit.
+Checked before any run (one :class:`cosim.errors.InputError` naming the sweep file, the key and
+the value): the file's size, nesting and item count (:mod:`cosim.safe_input`), unknown keys,
+the base scenario (as :func:`cosim.scenario.load`), every factor's instance and variable and
+every value of every run against the FMU's model description
+(:func:`cosim.fmu_info.start_value`), empty or inconsistent ranges, a random design without a
+seed, metrics over signals the scenario does not record, a criterion over a metric that is not
+defined, and the time limit.
 """
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,6 +45,7 @@ from . import scenario as scenarios
 from .errors import InputError, did_you_mean
 from .fmu_info import finite_number, read_fmu, start_value
 from .metrics import Bound, Metric, parse, parse_bound
+from .safe_input import load_toml
 from .sweep_design import Factor, expand, parse_factor
 
 TOP_KEYS = ("scenario", "out", "time_limit", "save_series", "combine", "seed", "samples",
@@ -90,14 +91,7 @@ def load(path: str | Path, fmu_dir: Path | None = None, out: str | Path | None =
         See the module docstring.
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: sweep file not found (expected a TOML file)")
-    try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not UTF-8 text; a sweep file must be UTF-8 TOML") from None
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(f"{path}: malformed TOML: {err}") from None
+    data = load_toml(path, "TOML sweep file")
     return from_dict(data, str(path), path.parent, fmu_dir, out)
 
 
