@@ -11,7 +11,6 @@ import functools
 import hashlib
 import json
 import platform
-import zipfile
 from importlib import metadata
 from pathlib import Path
 
@@ -19,7 +18,10 @@ import numpy as np
 
 from .csv_recorder import read_csv
 from .errors import InputError
+from .safe_input import load_json
+from .safe_zip import copy_member, extract_limits
 
+_CHUNK = 1 << 20
 PACKAGES = ("uams-cosim", "fmpy", "pythonfmu", "numpy", "slycot", "libcosimpy")
 
 
@@ -42,12 +44,38 @@ class Result:
         return self._data
 
 
+class _Digest:
+    """A writable stream that only hashes what is written to it."""
+
+    def __init__(self) -> None:
+        self.sha = hashlib.sha256()
+
+    def write(self, chunk: bytes) -> int:
+        self.sha.update(chunk)
+        return len(chunk)
+
+
 def sha256(path: Path, member: str | None = None) -> str:
-    """SHA-256 of a file, or of the entry ``member`` of the zip archive ``path``."""
-    if member is None:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-    with zipfile.ZipFile(path) as z:
-        return hashlib.sha256(z.read(member)).hexdigest()
+    """SHA-256 (hex) of a file, or of the entry ``member`` of the zip archive ``path``, read in
+    chunks of 1 MiB (an entry within the extraction limits, :mod:`cosim.safe_zip`).
+
+    Raises
+    ------
+    InputError
+        The file cannot be read; for an entry, the archive fails the checks of
+        :func:`cosim.safe_zip.copy_member` or has no such entry.
+    """
+    digest = _Digest()
+    if member is not None:
+        copy_member(Path(path), member, digest, extract_limits())  # type: ignore[arg-type]
+        return digest.sha.hexdigest()
+    try:
+        with open(path, "rb") as f:
+            while chunk := f.read(_CHUNK):
+                digest.write(chunk)
+    except OSError as err:
+        raise InputError(f"{path}: cannot be read: {err.strerror or err}") from None
+    return digest.sha.hexdigest()
 
 
 @functools.cache
@@ -92,7 +120,9 @@ def load_results(folder: str | Path) -> Result:
     meta_path = folder / "run.json"
     if not csv_path.is_file():
         raise InputError(f"{folder}: no results.csv; expected a result folder of `cosim run`")
-    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    meta = load_json(meta_path, "run.json") if meta_path.exists() else {}
+    if not isinstance(meta, dict):
+        raise InputError(f"{meta_path}: expected a JSON object, found {type(meta).__name__}")
     data = read_csv(csv_path)
     if "rows" in meta and meta["rows"] != len(data):
         raise InputError(f"{folder}: results.csv has {len(data)} rows but run.json says "

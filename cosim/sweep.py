@@ -33,7 +33,9 @@ from typing import Any
 import pyarrow as pa
 
 from .errors import InputError, Interrupted
+from .limits import EXTRACT_BYTES
 from .results import scenario_dict
+from .safe_input import read_bounded
 from .sweep_file import Sweep, load
 from .sweep_store import SweepStore
 from .sweep_batches import IN_FLIGHT, Batches
@@ -53,16 +55,43 @@ def run_key(scenario, fmu_sha256: dict[str, str], metrics: tuple, criterion: tup
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def _fmu_files(sweep: Sweep) -> dict[str, tuple[str, bytes]]:
+    """The bytes of each FMU file the sweep's instances name, by instance, each file read once
+    and only when its size is within the extraction limit (``COSIM_MAX_EXTRACT_BYTES``).
+
+    Raises
+    ------
+    InputError
+        A file is missing, not a regular file, or larger than that limit.
+    """
+    limit = EXTRACT_BYTES.value()
+    read: dict[Path, tuple[str, bytes]] = {}
+    files = {}
+    for inst in sweep.base.instances:
+        path = Path(inst.fmu).resolve()
+        if path not in read:
+            data = read_bounded(Path(inst.fmu), f"FMU file of instance {inst.name}", limit,
+                                EXTRACT_BYTES.env)
+            read[path] = (Path(inst.fmu).name, data)
+        files[inst.name] = read[path]
+    return files
+
+
 def plan(sweep: Sweep) -> tuple[list[RunSpec], dict[str, tuple[str, bytes]]]:
     """Every run of the sweep as a :class:`RunSpec` (design order), and the FMU files they
-    need by SHA-256 (file name, bytes)."""
+    need by SHA-256 (file name, bytes).
+
+    Raises
+    ------
+    InputError
+        As :func:`_fmu_files`.
+    """
     blobs: dict[str, tuple[str, bytes]] = {}
     sha: dict[str, str] = {}
-    for inst in sweep.base.instances:
-        data = Path(inst.fmu).read_bytes()
+    for name, (file_name, data) in _fmu_files(sweep).items():
         digest = hashlib.sha256(data).hexdigest()
-        blobs[digest] = (Path(inst.fmu).name, data)
-        sha[inst.name] = digest
+        blobs[digest] = (file_name, data)
+        sha[name] = digest
     specs = []
     for index, values in enumerate(sweep.runs):
         s = sweep.base.with_overrides(parameters=values)
