@@ -48,10 +48,37 @@ class CsvRecorder:
         self.close()
 
 
-def read_csv(path: Path) -> np.ndarray:
-    """Load a recorder's CSV as a structured array whose field names are the variable names."""
-    with path.open() as f:
-        header = next(csv.reader(f))
-    names = [h.split(" [")[0] for h in header]
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2).reshape(-1, len(names))
-    return np.rec.fromarrays(data.T, names=names)
+def _fallback_name(cell: str) -> str:
+    """A column's name from its header cell alone: the cell less a last `` [unit]``."""
+    name, bracket, unit = cell.rpartition(" [")
+    return name if bracket and cell.endswith("]") and "]" not in unit[:-1] else cell
+
+
+def read_csv(path: Path, names: Sequence[str] | None = None) -> np.ndarray:
+    """Load a recorder's CSV as a structured array whose field names are the variable names.
+
+    A header cell is ``name [unit]``, or ``name`` without a unit; a variable's own name may
+    hold `` [`` too (FMI allows ``x [a]``), so only the run's record of its column names
+    (``names``, from run.json) tells them apart: each cell must then be its name or its name
+    followed by `` [unit]``. Without ``names``, a cell's last `` [...]`` is taken for its unit.
+
+    Raises
+    ------
+    ValueError
+        The header does not hold ``names`` (the message names the first column that
+        differs), or a row is not numbers.
+    """
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        header_lines = reader.line_num
+    if names is None:
+        names = [_fallback_name(h) for h in header]
+    elif len(header) != len(names):
+        raise ValueError(f"the header has {len(header)} columns; the run recorded {len(names)}")
+    for k, (cell, name) in enumerate(zip(header, names)):
+        if cell != name and not (cell.startswith(f"{name} [") and cell.endswith("]")):
+            raise ValueError(f"header column {k + 1} is {cell!r}; the run recorded {name!r} "
+                             "(with its unit, if any, as ' [unit]')")
+    data = np.loadtxt(path, delimiter=",", skiprows=header_lines, ndmin=2).reshape(-1, len(names))
+    return np.rec.fromarrays(data.T, dtype=np.dtype([(n, float) for n in names]))

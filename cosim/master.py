@@ -298,6 +298,7 @@ def run(scenario: Scenario, out_dir: str | Path | None = None,
                                                inst.fmu, inst.member), "model": info.name}
             _wire(instances, links)
             record, columns, units, kinds = _record_plan(scenario, instances)
+            meta["columns"] = columns
             callbacks = callbacks_for(sink)
             for running in instances.values():
                 _call(sink, running.name, "fmi2Instantiate",
@@ -375,7 +376,8 @@ def _typed_start_values(scenario: Scenario, infos: dict[str, FmuInfo]):
 
 
 def _as_records(rows: list[list[float]], columns: list[str]) -> np.recarray:
-    return np.rec.fromarrays(np.array(rows, dtype=float).reshape(-1, len(columns)).T, names=columns)
+    return np.rec.fromarrays(np.array(rows, dtype=float).reshape(-1, len(columns)).T,
+                             dtype=np.dtype([(name, float) for name in columns]))
 
 
 def _release(instances: dict[str, RunningInstance], opened: dict[str, tuple[FmuInfo, Path]],

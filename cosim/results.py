@@ -1,11 +1,13 @@
 """Results of a run as data (a numpy structured array) and on disk (CSV + JSON metadata).
 
 The CSV has a ``name [unit]`` header and is flushed row by row; the JSON beside it records the
-scenario, each FMU's GUID and SHA-256, package versions, the algorithm, the wall time and the
-run's status, and is written when the run starts and again when it ends or fails.
+scenario, each FMU's GUID and SHA-256, package versions, the algorithm, the wall time, the
+run's status and the CSV's column names (``columns``: a variable's name may hold `` [``, so the
+header alone cannot always tell a name from a unit), and is written when the run starts and again when it ends or fails.
 """
 from __future__ import annotations
 
+import csv
 import dataclasses
 import functools
 import hashlib
@@ -29,7 +31,8 @@ class Result:
     """Recorded values (field ``time`` and one field per ``instance.variable``) and metadata.
 
     A run with a result folder keeps no rows in memory: ``data`` reads them from ``csv_path``
-    when first asked for.
+    when first asked for, its field names those the metadata's ``columns`` records (a
+    variable's name may hold `` [``, which the CSV header cannot tell from a unit).
     """
 
     def __init__(self, data: np.ndarray | None, metadata: dict, csv_path: Path | None = None):
@@ -40,7 +43,7 @@ class Result:
     @property
     def data(self) -> np.ndarray:
         if self._data is None:
-            self._data = read_csv(self.csv_path)
+            self._data = read_csv(self.csv_path, self.metadata.get("columns"))
         return self._data
 
 
@@ -113,7 +116,9 @@ def load_results(folder: str | Path) -> Result:
     Raises
     ------
     InputError
-        No results.csv there, or its row count differs from run.json's (a mixed folder).
+        No results.csv there; run.json over a limit of :mod:`cosim.safe_input` or not an
+        object; results.csv unreadable, its header not the columns run.json records, or its
+        row count not run.json's (a mixed folder).
     """
     folder = Path(folder)
     csv_path = folder / "results.csv"
@@ -123,8 +128,14 @@ def load_results(folder: str | Path) -> Result:
     meta = load_json(meta_path, "run.json") if meta_path.exists() else {}
     if not isinstance(meta, dict):
         raise InputError(f"{meta_path}: expected a JSON object, found {type(meta).__name__}")
-    data = read_csv(csv_path)
-    if "rows" in meta and meta["rows"] != len(data):
-        raise InputError(f"{folder}: results.csv has {len(data)} rows but run.json says "
-                         f"{meta['rows']}: the folder is being written by another run")
+    columns = meta.get("columns")
+    if columns is not None and not (isinstance(columns, list) and columns
+                                    and all(isinstance(c, str) for c in columns)):
+        raise InputError(f"{meta_path}: columns = {str(columns)[:60]}: expected a list of "
+                         "the column names of results.csv")
+    try:
+        data = read_csv(csv_path, columns)
+    except (ValueError, csv.Error, StopIteration) as err:
+        raise InputError(f"{csv_path}: cannot be read as {meta_path.name} records it: "
+                         f"{str(err).splitlines()[0][:200] if str(err) else 'empty'}") from None
     return Result(data, meta, csv_path)
