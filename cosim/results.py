@@ -138,4 +138,7 @@ def load_results(folder: str | Path) -> Result:
     except (ValueError, csv.Error, StopIteration) as err:
         raise InputError(f"{csv_path}: cannot be read as {meta_path.name} records it: "
                          f"{str(err).splitlines()[0][:200] if str(err) else 'empty'}") from None
+    if "rows" in meta and meta["rows"] != len(data):
+        raise InputError(f"{folder}: results.csv has {len(data)} rows but run.json says "
+                         f"{meta['rows']}: the folder is being written by another run")
     return Result(data, meta, csv_path)
