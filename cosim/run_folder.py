@@ -45,6 +45,7 @@ import stat
 from pathlib import Path
 
 from .errors import InputError
+from .safe_input import input_limits, scan_json
 
 RESULTS = "results.csv"
 METADATA = "run.json"
@@ -327,10 +328,24 @@ def _remove(name: str, fd: int) -> None:
         os.unlink(name, dir_fd=fd)
 
 
+def _bounded_json(name: str, data: bytes) -> object:
+    """``data`` parsed as JSON once :func:`cosim.safe_input.scan_json` passed it (a planted
+    file nested 100,000 deep must not exhaust the parser's recursion).
+
+    Raises
+    ------
+    ValueError
+        Not UTF-8, over the input limits (an InputError) or malformed JSON.
+    """
+    text = data.decode("utf-8")
+    scan_json(name, text, input_limits())
+    return json.loads(text)
+
+
 def _read_holder(fd: int) -> str:
     try:
         os.lseek(fd, 0, os.SEEK_SET)
-        holder = json.loads(os.read(fd, 4096).decode() or "{}")
+        holder = _bounded_json(LOCK, os.read(fd, 4096) or b"{}")
         return f"pid {holder['pid']}, started {holder['started']}"
     except (OSError, ValueError, KeyError, TypeError):
         return "a run that did not say which"
@@ -349,7 +364,7 @@ def _status(name: str, folder_fd: int) -> str | None:
         if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_METADATA_BYTES:
             return None
         with os.fdopen(os.dup(fd), "rb") as f:
-            return json.loads(f.read(MAX_METADATA_BYTES)).get("status")
+            return _bounded_json(name, f.read(MAX_METADATA_BYTES)).get("status")
     except (OSError, ValueError, AttributeError):
         return None
     finally:

@@ -292,6 +292,9 @@ MALFORMED = [
     ("run.json", _meta_with(scenario=[]), ["scenario = []"]),
     ("run.json", _meta_with(status="failed"), ["its run ended 'failed'"]),
     ("run.json", _meta_with(status=None), ["its run ended None"]),
+    ("run.json", _meta_with(columns=5), ["run.json: columns = 5", "expected a list of names"]),
+    ("run.json", _meta_with(columns=["time"]), ["results.csv cannot be read as a table",
+                                               "the run recorded 1"]),
     ("run.json", _write("[]"), ["run.json is not a JSON object"]),
     ("run.json", _write("{not json"), ["run.json is not valid JSON"]),
     ("run.json", _write("[" * 100_000), ["run.json is not valid JSON"]),
@@ -302,7 +305,8 @@ MALFORMED = [
     ("results.csv", _csv_value("nan"), ["results.csv: column", "not a finite number"]),
     ("results.csv", _csv_value("-inf"), ["not a finite number"]),
     ("results.csv", _csv_value("abc"), ["results.csv cannot be read as a table"]),
-    ("results.csv", _csv_edit(0, "time", "tyme"), ["first column 'tyme'; expected 'time'"]),
+    ("results.csv", _csv_edit(0, "time", "tyme"), ["header column 1 is 'tyme [s]'",
+                                                    "the run recorded 'time'"]),
     ("results.csv", _csv_edit(0, "time", "ti\x00me"), ["results.csv"]),
 ]
 

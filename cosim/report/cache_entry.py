@@ -151,10 +151,15 @@ def _short(value: object) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _check_csv(folder: Folder, rows: int) -> np.ndarray:
+def _check_csv(folder: Folder, rows: int, columns: object) -> np.ndarray:
+    """The cached table, read by the column names ``run.json`` records (a variable's name may
+    hold `` [``; a run recorded before ``columns`` existed is read by its header alone)."""
     path = folder.path / RESULTS
+    if columns is not None and not (isinstance(columns, list)
+                                    and all(isinstance(c, str) for c in columns)):
+        raise Stale(f"{METADATA}: columns = {_short(columns)}; expected a list of names")
     try:
-        data = read_csv(path)
+        data = read_csv(path, columns)
     except (OSError, ValueError, StopIteration, csv.Error) as err:
         raise Stale(f"{RESULTS} cannot be read as a table ({type(err).__name__}: "
                     f"{str(err)[:80] or 'empty'})") from None
@@ -190,4 +195,5 @@ def reusable(folder: Folder, key: str) -> Result:
         raise Stale(f"{RESULTS} cannot be read ({err.strerror or err})") from None
     if (size, sha) != (expected["bytes"], expected["sha256"]):
         raise _changed(RESULTS)
-    return Result(_check_csv(folder, meta["rows"]), meta, folder.path / RESULTS)
+    return Result(_check_csv(folder, meta["rows"], meta.get("columns")), meta,
+                  folder.path / RESULTS)

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import stat
 import time
 import tomllib
 from dataclasses import dataclass
@@ -23,6 +25,7 @@ from typing import Callable
 from cosim import scenario as scenarios
 from cosim.errors import CosimError, InputError
 from cosim.results import Result, load_results, scenario_dict, sha256
+from cosim.run_folder import METADATA, RESULTS
 
 from .cache_entry import RECORD, Stale, reusable, write_record
 from .folders import Folder
@@ -103,11 +106,20 @@ def _cached(cache: Folder, name: str, key: str) -> tuple[Result | None, str | No
 
 
 def _forget(cache: Folder, name: str) -> None:
-    """Remove the record of ``cache/name`` (the run there is about to be replaced)."""
+    """Remove the record of ``cache/name`` (the run there is about to be replaced), and a
+    ``results.csv`` or ``run.json`` there that is not a regular file or folder (a FIFO, a
+    link: the cache is the report's own, where a result folder would refuse them)."""
     folder = cache.child(name, "cache folder", create=False)
     if folder is not None:
         with folder:
             folder.remove_file(RECORD)
+            for entry in (RESULTS, METADATA):
+                try:
+                    mode = os.stat(entry, dir_fd=folder.fd, follow_symlinks=False).st_mode
+                except FileNotFoundError:
+                    continue
+                if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+                    folder.remove_file(entry)
 
 
 def _remember(cache: Folder, name: str, key: str) -> None:
