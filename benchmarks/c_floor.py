@@ -1,15 +1,16 @@
 """The floor of the loop benchmark: a scenario's native FMUs statically linked into one C program.
 
 :func:`run_c_floor` generates each instance's model file with ``builders/native``'s generator
-(:func:`builders.native.build.model_source`, the code inside the native FMUs), compiles it with
-the native C runtime under a prefix of its own (``FMI2_FUNCTION_PREFIX``, so several models
-link into one program), writes ``floor_config.h`` (start values, connections, recorded
+(:func:`builders.native.build.model_source`, the code inside the native FMUs), compiles it and
+the native C runtime's units (:data:`builders.native.build.RUNTIME_UNITS`) with the flags of
+the native linux64 build (:func:`builders.native.compiler.compile_flags`), links them into one
+object whose global symbols carry a prefix of the model's own (so several models link into one
+program), writes ``floor_config.h`` (start values, connections, recorded
 variables by value reference) and links ``benchmarks/rip_c_floor.c``, a plain Jacobi loop over
 the fmi2 functions. The compilation happens before, and outside, the measured time.
 """
 from __future__ import annotations
 
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -17,8 +18,8 @@ from pathlib import Path
 import numpy as np
 from fmpy import read_model_description
 
-from builders.native.build import model_source
-from builders.native.compiler import FMI_HEADERS, RUNTIME
+from builders.native.build import MODEL_SOURCE, RUNTIME_UNITS, model_source
+from builders.native.compiler import FMI_HEADERS, RUNTIME, Target, compile_flags, linux64
 from cosim.scenario import Scenario
 
 HERE = Path(__file__).resolve().parent
@@ -89,17 +90,17 @@ def build_c_floor(scenario: Scenario, folder: Path, runtime: Path = RUNTIME) -> 
         md = read_model_description(str(inst.fmu))
         ids[inst.name] = md.coSimulation.modelIdentifier
         variables[inst.name] = md.modelVariables
-    cc = shutil.which("cc") or "gcc"
+    target = linux64()
     objects = []
     for model in sorted(set(ids.values())):
         source, guid, _ = model_source(model)
         for n, m in ids.items():
             if m == model:
                 guids[n] = guid
-        objects.append(str(_prefixed_object(cc, model, source, folder / model, runtime)))
+        objects.append(str(_prefixed_object(target, model, source, folder / model, runtime)))
     (folder / "floor_config.h").write_text(_config(scenario, ids, guids, variables))
     program = folder / "rip_c_floor"
-    _compile([cc, "-std=c99", "-O2", f"-I{FMI_HEADERS}", f"-I{folder}", "-o", str(program),
+    _compile([target.compiler, "-std=c99", "-O2", f"-I{FMI_HEADERS}", f"-I{folder}", "-o", str(program),
               str(HERE / "rip_c_floor.c"), *objects, "-lm"])
     columns = ["time"] + [f"{i.name}.{v}" for i in scenario.instances
                           for v in (t.partition(".")[2] for t in scenario.record
@@ -107,16 +108,17 @@ def build_c_floor(scenario: Scenario, folder: Path, runtime: Path = RUNTIME) -> 
     return program, columns
 
 
-def _prefixed_object(cc: str, model: str, source: str, work: Path, runtime: Path) -> Path:
-    """The model file and the runtime as one relocatable object whose global symbols carry
-    the prefix ``<model>_`` (FMPy's fmi2Functions.h ignores FMI2_FUNCTION_PREFIX, so the
-    symbols are renamed in the object: ``ld -r``, then ``objcopy --redefine-syms``)."""
+def _prefixed_object(target: Target, model: str, source: str, work: Path, runtime: Path) -> Path:
+    """The model file and the runtime's units, compiled as the native build compiles them,
+    as one relocatable object whose global symbols carry the prefix ``<model>_`` (FMPy's
+    fmi2Functions.h ignores FMI2_FUNCTION_PREFIX, so the symbols are renamed in the object:
+    ``ld -r``, then ``objcopy --redefine-syms``)."""
     work.mkdir(parents=True, exist_ok=True)
-    (work / "model.c").write_text(source)
+    (work / MODEL_SOURCE).write_text(source)
     parts = []
-    for name, path in (("model", work / "model.c"), ("runtime", runtime / "uams_runtime.c")):
-        parts.append(str(work / f"{name}.o"))
-        _compile([cc, "-std=c99", "-O2", "-c", f"-I{FMI_HEADERS}", f"-I{runtime}", "-o", parts[-1], str(path)])
+    for path in (work / MODEL_SOURCE, *(runtime / unit for unit in RUNTIME_UNITS)):
+        parts.append(str(work / f"{path.stem}.o"))
+        _compile([target.compiler, *compile_flags(target, runtime), "-c", "-o", parts[-1], str(path)])
     combined = work / f"{model}.o"
     _compile(["ld", "-r", "-o", str(combined), *parts])
     symbols = _compile(["nm", "-g", "--defined-only", "--format=posix", str(combined)])

@@ -32,6 +32,8 @@ from .specs import NATIVE_MODELS
 
 RUNTIME_SOURCES = ("uams_runtime.c", "uams_runtime.h", "uams_control.c", "uams_control.h",
                    "uams_linalg.c", "uams_linalg.h")
+#: The runtime's compilation units: each native FMU's binary is the model file and these.
+RUNTIME_UNITS = tuple(name for name in RUNTIME_SOURCES if name.endswith(".c"))
 #: Every native FMU: the plants, blocks and references, and the controllers.
 ALL_MODELS = {**NATIVE_MODELS, **CONTROLLER_MODELS}
 MODEL_SOURCE = "model.c"
@@ -73,7 +75,7 @@ def build_native_fmu(name: str, out_dir: Path, note: Callable[[str], None] = pri
     with tempfile.TemporaryDirectory(prefix=f"uams_native_{name}_") as tmp:
         tmp = Path(tmp)
         (tmp / MODEL_SOURCE).write_text(source)
-        c_files = [tmp / MODEL_SOURCE, *(RUNTIME / f for f in RUNTIME_SOURCES if f.endswith(".c"))]
+        c_files = [tmp / MODEL_SOURCE, *(RUNTIME / unit for unit in RUNTIME_UNITS)]
         binaries = {}
         for target in (linux64(), win64()):
             if target is None:

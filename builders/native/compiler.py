@@ -23,8 +23,10 @@ FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 RUNTIME = Path(__file__).parent / "runtime"
 #: Header included first in every linux64 compilation unit: glibc symbol versions <= 2.17.
 GLIBC_BASELINE = Path(__file__).parent / "linux64" / "glibc_baseline.h"
-CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fvisibility=hidden",
-          "-static-libgcc")
+#: The flags of every compilation unit (with the target's own, :func:`compile_flags`).
+COMPILE_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden")
+#: The flags of the link into the shared library.
+LINK_FLAGS = ("-shared", "-static-libgcc")
 WIN64_COMPILER = "x86_64-w64-mingw32-gcc"
 
 
@@ -59,6 +61,13 @@ def win64() -> Target | None:
     return Target("win64", compiler, ".dll", ())
 
 
+def compile_flags(target: Target, runtime: Path = RUNTIME) -> list[str]:
+    """The compiler flags of each compilation unit of a native FMU for ``target``, with the
+    FMI headers and the runtime headers of the folder ``runtime`` on the include path
+    (``benchmarks/c_floor.py`` compiles the same units with them)."""
+    return [*COMPILE_FLAGS, *target.flags, f"-I{FMI_HEADERS}", f"-I{runtime}"]
+
+
 def compile_library(target: Target, sources: list[Path], output: Path) -> Path:
     """Compile ``sources`` (with the runtime headers) into the shared library ``output``.
 
@@ -67,8 +76,8 @@ def compile_library(target: Target, sources: list[Path], output: Path) -> Path:
     CompileError
         If the compiler fails (the message holds the command and its stderr).
     """
-    cmd = [target.compiler, *CFLAGS, *target.flags, f"-I{FMI_HEADERS}", f"-I{RUNTIME}",
-           "-o", str(output), *map(str, sources), "-lm"]
+    cmd = [target.compiler, *compile_flags(target), *LINK_FLAGS, "-o", str(output),
+           *map(str, sources), "-lm"]
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
         raise CompileError(f"compiling {output.name} for {target.platform} failed (exit code "
