@@ -1,7 +1,7 @@
 """FMI logger callbacks that collect an FMU's messages for error reports, in bounded memory.
 
-Per instance the sink keeps the first :data:`DEFAULT_KEEP_FIRST` and the last
-:data:`DEFAULT_KEEP_LAST` messages (``COSIM_LOG_KEEP_FIRST``, ``COSIM_LOG_KEEP_LAST``), each cut
+Per instance the sink keeps the first :data:`KEEP_FIRST` and the last :data:`KEEP_LAST`
+messages (``COSIM_LOG_KEEP_FIRST``, ``COSIM_LOG_KEEP_LAST``, 100 each by default), each cut
 to :data:`MAX_MESSAGE_CHARS` characters, and counts the others; the instance's first error is
 kept whatever came before it. So a chatty FMU over many steps takes a fixed amount of memory.
 
@@ -13,7 +13,6 @@ an error fails the run even when the call returned fmi2OK.
 from __future__ import annotations
 
 import ctypes
-import os
 from collections import deque
 from ctypes import byref
 from dataclasses import dataclass, field
@@ -23,33 +22,16 @@ from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYP
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
-from .errors import InputError
+from .limits import Limit
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")  # fmi2Status, by value
 STATUS_NAMES = tuple(name.upper() for name in STATUS)  # as the logger reports them
 ERROR_NAMES = ("ERROR", "FATAL")
 #: Messages kept per instance: the first ones and the last ones (the others are counted).
-DEFAULT_KEEP_FIRST, DEFAULT_KEEP_LAST = 100, 100
-ENV_KEEP_FIRST, ENV_KEEP_LAST = "COSIM_LOG_KEEP_FIRST", "COSIM_LOG_KEEP_LAST"
+KEEP_FIRST = Limit("COSIM_LOG_KEEP_FIRST", 100, minimum=0, what="FMU log messages kept")
+KEEP_LAST = Limit("COSIM_LOG_KEEP_LAST", 100, minimum=0, what="FMU log messages kept")
 #: A longer message is kept cut to this many characters, saying how many were cut.
 MAX_MESSAGE_CHARS = 2000
-
-
-def _keep(value: int | None, env: str, default: int) -> int:
-    source = "argument"
-    if value is None:
-        text = os.environ.get(env)
-        if text is None:
-            return default
-        source = f"environment variable {env}"
-        try:
-            value = int(text.strip())
-        except ValueError:
-            raise InputError(f"{source} = {text!r}: expected a whole number >= 0") from None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise InputError(f"FMU log messages kept ({source}, {env}) = {value!r}: expected a "
-                         "whole number >= 0")
-    return value
 
 
 def _cut(text: str) -> str:
@@ -103,8 +85,8 @@ class LogSink:
     _sequence: int = 0
 
     def __post_init__(self) -> None:
-        self.keep_first = _keep(self.keep_first, ENV_KEEP_FIRST, DEFAULT_KEEP_FIRST)
-        self.keep_last = _keep(self.keep_last, ENV_KEEP_LAST, DEFAULT_KEEP_LAST)
+        self.keep_first = KEEP_FIRST.value(self.keep_first)
+        self.keep_last = KEEP_LAST.value(self.keep_last)
 
     def __call__(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         name = instance.decode(errors="replace") if instance else ""

@@ -30,10 +30,13 @@ from .errors import InputError
 
 @dataclass(frozen=True)
 class Limit:
-    """One bound: its environment variable and its default."""
+    """One bound: its environment variable, its default, the least value it takes and how
+    messages name it."""
 
     env: str
     default: int
+    minimum: int = 1
+    what: str = "limit"
 
     def value(self, given: int | None = None) -> int:
         """``given``, else the environment variable's value, else the default.
@@ -41,9 +44,10 @@ class Limit:
         Raises
         ------
         InputError
-            ``given`` or the environment variable is not a whole number > 0; the message
-            names the variable and the value.
+            ``given`` or the environment variable is not a whole number >= ``minimum``; the
+            message names the variable and the value.
         """
+        expected = "> 0" if self.minimum == 1 else f">= {self.minimum}"
         source = "argument"
         if given is None:
             text = os.environ.get(self.env)
@@ -53,10 +57,10 @@ class Limit:
             try:
                 given = int(text.strip())
             except ValueError:
-                raise InputError(f"{source} = {text!r}: expected a whole number > 0") from None
-        if isinstance(given, bool) or not isinstance(given, int) or given < 1:
-            raise InputError(f"limit ({source}, {self.env}) = {given!r}: expected a whole "
-                             "number > 0")
+                raise InputError(f"{source} = {text!r}: expected a whole number {expected}") from None
+        if isinstance(given, bool) or not isinstance(given, int) or given < self.minimum:
+            raise InputError(f"{self.what} ({source}, {self.env}) = {given!r}: expected a whole "
+                             f"number {expected}")
         return given
 
 
