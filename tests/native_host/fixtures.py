@@ -10,10 +10,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from builders.native.build import RUNTIME_SOURCES, build_all_native, model_source
+from builders.native.build import RUNTIME_UNITS, build_all_native, model_source
 from builders.native.compiler import FMI_HEADERS, RUNTIME, WIN64_COMPILER
-
-RUNTIME_C_FILES = [f for f in RUNTIME_SOURCES if f.endswith(".c")]
 
 HERE = Path(__file__).resolve().parent
 _WORK = Path(tempfile.mkdtemp(prefix="uams_native_tests_"))
@@ -62,6 +60,6 @@ def equations_of(source: str, tag: str) -> ctypes.CDLL:
     folder = Path(tempfile.mkdtemp(prefix=f"eq_{tag}_", dir=_WORK))
     (folder / "model.c").write_text(source)
     library = _compile(shutil.which("cc") or "gcc",
-                       [HERE / "evaluate.c", *(RUNTIME / f for f in RUNTIME_C_FILES)],
+                       [HERE / "evaluate.c", *(RUNTIME / f for f in RUNTIME_UNITS)],
                        folder / "evaluate.so", f"-I{folder}", "-shared", "-fPIC", "-lm")
     return ctypes.CDLL(str(library))
