@@ -25,8 +25,9 @@ _CAUSALITIES = {"parameter": "UAMS_PARAMETER", "input": "UAMS_INPUT", "output": 
 
 
 class _Printer(C99CodePrinter):
-    """C99 with every number printed as a double literal that reads back exactly, and sin
-    and cos through the runtime's uams_sin/uams_cos (which note an infinite argument)."""
+    """C99 with every number printed as a double literal that reads back exactly, sin and
+    cos through the runtime's uams_sin/uams_cos (which note an infinite argument), and every
+    conjunction and disjunction in parentheses (a rule "a <= v <= b or v == 0")."""
 
     def _print_Integer(self, expr):
         return f"{int(expr)}.0"
@@ -45,6 +46,12 @@ class _Printer(C99CodePrinter):
 
     def _print_Pi(self, expr):
         return repr(math.pi)  # M_PI is not declared under -std=c99
+
+    def _print_And(self, expr):
+        return "(" + " && ".join(self._print(arg) for arg in expr.args) + ")"
+
+    def _print_Or(self, expr):
+        return "(" + " || ".join(self._print(arg) for arg in expr.args) + ")"
 
     def _print_BooleanTrue(self, expr):
         return "1"
@@ -275,7 +282,7 @@ def generate(model: NativeModel, guid: str) -> str:
             for k, slot in enumerate(slots):
                 out.append(f"        uams_repr(slot[{k}], sizeof slot[{k}], {ccode(slot)});")
             args = "".join(f", slot[{k}]" for k in range(len(slots)))
-            out += [f"        (void)slot;",
+            out += ["        (void)slot;",
                     f"        snprintf(message, size, \"parameter {c.name} = %s is invalid: "
                     f"expected {c_string(text)[1:-1]}\", value{args});",
                     "        return 1;", "    }"]

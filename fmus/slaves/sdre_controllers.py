@@ -47,7 +47,8 @@ from ..models.control.law import Evaluation, Law
 from ..models.control.modes import Mode
 from ..models.control.riccati import MAX_SUBSTEPS, ControllerFailure, Design, OnlineUpdate
 from ..models.integration import TooManySubsteps
-from ..models.validation import NON_NEGATIVE, POSITIVE, SUBSTEP
+from ..models.validation import (CONTROL_WEIGHT, CONTROLLABILITY_THRESHOLD, FLOW_SPEED, NON_NEGATIVE,
+                                 POSITIVE, PREVIEW_FREQUENCY, STATE_WEIGHT, SUBSTEP)
 
 from .base import SlaveError, UamsSlave, computed
 from .plant import Followers
@@ -110,7 +111,7 @@ class SdreController(UamsSlave):
         self._delivered: _Output | None = None  # the outputs last read since the last step
         self._last_u = 0.0
         self._warned = False
-        self._diverged: ControllerFailure | None = None
+        self._diverged: str | None = None  # the failure the safe mode holds since
         invalidate = lambda value: setattr(self, "_cache", None)  # noqa: E731
         self.followers = Followers(self, self.configured_values)
         for name, unit in zip(self.state_inputs, ("rad", "rad", "rad/s", "rad/s")):
@@ -130,10 +131,10 @@ class SdreController(UamsSlave):
         n = len(self.default_q)
         for i, q in enumerate(self.default_q, 1):
             self.real_parameter(f"Q{i}", q, None, f"weight of state error {i} (Q = diag(Q1..Q{n}); "
-                                f"default: the configuration's{self.weights_note})", NON_NEGATIVE,
+                                f"default: the configuration's{self.weights_note})", STATE_WEIGHT,
                                 self.followers.on_set(f"Q{i}"))
         self.real_parameter("R", self.default_r, None, "weight of the control input (default: the "
-                            "configuration's)", POSITIVE, self.followers.on_set("R"))
+                            "configuration's)", CONTROL_WEIGHT, self.followers.on_set("R"))
         self.integer_parameter("mode", 0, {m.value: m.label for m in self.entry().modes}, "how P and z are obtained")
         self.integer_parameter("online_update", OnlineUpdate.RK4.value, ONLINE_UPDATES,
                                "online mode: how P and z advance over a step, RK4 on sub-steps of at most "
@@ -142,15 +143,17 @@ class SdreController(UamsSlave):
         self.integer_parameter("on_failure", 0, ON_FAILURE,
                                "what to do when (A(x), B(x)) is uncontrollable or the Riccati state diverges")
         self.real_parameter("min_controllability", 1e-9, None,
-                            "controllability measure below which the pair counts as uncontrollable", NON_NEGATIVE)
+                            "controllability measure below which the pair counts as uncontrollable",
+                            CONTROLLABILITY_THRESHOLD)
         self.real_parameter("u_max", 0.0, self.control_unit, "saturation of the output (0: none)", NON_NEGATIVE)
         self.real_parameter("max_substep", 1e-3, "s", "longest RK4 sub-step for P and z (online mode with "
                             f"online_update = rk4; one step may take at most {MAX_SUBSTEPS} of them)", SUBSTEP)
         self.real_parameter("online_speed", 1.0, None, "online mode: P and z follow their flow this many times "
-                            "faster than real time (1: the thesis's form)", POSITIVE)
+                            "faster than real time (1: the thesis's form)", FLOW_SPEED)
         self.real_parameter("P_max", 1e9, None, "bound on |P| entries: beyond it the Riccati state has diverged", POSITIVE)
         self.real_parameter("preview_omega", 0.2, "rad/s",
-                            "frequency of the reference the preview mode assumes (0: constant)", NON_NEGATIVE)
+                            "frequency of the reference the preview mode assumes (0: constant)",
+                            PREVIEW_FREQUENCY)
         self.boolean_parameter("P0_given", False, "online mode: P(0) from P0_ij (true) or the algebraic "
                                                   "Riccati solution at the operating point (false)")
         order = self.riccati_order()
@@ -270,18 +273,20 @@ class SdreController(UamsSlave):
                 law = self._provisional()
                 if law is None:
                     return _NO_LAW
-            try:
-                if self._diverged is not None:
-                    raise self._diverged
-                rate = self.reference_rate() if self.mode == Mode.PREVIEW else None
-                evaluation = law.evaluate(self.state(), self.reference(), rate)
-                u, measure = evaluation.u, evaluation.controllability
-                sigma = 0.0 if evaluation.sigma is None else evaluation.sigma
-            except ControllerFailure as err:
-                if self.law is None:
-                    return _NO_LAW
-                evaluation, u, measure, sigma = None, self._safe_mode(err), 0.0, 0.0
-                self._diverged = err  # the safe mode holds from now on
+            if self._diverged is not None:  # the safe mode holds (its message, not the exception:
+                # raising a kept exception again would chain a traceback per call)
+                evaluation, u, measure, sigma = None, self._safe_mode(self._diverged), 0.0, 0.0
+            else:
+                try:
+                    rate = self.reference_rate() if self.mode == Mode.PREVIEW else None
+                    evaluation = law.evaluate(self.state(), self.reference(), rate)
+                    u, measure = evaluation.u, evaluation.controllability
+                    sigma = 0.0 if evaluation.sigma is None else evaluation.sigma
+                except ControllerFailure as err:
+                    if self.law is None:
+                        return _NO_LAW
+                    evaluation, u, measure, sigma = None, self._safe_mode(str(err)), 0.0, 0.0
+                    self._diverged = str(err)  # the safe mode holds from now on
             if self.u_max > 0.0:
                 u = min(max(u, -self.u_max), self.u_max)
             output = _Output(u, measure, sigma, evaluation)
@@ -306,14 +311,20 @@ class SdreController(UamsSlave):
     def parameters_changed(self) -> None:
         self._provisional_law = None
 
-    def _safe_mode(self, err: ControllerFailure) -> float:
-        """The safe mode's input after the law failed with ``err`` (warned once), or
-        fmi2Error (SlaveError) when on_failure = 0."""
+    def _safe_mode(self, failure: str) -> float:
+        """The safe mode's input after the law failed with the message ``failure`` (warned
+        once).
+
+        Raises
+        ------
+        SlaveError
+            When on_failure = 0 (fmi2Error), with ``failure`` as its message.
+        """
         if self.on_failure == 0:
-            raise SlaveError(str(err))
+            raise SlaveError(failure)
         if not self._warned:
             self._warned = True
-            self.warn(f"{err}; safe mode: {ON_FAILURE[self.on_failure]}")
+            self.warn(f"{failure}; safe mode: {ON_FAILURE[self.on_failure]}")
         return self._last_u if self.on_failure == 1 else 0.0
 
     def _read(self) -> _Output:
@@ -340,8 +351,8 @@ class SdreController(UamsSlave):
             except TooManySubsteps as err:  # the step and max_substep, not the law: no safe mode
                 raise SlaveError(str(err)) from None
             except ControllerFailure as err:
-                self._safe_mode(err)
-                self._diverged = err  # the safe mode holds from now on
+                self._safe_mode(str(err))
+                self._diverged = str(err)  # the safe mode holds from now on
         self._cache = None
 
     def output_u(self) -> float:
@@ -478,7 +489,8 @@ class SdreIntegralPendubot(SdrePendubot):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.real_parameter("Qi", designs.PENDUBOT_QI, None, "weight of the integral of the tracking error", NON_NEGATIVE)
+        self.real_parameter("Qi", designs.PENDUBOT_QI, None, "weight of the integral of the tracking error",
+                            STATE_WEIGHT)
         self.real_parameter("Phi_0", 0.0, "rad.s", "initial value of the integral Phi", None)
         self.real_output("Phi", "rad.s", "integral of the tracking error q2 - r (eq. 3.38); "
                          "frozen once the controller is in its safe mode")

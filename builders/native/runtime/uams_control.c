@@ -83,30 +83,31 @@ static void weights(const UamsLaw *law, int n, const double *ref, double *ctqc, 
     }
 }
 
-/* riccati.algebraic_riccati */
+/* riccati.NO_STABILISING_SOLUTION */
+static const char NO_STABILISING_SOLUTION[] = "the algebraic Riccati equation has no stabilising "
+    "solution to working precision: the solver found none, or its solution is not finite or "
+    "leaves the closed loop A - B R^-1 B^T P unstable";
+
+static void closed_loop(const UamsLaw *law, int n, const double *a, const double *b,
+                        const double *p, double *closed);
+
+/* riccati.algebraic_riccati with riccati.check_solution: uams_care's P, used only when finite
+   and its closed loop A - G P is stable (uams_stable: Lyapunov's test) */
 static int algebraic(const UamsLaw *law, int n, const double *a, const double *b, double *p,
                      Failure *failure)
 {
-    double g[NN], w[NN];
-    int code;
+    double g[NN], w[NN], closed[NN];
 
     brb(n, b, law->r, g);
     weights(law, n, NULL, w, NULL);
-    code = uams_care(n, a, g, w, p);
-    if (code == 1) {
-        /* the sign iteration does not converge: H has eigenvalues on (or, to working
-           precision, near) the imaginary axis, fewer than n stable ones; SLICOT's words */
-        snprintf(failure->text, sizeof failure->text, "the algebraic Riccati equation has no "
-                 "stabilising solution: The Hamiltonian or symplectic matrix H has less than n "
-                 "stable eigenvalues;");
-        return 1;
+    if (uams_care(n, a, g, w, p) == 0) {
+        closed_loop(law, n, a, b, p, closed);
+        if (uams_stable(n, closed)) {
+            return 0;
+        }
     }
-    if (code != 0) {
-        snprintf(failure->text, sizeof failure->text,
-                 "the algebraic Riccati solution is not finite");
-        return 1;
-    }
-    return 0;
+    snprintf(failure->text, sizeof failure->text, "%s", NO_STABILISING_SOLUTION);
+    return 1;
 }
 
 /* riccati.closed_loop: A - B R^-1 B^T P */

@@ -321,6 +321,39 @@ static int lyapunov(int n, const double *acl, const double *rhs, double *x)
     return uams_solve(nn, l, x, 1);
 }
 
+int uams_stable(int n, const double *m)
+{
+    double identity[UAMS_MAX_ORDER * UAMS_MAX_ORDER], x[UAMS_MAX_ORDER * UAMS_MAX_ORDER];
+    int i, j, k;
+
+    for (i = 0; i < n * n; i++) {
+        if (!isfinite(m[i])) {
+            return 0;
+        }
+        identity[i] = i % (n + 1) == 0 ? 1.0 : 0.0;
+    }
+    if (lyapunov(n, m, identity, x) != 0) {
+        return 0; /* an eigenvalue pair lambda_i + lambda_j = 0: not stable */
+    }
+    for (i = 0; i < n; i++) { /* Cholesky of the symmetric part, in place */
+        for (j = 0; j <= i; j++) {
+            double s = 0.5 * (x[i * n + j] + x[j * n + i]);
+            for (k = 0; k < j; k++) {
+                s -= x[i * n + k] * x[j * n + k];
+            }
+            if (i == j) {
+                if (!(s > 0.0)) {
+                    return 0; /* not positive definite (also NaN) */
+                }
+                x[i * n + i] = sqrt(s);
+            } else {
+                x[i * n + j] = s / x[j * n + j];
+            }
+        }
+    }
+    return 1;
+}
+
 /* Frobenius norm of A^T P + P A - P G P + W */
 static double residual(int n, const double *a, const double *g, const double *w, const double *p)
 {

@@ -41,6 +41,11 @@ double uams_spectral_radius(int n, const double *m);
    against overflow; every consistent norm of M^k bounds rho^k). */
 double uams_spectral_radius_bound(int n, const double *m);
 
+/* 1 when every eigenvalue of M has a negative real part, else 0 (also when M is not finite):
+   by Lyapunov's test, the solution X of M^T X + X M = -I (its Kronecker form) positive
+   definite (its Cholesky factorisation exists). */
+int uams_stable(int n, const double *m);
+
 /* The stabilising solution P of A^T P + P A - P G P + W = 0 (header comment): 0 on success,
    1 when the sign iteration does not converge (H has eigenvalues on or near the imaginary
    axis: no stabilising solution), 2 when the subspace gives no P (singular) or P is not

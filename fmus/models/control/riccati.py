@@ -105,10 +105,38 @@ def controllability(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.svd(m, compute_uv=False)[-1])
 
 
+#: The one message of every failure of the algebraic Riccati equation, in both builds (the
+#: native runtime's uams_control.c prints the same text): which solver failed how is not
+#: part of it, so that the two solvers' failures read alike.
+NO_STABILISING_SOLUTION = ("the algebraic Riccati equation has no stabilising solution to working "
+                           "precision: the solver found none, or its solution is not finite or "
+                           "leaves the closed loop A - B R^-1 B^T P unstable")
+
+
+def check_solution(a: np.ndarray, b: np.ndarray, p: np.ndarray, design: Design) -> None:
+    """The check every Riccati solution passes before it is used (the rule both builds
+    follow, whatever their solver): P finite and the closed loop A - B R^-1 B^T P stable (all
+    its eigenvalues with a negative real part), as the stabilising solution's is.
+
+    Raises
+    ------
+    ControllerFailure
+        With :data:`NO_STABILISING_SOLUTION`, if the check fails.
+    """
+    if not np.all(np.isfinite(p)):
+        raise ControllerFailure(NO_STABILISING_SOLUTION)
+    with np.errstate(over="ignore", invalid="ignore"):
+        closed = closed_loop(a, b, p, design)
+    if not (np.all(np.isfinite(closed)) and np.max(np.linalg.eigvals(closed).real) < 0.0):
+        raise ControllerFailure(NO_STABILISING_SOLUTION)
+
+
 def algebraic_riccati(a: np.ndarray, b: np.ndarray, design: Design) -> np.ndarray:
     """Stabilising solution P of A^T P + P A - P B R^-1 B^T P + C^T Q C = 0.
 
-    Solved by SLICOT's SB02MD (Hamiltonian Schur method, through slycot).
+    Solved by SLICOT's SB02MD (Hamiltonian Schur method, through slycot), then checked
+    (:func:`check_solution`: SB02MD returns, for weights far apart, solutions that do not
+    stabilise the closed loop).
 
     Parameters
     ----------
@@ -125,16 +153,14 @@ def algebraic_riccati(a: np.ndarray, b: np.ndarray, design: Design) -> np.ndarra
     Raises
     ------
     ControllerFailure
-        If the Hamiltonian has fewer than n stable eigenvalues (no stabilising solution) or the
-        solution is not finite.
+        With :data:`NO_STABILISING_SOLUTION`, if SB02MD finds no solution or the one it finds
+        fails the check.
     """
     try:  # copies: SB02MD may overwrite its arguments
         p = slycot.sb02md(a.shape[0], a.copy(), design.brb(b), design.ctqc.copy(), "C")[0]
-    except (SlycotError, ValueError) as err:
-        reason = " ".join(str(err).split())
-        raise ControllerFailure(f"the algebraic Riccati equation has no stabilising solution: {reason}") from None
-    if not np.all(np.isfinite(p)):
-        raise ControllerFailure("the algebraic Riccati solution is not finite")
+    except (SlycotError, ValueError):
+        raise ControllerFailure(NO_STABILISING_SOLUTION) from None
+    check_solution(a, b, p, design)
     return p
 
 
