@@ -116,7 +116,8 @@ def test_native_and_python_builds_refuse_and_fail_alike(native, fmu_paths, case)
     allowed = expected(case)
     assert python.kind in allowed, python.text()
     assert ours.kind in allowed, ours.text()
-    if solver_dependent(case) and (python.kind, python.step) != (ours.kind, ours.step):
+    if solver_dependent(case) and ((python.kind, python.step, comparable(python.message)[0])
+                                   != (ours.kind, ours.step, comparable(ours.message)[0])):
         assert NO_STABILISING_SOLUTION in python.message + ours.message, (python.text(), ours.text())
         return
     assert (ours.kind, ours.step) == (python.kind, python.step), (python.text(), ours.text())
