@@ -264,6 +264,13 @@ def markdown(rows: list[tuple[Case, Outcome, Outcome]]) -> str:
            "native sign-function solver) may differ on whether a checked solution exists: there",
            "each build fails with that message or goes on.",
            "",
+           "Before these rules (commit 00266eb), on a wider grid of the same kind 649 of 4252",
+           "cases differed: R = 1e308 was refused at initialisation by the Python build (SB02MD:",
+           "singular) and accepted by the native one (whose algebraic mode then failed at step",
+           "16); SB02MD returned, for weights 1e10 to 1e12 apart, solutions whose closed loop had",
+           "an eigenvalue with a positive real part, and the Python build used them unchecked;",
+           "online_speed = 5e-324 and preview_omega = 1e300 ended the Python build with an",
+           "internal ZeroDivisionError and OverflowError.", "",
            f"{same} of {len(rows)} cases: the same outcome, at the same step, with the same "
            "message (numbers computed by different algorithms masked: the controllability",
            "measure of an uncontrollable pair is round-off, max |P| of a diverged state is above",

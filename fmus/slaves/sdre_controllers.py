@@ -12,8 +12,9 @@ fixes: the weights Q1.., R, the online update (``online_update``) and the contro
 constants (the catalog's :class:`~fmus.models.control.catalog.Choices`). A parameter set
 explicitly keeps its value, whether it is set before or after ``configuration``.
 
-Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), a diverged
-Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
+Failures. When the law cannot give an input (an uncontrollable pair (A(x), B(x)), no
+algebraic Riccati solution that passes :func:`~fmus.models.control.riccati.check_solution`,
+a diverged Riccati state, a non-finite u), ``on_failure`` chooses between fmi2Error and a safe mode
 that holds the last input or outputs zero, with one warning. Once entered, the safe mode
 holds until fmi2Reset: a law that failed does not come back by itself (its P and z were not
 advanced over the failure, and the input they would give on its return is not the law's).
