@@ -152,6 +152,7 @@ WARM_UP, MEASURED = 200, 2000
 #: per step the safe mode's re-raised exception cost, above a few bytes of allocator noise.
 GROWTH_PER_STEP = 64.0
 UPRIGHT = dict(q1=math.pi / 2 + 0.1, q2=-0.05, dq1=0.0, dq2=0.0, r=0.0, dr=0.0)
+RIP_UPRIGHT = dict(theta=0.1, alpha=0.05, dtheta=0.0, dalpha=0.0, r=0.0, dr=0.0)
 #: state -> parameters (min_controllability = 1: the law fails at every state, the measure
 #: being below 1), with the inputs held near upright
 STATES = {
@@ -198,10 +199,12 @@ def _growth_per_step(cls, params: dict, inputs: dict) -> tuple[float, object]:
 
 
 @pytest.mark.parametrize("cls", [sdre_controllers.SdrePendubot, sdre_controllers.SdreIntegralPendubot,
-                                 sdre_controllers.SmcPendubot], ids=lambda c: c.__name__)
+                                 sdre_controllers.SmcPendubot, sdre_controllers.SdreRotaryPendulum],
+                         ids=lambda c: c.__name__)
 @pytest.mark.parametrize("state", list(STATES))
 def test_memory_is_flat_per_step_in_every_controller_state(cls, state):
-    growth, slave = _growth_per_step(cls, STATES[state], UPRIGHT)
+    inputs = RIP_UPRIGHT if cls is sdre_controllers.SdreRotaryPendulum else UPRIGHT
+    growth, slave = _growth_per_step(cls, STATES[state], inputs)
     assert (slave.failure is not None) == (state == "after a refused step")
     assert (slave._diverged is not None) == state.startswith("safe mode")
     assert growth <= GROWTH_PER_STEP, f"{growth:.1f} bytes per step"
