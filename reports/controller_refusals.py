@@ -114,33 +114,33 @@ def run_case(fmu: Path, case: Case) -> Outcome:
     motion = pendubot_motion if is_pendubot(case.controller) else rip_motion
     outputs = OUTPUTS[case.controller]
     with instance(fmu) as inst:
-        messages = inst.sink.messages
+        sink = inst.sink  # its messages: a fresh list at each read
         inst.slave.enterInitializationMode()
         try:
             inst.set(**case.settings())
         except FMICallException:
-            return Outcome(SET, None, _first(messages, 0))
+            return Outcome(SET, None, _first(sink.messages, 0))
         try:
             inst.slave.exitInitializationMode()
         except FMICallException:
-            return Outcome(INIT, None, _first(messages, 0))
-        start = len(messages)  # warnings of the initialisation (P0_given ignored) are not a safe mode
+            return Outcome(INIT, None, _first(sink.messages, 0))
+        start = len(sink.messages)  # warnings of the initialisation (P0_given ignored) are not a safe mode
         for k in range(STEPS):
             try:
                 inst.set(**(motion(k * STEP) | case.inputs))
                 inst.get(*outputs)
                 inst.slave.doStep(k * STEP, STEP)
             except FMICallException:
-                return Outcome(FAILS, k, _first(messages, start))
-            if _first(messages, start):
-                warned = _first(messages, start)
+                return Outcome(FAILS, k, _first(sink.messages, start))
+            if _first(sink.messages, start):
+                warned = _first(sink.messages, start)
                 for j in range(k + 1, STEPS):  # the run goes on in the safe mode
                     try:
                         inst.set(**(motion(j * STEP) | case.inputs))
                         inst.get(*outputs)
                         inst.slave.doStep(j * STEP, STEP)
                     except FMICallException:
-                        return Outcome(FAILS, j, _first(messages, len(messages) - 1))
+                        return Outcome(FAILS, j, _first(sink.messages, len(sink.messages) - 1))
                 return Outcome(SAFE, k, warned)
         return Outcome(FINITE)
 
