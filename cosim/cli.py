@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 def _fmu_path(text: str, fmu_dir: str) -> Path:
     from .scenario import resolve_fmu
 
-    return resolve_fmu(text, Path.cwd(), Path(fmu_dir), "cosim")
+    return resolve_fmu(text, Path.cwd(), Path(fmu_dir), "the command line")
 
 
 def _parse_value(text: str) -> Value:
@@ -54,13 +54,24 @@ def _parse_sets(items: list[str]) -> dict[str, Value]:
 def cmd_build(args) -> int:
     from .locations import default_fmu_dir
 
+    from builders.status_shim import BuildError
+
     if args.native:
-        from builders.native.build import build_all_native
+        from builders.native.build import build_all_native as build
         out = Path(args.out) if args.out else default_fmu_dir().parent / "native"
-        paths = build_all_native(out, args.only or None)
     else:
-        from builders.build import build_all
-        paths = build_all(Path(args.out or default_fmu_dir()), args.only or None)
+        from builders.build import build_all as build
+        out = Path(args.out or default_fmu_dir())
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(f"build folder {out}: cannot be created ({err.strerror}); expected a "
+                         "writable folder (--out)") from None
+    try:
+        paths = build(out, args.only or None)
+    except OSError as err:  # disk full, a folder made read-only meanwhile
+        raise BuildError(f"build folder {out}: writing {err.filename or 'an FMU'} failed "
+                         f"({err.strerror or err})") from None
     for path in paths:
         print(path)
     return 0

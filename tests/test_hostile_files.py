@@ -511,3 +511,15 @@ def test_the_time_column_is_the_decimal_step_grid(fmu_paths, tmp_path, start, st
     loaded = load_results(tmp_path / "out").data["time"]
     assert loaded.tolist() == [float(e) for e in expected]
     assert master.run(scenario).data["time"].tolist() == loaded.tolist()
+
+
+@pytest.mark.parametrize("native", [False, True], ids=["python", "native"])
+@pytest.mark.parametrize("where", ["under a file", "deep under a file"])
+def test_a_build_folder_that_cannot_be_made_is_one_line(tmp_path, native, where):
+    """`cosim build --out` under a file: one line naming the folder, exit 2, nothing built."""
+    (tmp_path / "afile").write_text("not a folder")
+    out = tmp_path / "afile" / ("sub" if where == "under a file" else "a/b/c")
+    result = cosim("build", *(["--native"] if native else []), "--out", str(out), "--only", "Sine")
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    one_error_line(result.stderr, f"build folder {out}", "cannot be created", "--out")
+    assert (tmp_path / "afile").read_text() == "not a folder"
