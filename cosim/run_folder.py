@@ -45,6 +45,7 @@ import stat
 from pathlib import Path
 
 from .errors import InputError
+from .no_follow import read_regular
 from .safe_input import input_limits, scan_json
 
 RESULTS = "results.csv"
@@ -355,17 +356,7 @@ def _status(name: str, folder_fd: int) -> str | None:
     """The ``status`` of the run.json ``name``, read without following a link (None if it
     cannot be read, is not a regular file or is larger than :data:`MAX_METADATA_BYTES`)."""
     try:
-        fd = os.open(name, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC,
-                     dir_fd=folder_fd)
-    except OSError:
-        return None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_METADATA_BYTES:
-            return None
-        with os.fdopen(os.dup(fd), "rb") as f:
-            return _bounded_json(name, f.read(MAX_METADATA_BYTES)).get("status")
+        data = read_regular(name, MAX_METADATA_BYTES, folder_fd)
+        return _bounded_json(name, data).get("status")
     except (OSError, ValueError, AttributeError):
         return None
-    finally:
-        os.close(fd)

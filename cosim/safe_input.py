@@ -38,6 +38,8 @@ from typing import Any
 from .errors import InputError
 from .limits import INPUT_BYTES, INPUT_DEPTH, INPUT_ITEMS
 
+#: Not cosim.no_follow.read_regular: a user's input file may be a link (it is read, never
+#: written), and each refusal here is its own message naming the limit's variable.
 _OPEN = os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC
 
 #: Strings and comments (skipped), else one structural character of TOML.

@@ -19,11 +19,11 @@ run repeated after a lost worker, or by a resumed sweep, replaces its own file, 
 row. A resumed sweep reads ``runs/`` to know which runs are done.
 
 No link is followed where the store writes. Every file is written to a new temporary name
-in its own folder (``.<name>.<random>.partial``, created exclusively by
-``tempfile.mkstemp``: no planted name or link can be written through), then renamed over
-its name, which replaces a link there, never its target. The sweep folder itself, ``runs/``,
-``series/`` and ``.lock`` are refused when they are symbolic links (checked when the sweep
-starts; the folders above the sweep folder are the user's path and are followed). A row
+in its own folder (``.<name>.<random>.partial``, created exclusively,
+:func:`cosim.no_follow.replacing`: no planted name or link can be written through), then
+renamed over its name, which replaces a link there, never its target. The sweep folder itself, ``runs/``, ``series/`` and
+``.lock`` are refused when they are symbolic links (checked when the sweep starts; the
+folders above the sweep folder are the user's path and are followed). A row
 file is read only if it is a regular file (not a link) of at most :data:`ROW_MAX_BYTES`
 holding one row of its own key; anything else is set aside as ``<name>.corrupt`` and its run
 is run again.
@@ -34,7 +34,6 @@ import errno
 import fcntl
 import os
 import stat
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +41,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from . import no_follow
 from .errors import InputError
 
 RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
@@ -52,25 +52,21 @@ ROW_MAX_BYTES = 1 << 20
 
 
 def _write(table: pa.Table, path: Path, small: bool = False) -> None:
-    """Write ``table`` to ``path`` through a new private temporary name in its folder, then
-    rename it over ``path``; ``small``: a file of one row, written without compression,
-    dictionaries or statistics (none helps one row, and the client writes one such file per
-    run while the workers run)."""
-    fd, partial = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as sink:
-            if small:
-                pq.write_table(table, sink, compression="none", use_dictionary=False,
-                               write_statistics=False)
-            else:
-                pq.write_table(table, sink)
-        os.replace(partial, path)
-    except BaseException:
-        try:
-            os.unlink(partial)
-        except OSError:
-            pass
-        raise
+    """Write ``table`` to ``path`` (:func:`cosim.no_follow.replacing_path`, mode 0600);
+    ``small``: a file of one row, written without compression, dictionaries or statistics (none helps one row, and the
+    client writes one such file per run while the workers run).
+
+    Raises
+    ------
+    OSError
+        The folder is missing or not a folder, or the file cannot be written.
+    """
+    with no_follow.replacing_path(path, mode=0o600) as sink:
+        if small:
+            pq.write_table(table, sink, compression="none", use_dictionary=False,
+                           write_statistics=False)
+        else:
+            pq.write_table(table, sink)
 
 
 def _real_folder(path: Path, what: str) -> None:
@@ -100,13 +96,10 @@ def _read_row(path: Path) -> dict[str, Any]:
         Parquet, or does not hold exactly one row whose key is the file's name.
     """
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK)
+        fd = no_follow.open_regular(path)
     except OSError as err:
         raise ValueError("a symbolic link" if err.errno == errno.ELOOP else err.strerror) from None
     info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode):
-        os.close(fd)
-        raise ValueError("not a regular file")
     with os.fdopen(fd, "rb") as source:
         if info.st_size > ROW_MAX_BYTES:
             raise ValueError(f"{info.st_size} bytes, more than a row file's {ROW_MAX_BYTES}")

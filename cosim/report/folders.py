@@ -15,18 +15,16 @@ from __future__ import annotations
 
 import hashlib
 import os
-import secrets
 import shutil
 import stat
 from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO, Iterator
 
+from cosim import no_follow
 from cosim.errors import InputError
 
 _DIR = os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC
-_NEW_FILE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
-_READ = os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
 _CHUNK = 1 << 20
 
 
@@ -93,9 +91,9 @@ class Folder:
         InputError
             The folder cannot be written (read-only, full).
         """
-        name = _temp_name("probe")
+        name = no_follow.temp_name("probe")
         try:
-            os.close(os.open(name, _NEW_FILE, 0o600, dir_fd=self.fd))
+            os.close(os.open(name, no_follow.NEW_FILE, 0o600, dir_fd=self.fd))
             os.unlink(name, dir_fd=self.fd)
         except OSError as err:
             raise WriteError(f"{self._where()}: cannot write in it ({err.strerror or err}); "
@@ -111,21 +109,11 @@ class Folder:
         InputError
             The file cannot be made, written or renamed (naming the folder and the file).
         """
-        temp = _temp_name(name)
         try:
-            fd = os.open(temp, _NEW_FILE, 0o644, dir_fd=self.fd)
-        except OSError as err:
-            raise self._cannot_write(name, err) from None
-        try:
-            with os.fdopen(fd, "wb") as file:
+            with no_follow.replacing(name, self.fd) as file:
                 yield file
-            os.replace(temp, name, src_dir_fd=self.fd, dst_dir_fd=self.fd)
         except OSError as err:
-            self._discard(temp)
             raise self._cannot_write(name, err) from None
-        except BaseException:
-            self._discard(temp)
-            raise
 
     def write_bytes(self, name: str, data: bytes) -> None:
         """Write ``data`` as ``name`` (:meth:`replacing`)."""
@@ -135,12 +123,6 @@ class Folder:
     def write_text(self, name: str, text: str) -> None:
         """Write ``text`` as UTF-8 as ``name`` (:meth:`replacing`)."""
         self.write_bytes(name, text.encode("utf-8"))
-
-    def _discard(self, temp: str) -> None:
-        try:
-            os.unlink(temp, dir_fd=self.fd)
-        except OSError:
-            pass  # already gone; the error being raised says what failed
 
     def remove_file(self, name: str) -> None:
         """Remove the file or link ``name`` if there is one (a link's target is untouched).
@@ -175,14 +157,6 @@ class Folder:
                              f"({err.strerror or err}); expected a folder the report may "
                              "replace") from None
 
-    def _open_file(self, name: str) -> int:
-        """A regular file ``name`` open for reading (OSError otherwise: ELOOP for a link)."""
-        fd = os.open(name, _READ, dir_fd=self.fd)
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            os.close(fd)
-            raise OSError(0, "not a regular file")
-        return fd
-
     def read_bytes(self, name: str, limit: int) -> bytes:
         """The content of the regular file ``name``, of at most ``limit`` bytes.
 
@@ -192,12 +166,7 @@ class Folder:
             It is missing (FileNotFoundError), a link, not a regular file, unreadable, or
             larger than ``limit``.
         """
-        fd = self._open_file(name)
-        with os.fdopen(fd, "rb") as file:
-            data = file.read(limit + 1)
-        if len(data) > limit:
-            raise OSError(0, f"larger than {limit} bytes")
-        return data
+        return no_follow.read_regular(name, limit, self.fd)
 
     def digest(self, name: str, limit: int | None = None) -> tuple[int, str]:
         """The size and SHA-256 (hex) of the regular file ``name``, read in chunks.
@@ -207,7 +176,7 @@ class Folder:
         OSError
             As :meth:`read_bytes`; larger than ``limit`` (when given) is known before reading.
         """
-        fd = self._open_file(name)
+        fd = no_follow.open_regular(name, self.fd)
         if limit is not None and os.fstat(fd).st_size > limit:
             os.close(fd)
             raise OSError(0, f"larger than {limit} bytes")
@@ -218,10 +187,6 @@ class Folder:
                 sha.update(chunk)
                 size += len(chunk)
         return size, sha.hexdigest()
-
-
-def _temp_name(name: str) -> str:
-    return f".{name}.{secrets.token_hex(8)}.partial"
 
 
 def _open_child(parent: int, name: str, create: bool, shown: Path, where: str,
