@@ -25,6 +25,7 @@ import fmus
 
 from fmpy import platform as PLATFORM
 
+from cosim import no_follow
 from cosim.zip_entries import write_bytes, write_file
 
 from . import model_description
@@ -108,8 +109,8 @@ def _build(name: str, out_dir: Path, digest: str, shim: Path) -> Path:
 
 
 def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
-    partial = target.with_suffix(".fmu.partial")
-    with zipfile.ZipFile(raw) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as dst:
+    with zipfile.ZipFile(raw) as src, no_follow.replacing_path(target) as sink, \
+            zipfile.ZipFile(sink, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():
             path = item.filename
             if path == "modelDescription.xml":
@@ -123,7 +124,6 @@ def _repack(raw: Path, target: Path, name: str, shim: Path, instance) -> None:
                 write_bytes(dst, path, src.read(path))
         write_file(dst, shim, f"binaries/{PLATFORM}/{name}.so")
         write_bytes(dst, "resources/requirements.txt", REQUIREMENTS)
-    shutil.move(partial, target)
 
 
 def build_all(out_dir: Path, names: list[str] | None = None) -> list[Path]:

@@ -12,6 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
+import zipfile
 from decimal import Decimal
 from pathlib import Path
 
@@ -511,3 +512,32 @@ def test_the_time_column_is_the_decimal_step_grid(fmu_paths, tmp_path, start, st
     loaded = load_results(tmp_path / "out").data["time"]
     assert loaded.tolist() == [float(e) for e in expected]
     assert master.run(scenario).data["time"].tolist() == loaded.tolist()
+
+
+# ----------------------------------------------------------------- links where a build writes
+
+def _build_python(name: str, out: Path) -> Path:
+    from builders.build import build_fmu
+    return build_fmu(name, out)
+
+
+def _build_native(name: str, out: Path) -> Path:
+    from builders.native.build import build_native_fmu
+    return build_native_fmu(name, out, note=lambda text: None)
+
+
+@pytest.mark.parametrize("build", [_build_python, _build_native], ids=["python", "native"])
+def test_a_build_writes_through_no_planted_partial_link(tmp_path, build):
+    """A build packed its FMU into the predictable ``<Name>.fmu.partial`` with zipfile, which
+    followed a link planted there and truncated its target; the FMU now goes through a
+    private temporary name (cosim.no_follow), and a link at ``<Name>.fmu`` is replaced."""
+    outside = bystanders(tmp_path)
+    out = tmp_path / "work" / "build"
+    _link(out, "Sine.fmu.partial", outside.file("partial-target"))
+    _link(out, "Sine.fmu", outside.file("fmu-target"))
+    fmu = build(name="Sine", out=out)
+    outside.assert_unchanged()
+    assert fmu == out / "Sine.fmu" and not fmu.is_symlink()
+    with zipfile.ZipFile(fmu) as archive:
+        assert archive.testzip() is None and "modelDescription.xml" in archive.namelist()
+    assert not list(out.glob(".*.partial"))

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Callable
 
 from builders.status_shim import BuildError
+from cosim import no_follow
 from cosim.zip_entries import write_bytes, write_file
 
 from .compiler import RUNTIME, WIN64_COMPILER, compile_library, linux64, win64
@@ -85,15 +86,14 @@ def build_native_fmu(name: str, out_dir: Path, note: Callable[[str], None] = pri
             library = tmp / f"{name}-{target.platform}{target.suffix}"
             binaries[f"binaries/{target.platform}/{name}{target.suffix}"] = compile_library(
                 target, c_files, library)
-        partial = target_path.with_suffix(".fmu.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+        with no_follow.replacing_path(target_path) as sink, \
+                zipfile.ZipFile(sink, "w", zipfile.ZIP_DEFLATED) as fmu:
             write_bytes(fmu, "modelDescription.xml", native_description(slave, guid, sources))
             for arcname, path in binaries.items():
                 write_file(fmu, path, arcname)
             write_bytes(fmu, f"sources/{MODEL_SOURCE}", source)
             for runtime_file in RUNTIME_SOURCES:
                 write_file(fmu, RUNTIME / runtime_file, f"sources/{runtime_file}")
-        partial.replace(target_path)
     return target_path
 
 
