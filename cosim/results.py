@@ -20,6 +20,7 @@ import numpy as np
 
 from .csv_recorder import read_csv
 from .errors import InputError
+from .no_follow import replacing_path
 from .safe_input import load_json
 from .safe_zip import copy_member, extract_limits
 
@@ -107,10 +108,16 @@ def scenario_dict(scenario) -> dict:
 
 
 def write_metadata(path: Path, meta: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_suffix(".json.partial")
-    partial.write_text(json.dumps(meta, indent=2, default=str))
-    partial.replace(path)
+    """Write ``meta`` as the JSON file ``path`` in an existing folder, replacing it whole
+    (:func:`cosim.no_follow.replacing_path`: a link there is replaced, never followed).
+
+    Raises
+    ------
+    OSError
+        The folder is missing, or the file cannot be written (disk full).
+    """
+    with replacing_path(path) as file:
+        file.write(json.dumps(meta, indent=2, default=str).encode("utf-8"))
 
 
 def load_results(folder: str | Path) -> Result:
