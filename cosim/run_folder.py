@@ -58,8 +58,6 @@ UNPUBLISHED_PREFIX = "unpublished-"
 KEPT_STATUSES = ("completed", "stopped by FMU")
 #: The staging folder's file holding disk space for the final run.json, and its size [bytes].
 RESERVE, RESERVE_BYTES = ".reserve", 1 << 20
-#: The most of an old run.json read to learn its status [bytes].
-MAX_METADATA_BYTES = 64 << 20
 
 
 def _move(src: str, dst: str, folder_fd: int) -> None:
@@ -354,9 +352,10 @@ def _read_holder(fd: int) -> str:
 
 def _status(name: str, folder_fd: int) -> str | None:
     """The ``status`` of the run.json ``name``, read without following a link (None if it
-    cannot be read, is not a regular file or is larger than :data:`MAX_METADATA_BYTES`)."""
+    cannot be read, is not a regular file or is over the input limits, as
+    :func:`cosim.results.load_results` would refuse it)."""
     try:
-        data = read_regular(name, MAX_METADATA_BYTES, folder_fd)
+        data = read_regular(name, input_limits().max_bytes, folder_fd)
         return _bounded_json(name, data).get("status")
     except (OSError, ValueError, AttributeError):
         return None
