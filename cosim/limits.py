@@ -1,7 +1,8 @@
 """The bounds on what one input file may make the program do, and how each is set.
 
-Every limit is a whole number > 0 with a default, set by a keyword argument where the caller
-offers one, else by its environment variable. The limits, where they are applied and their
+Every limit is a whole number of at least its minimum (1; 0 for the FMU log's keep counts)
+with a default, set by a keyword argument where the caller offers one, else by its
+environment variable. The limits, where they are applied and their
 defaults (the figures behind them: reports/benchmarks.md and the modules named):
 
 ============================  ==================================================  =========
@@ -18,6 +19,9 @@ COSIM_MAX_SWEEP_RUNS          runs of one sweep design (sweep_design)           
 COSIM_MAX_INPUT_BYTES         bytes of one TOML or JSON file (safe_input)         16 MiB
 COSIM_MAX_INPUT_DEPTH         nesting levels of one TOML or JSON file             64
 COSIM_MAX_INPUT_ITEMS         keys, values and tables of one TOML or JSON file    100000
+COSIM_LOG_KEEP_FIRST          first FMU log messages kept per instance (>= 0;     100
+                              fmu_logging)
+COSIM_LOG_KEEP_LAST           last FMU log messages kept per instance (>= 0)      100
 ============================  ==================================================  =========
 """
 from __future__ import annotations
