@@ -25,7 +25,8 @@ renamed over its name, which replaces a link there, never its target. The sweep 
 ``.lock`` are refused when they are symbolic links (checked when the sweep starts; the
 folders above the sweep folder are the user's path and are followed). A row
 file is read only if it is a regular file (not a link) of at most :data:`ROW_MAX_BYTES`
-holding one row of its own key; anything else is set aside as ``<name>.corrupt`` and its run
+holding one row of its own key, uncompressed or Snappy (:data:`ROW_CODECS`: no page can
+expand to more than a few tens of MiB); anything else is set aside as ``<name>.corrupt`` and its run
 is run again.
 """
 from __future__ import annotations
@@ -49,6 +50,9 @@ RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
 CORRUPT = ".corrupt"
 #: The largest row file read [bytes]: a row is a few values and an error message (a few KB).
 ROW_MAX_BYTES = 1 << 20
+#: The codecs a row file may use: ours write none (earlier ones Snappy, which expands at most
+#: about 21 times); a 1 MiB page of zstd or gzip could expand to gigabytes when read.
+ROW_CODECS = ("UNCOMPRESSED", "SNAPPY")
 
 
 def _write(table: pa.Table, path: Path, small: bool = False) -> None:
@@ -93,7 +97,9 @@ def _read_row(path: Path) -> dict[str, Any]:
     ------
     ValueError
         It is not a regular file, is larger than :data:`ROW_MAX_BYTES`, cannot be read as
-        Parquet, or does not hold exactly one row whose key is the file's name.
+        Parquet, declares other than one row or a codec not in :data:`ROW_CODECS` (checked
+        before any page is read), or does not hold exactly one row whose key is the file's
+        name.
     """
     try:
         fd = no_follow.open_regular(path)
@@ -104,7 +110,15 @@ def _read_row(path: Path) -> dict[str, Any]:
         if info.st_size > ROW_MAX_BYTES:
             raise ValueError(f"{info.st_size} bytes, more than a row file's {ROW_MAX_BYTES}")
         try:
-            rows = pq.read_table(source).to_pylist()
+            parquet = pq.ParquetFile(source)
+            meta = parquet.metadata
+            codecs = {meta.row_group(g).column(c).compression
+                      for g in range(meta.num_row_groups) for c in range(meta.num_columns)}
+            if meta.num_rows != 1 or not codecs <= set(ROW_CODECS):
+                raise ValueError(f"{meta.num_rows} row(s) compressed with "
+                                 f"{', '.join(sorted(codecs)) or 'no codec'}; expected one row, "
+                                 f"{' or '.join(ROW_CODECS)}")
+            rows = parquet.read().to_pylist()
         except (OSError, pa.ArrowException) as err:
             raise ValueError(f"not a Parquet file: {type(err).__name__}: {err}") from None
     key = path.name.removesuffix(".parquet")

@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import psutil
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -353,12 +354,22 @@ def _a_folder(part: Path) -> None:
     part.mkdir()
 
 
+def _zstd_bomb(part: Path) -> None:
+    """Its own row with 16 MiB more, zstd-compressed to a few KB: read, it would be accepted
+    (a 1 MiB page of zstd can expand to gigabytes)."""
+    row = pq.read_table(part).to_pylist()[0]
+    pq.write_table(pa.Table.from_pylist([row | {"padding": "0" * (16 << 20)}]), part,
+                   compression="zstd")
+    assert part.stat().st_size < 1 << 20
+
+
 UNREADABLE = {
     "truncated": (_truncate, "not a Parquet file"),
     "empty": (lambda part: part.write_bytes(b""), "not a Parquet file"),
     "not Parquet": (lambda part: part.write_bytes(b"PAR1 garbage " * 10), "not a Parquet file"),
     "another run's row": (_of_another_key, "expected one row of key"),
     "a folder": (_a_folder, "not a regular file"),
+    "a zstd bomb": (_zstd_bomb, "compressed with ZSTD; expected one row, UNCOMPRESSED or SNAPPY"),
 }
 
 
