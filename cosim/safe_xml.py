@@ -14,7 +14,10 @@ nothing but counters, and refuses
   one there are no entity definitions to expand (no "billion laughs"), no external entities;
 * malformed XML.
 
-A refusal holds one 64 KiB chunk, never the file.
+The scan holds one 64 KiB chunk and what expat keeps of a token not yet complete: a
+refusal costs under a megabyte, except for a file of one long token (an attribute value
+running on), which expat holds whole up to ``max_bytes`` (measured: 64 MiB held at the
+default).
 
 Limits (:mod:`cosim.limits`): keyword arguments of :func:`xml_limits`, else the environment
 variables ``COSIM_MAX_XML_BYTES`` (default 64 MiB: 2.5 times the 26 MB of a generated
