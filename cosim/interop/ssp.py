@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 from urllib.parse import quote
@@ -51,6 +50,7 @@ from xml.etree import ElementTree as ET
 
 from ..errors import InputError
 from ..fmu_info import FmuInfo, read_fmu
+from ..no_follow import replacing_path
 from ..safe_zip import copy_member, extract_limits
 from ..scenario import Instance, Scenario, check_experiment
 from ..zip_entries import open_entry, write_bytes, write_file
@@ -270,25 +270,19 @@ def export_ssp(scenario: Scenario, path: Path) -> Path:
     tree = _ssd_tree(scenario, path.stem or "system", infos, sources)
     with_values = [inst for inst in scenario.instances if inst.parameters]
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, partial_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
-    partial = Path(partial_name)
-    try:
-        with os.fdopen(fd, "wb") as out, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-            write_bytes(z, SSD_NAME,
-                        ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True))
-            if with_values:
-                pset = _parameter_set(scenario, infos, with_values, qualified=True)
-                ET.indent(pset)
-                write_bytes(z, START_VALUES_FILE,
-                            ET.tostring(pset, encoding="UTF-8", xml_declaration=True))
-            for (fmu, member), arcname in files.items():
-                if member is None:
-                    write_file(z, fmu, arcname)
-                else:
-                    with open_entry(z, arcname) as entry:
-                        copy_member(fmu, member, entry, extract_limits())
-        partial.chmod(0o644)  # mkstemp made it private; an exported archive is for sharing
-        partial.replace(path)
-    finally:
-        partial.unlink(missing_ok=True)
+    with replacing_path(path) as out, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+        os.fchmod(out.fileno(), 0o644)  # whatever the umask: an exported archive is for sharing
+        write_bytes(z, SSD_NAME,
+                    ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True))
+        if with_values:
+            pset = _parameter_set(scenario, infos, with_values, qualified=True)
+            ET.indent(pset)
+            write_bytes(z, START_VALUES_FILE,
+                        ET.tostring(pset, encoding="UTF-8", xml_declaration=True))
+        for (fmu, member), arcname in files.items():
+            if member is None:
+                write_file(z, fmu, arcname)
+            else:
+                with open_entry(z, arcname) as entry:
+                    copy_member(fmu, member, entry, extract_limits())
     return path
