@@ -19,13 +19,14 @@ run repeated after a lost worker, or by a resumed sweep, replaces its own file, 
 row. A resumed sweep reads ``runs/`` to know which runs are done.
 
 No link is followed where the store writes. Every file is written to a new temporary name
-in its own folder (``.<name>.<random>.partial``, created exclusively by
-``tempfile.mkstemp``: no planted name or link can be written through), then renamed over
-its name, which replaces a link there, never its target. The sweep folder itself, ``runs/``,
-``series/`` and ``.lock`` are refused when they are symbolic links (checked when the sweep
-starts; the folders above the sweep folder are the user's path and are followed). A row
+in its own folder (``.<name>.<random>.partial``, created exclusively,
+:func:`cosim.no_follow.replacing`: no planted name or link can be written through), then
+renamed over its name, which replaces a link there, never its target. The sweep folder itself, ``runs/``, ``series/`` and
+``.lock`` are refused when they are symbolic links (checked when the sweep starts; the
+folders above the sweep folder are the user's path and are followed). A row
 file is read only if it is a regular file (not a link) of at most :data:`ROW_MAX_BYTES`
-holding one row of its own key; anything else is set aside as ``<name>.corrupt`` and its run
+holding one row of its own key, uncompressed or Snappy (:data:`ROW_CODECS`: no page can
+expand to more than a few tens of MiB); anything else is set aside as ``<name>.corrupt`` and its run
 is run again.
 """
 from __future__ import annotations
@@ -34,7 +35,6 @@ import errno
 import fcntl
 import os
 import stat
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from . import no_follow
 from .errors import InputError
 
 RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
@@ -49,28 +50,27 @@ RUNS, TABLE, SERIES, LOCK = "runs", "results.parquet", "series", ".lock"
 CORRUPT = ".corrupt"
 #: The largest row file read [bytes]: a row is a few values and an error message (a few KB).
 ROW_MAX_BYTES = 1 << 20
+#: The codecs a row file may use: ours write none (earlier ones Snappy, which expands at most
+#: about 21 times); a 1 MiB page of zstd or gzip could expand to gigabytes when read.
+ROW_CODECS = ("UNCOMPRESSED", "SNAPPY")
 
 
 def _write(table: pa.Table, path: Path, small: bool = False) -> None:
-    """Write ``table`` to ``path`` through a new private temporary name in its folder, then
-    rename it over ``path``; ``small``: a file of one row, written without compression,
-    dictionaries or statistics (none helps one row, and the client writes one such file per
-    run while the workers run)."""
-    fd, partial = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as sink:
-            if small:
-                pq.write_table(table, sink, compression="none", use_dictionary=False,
-                               write_statistics=False)
-            else:
-                pq.write_table(table, sink)
-        os.replace(partial, path)
-    except BaseException:
-        try:
-            os.unlink(partial)
-        except OSError:
-            pass
-        raise
+    """Write ``table`` to ``path`` (:func:`cosim.no_follow.replacing_path`, mode 0600);
+    ``small``: a file of one row, written without compression, dictionaries or statistics (none helps one row, and the
+    client writes one such file per run while the workers run).
+
+    Raises
+    ------
+    OSError
+        The folder is missing or not a folder, or the file cannot be written.
+    """
+    with no_follow.replacing_path(path, mode=0o600) as sink:
+        if small:
+            pq.write_table(table, sink, compression="none", use_dictionary=False,
+                           write_statistics=False)
+        else:
+            pq.write_table(table, sink)
 
 
 def _real_folder(path: Path, what: str) -> None:
@@ -97,21 +97,28 @@ def _read_row(path: Path) -> dict[str, Any]:
     ------
     ValueError
         It is not a regular file, is larger than :data:`ROW_MAX_BYTES`, cannot be read as
-        Parquet, or does not hold exactly one row whose key is the file's name.
+        Parquet, declares other than one row or a codec not in :data:`ROW_CODECS` (checked
+        before any page is read), or does not hold exactly one row whose key is the file's
+        name.
     """
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK)
+        fd = no_follow.open_regular(path)
     except OSError as err:
         raise ValueError("a symbolic link" if err.errno == errno.ELOOP else err.strerror) from None
     info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode):
-        os.close(fd)
-        raise ValueError("not a regular file")
     with os.fdopen(fd, "rb") as source:
         if info.st_size > ROW_MAX_BYTES:
             raise ValueError(f"{info.st_size} bytes, more than a row file's {ROW_MAX_BYTES}")
         try:
-            rows = pq.read_table(source).to_pylist()
+            parquet = pq.ParquetFile(source)
+            meta = parquet.metadata
+            codecs = {meta.row_group(g).column(c).compression
+                      for g in range(meta.num_row_groups) for c in range(meta.num_columns)}
+            if meta.num_rows != 1 or not codecs <= set(ROW_CODECS):
+                raise ValueError(f"{meta.num_rows} row(s) compressed with "
+                                 f"{', '.join(sorted(codecs)) or 'no codec'}; expected one row, "
+                                 f"{' or '.join(ROW_CODECS)}")
+            rows = parquet.read().to_pylist()
         except (OSError, pa.ArrowException) as err:
             raise ValueError(f"not a Parquet file: {type(err).__name__}: {err}") from None
     key = path.name.removesuffix(".parquet")
