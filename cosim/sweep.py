@@ -315,6 +315,9 @@ def run(sweep: str | Path | Sweep, out: str | Path | None = None, workers: int |
                               f"{sum(s.key in recorded for s in specs)} of {len(specs)} runs recorded "
                               f"in {sweep.out}; run it again to resume", signal_name(err)) from None
         finally:
+            # the cluster is closed: the FMU copies its workers could not remove themselves (a
+            # signal ended them before their plugin's teardown) belong to dead processes now
+            remove_stale_extractions()
             rows = [{**recorded[s.key], "index": s.index, **s.values} for s in specs if s.key in recorded]
             table = store.write_table(rows, columns(sweep))
     return table
