@@ -5,6 +5,9 @@ from cosim.blas_threads import prefer_single_threaded_blas
 
 prefer_single_threaded_blas()  # before numpy loads
 
+import ctypes  # noqa: E402
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
 import tempfile  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -12,6 +15,7 @@ import pytest  # noqa: E402
 
 from builders.build import build_all  # noqa: E402
 from builders.catalog import CATALOG  # noqa: E402
+from builders.native.compiler import RUNTIME  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -33,3 +37,21 @@ def temp_dir(tmp_path, monkeypatch) -> Path:
     folder.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(folder))
     return folder
+
+
+@pytest.fixture(scope="session")
+def linalg(tmp_path_factory) -> ctypes.CDLL:
+    """The native runtime's linear algebra (builders/native/runtime/uams_linalg.c) alone, as
+    a shared library, its double-returning functions typed."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.skip("no C compiler on PATH")
+    library = tmp_path_factory.mktemp("linalg") / "liblinalg.so"
+    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared",
+                    "-fPIC", "-o", str(library), str(RUNTIME / "uams_linalg.c"), "-lm"],
+                   check=True)
+    lib = ctypes.CDLL(str(library))
+    lib.uams_controllability.restype = ctypes.c_double
+    lib.uams_spectral_radius.restype = ctypes.c_double
+    lib.uams_spectral_radius_bound.restype = ctypes.c_double
+    return lib

@@ -25,15 +25,12 @@ from __future__ import annotations
 
 import ctypes
 import math
-import shutil
-import subprocess
 import tracemalloc
 
 import numpy as np
 import pytest
 from pythonfmu import Integer
 
-from builders.native.compiler import RUNTIME
 from fmus.models.control.riccati import NO_STABILISING_SOLUTION
 from fmus.slaves import sdre_controllers
 from reports.controller_refusals import (FAILS, FINITE, SAFE, SET, Case, cases, comparable,
@@ -211,17 +208,6 @@ def test_memory_is_flat_per_step_in_every_controller_state(cls, state):
 
 
 # -- the native stability test ------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def linalg(tmp_path_factory) -> ctypes.CDLL:
-    compiler = shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        pytest.skip("no C compiler on PATH")
-    library = tmp_path_factory.mktemp("stable") / "liblinalg.so"
-    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
-                    "-o", str(library), str(RUNTIME / "uams_linalg.c"), "-lm"], check=True)
-    return ctypes.CDLL(str(library))
-
-
 def _native_stable(lib, m: np.ndarray) -> bool:
     m = np.ascontiguousarray(m, dtype=float)
     return bool(lib.uams_stable(m.shape[0], m.ctypes.data_as(ctypes.POINTER(ctypes.c_double))))

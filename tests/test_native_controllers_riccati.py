@@ -13,13 +13,10 @@ term only) plus the round-off of the residuals' own evaluation.
 from __future__ import annotations
 
 import ctypes
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
 
-from builders.native.compiler import RUNTIME
 from fmus.models import designs, sdc
 from fmus.models import motor_gearbox as mg
 from fmus.models import pendubot as pb
@@ -28,22 +25,6 @@ from fmus.models.control import riccati
 
 N_STATES = 1000
 _D = ctypes.POINTER(ctypes.c_double)
-
-
-@pytest.fixture(scope="module")
-def linalg(tmp_path_factory) -> ctypes.CDLL:
-    compiler = shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        pytest.skip("no C compiler on PATH")
-    library = tmp_path_factory.mktemp("linalg") / "liblinalg.so"
-    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared",
-                    "-fPIC", "-o", str(library), str(RUNTIME / "uams_linalg.c"), "-lm"],
-                   check=True)
-    lib = ctypes.CDLL(str(library))
-    lib.uams_controllability.restype = ctypes.c_double
-    lib.uams_spectral_radius.restype = ctypes.c_double
-    lib.uams_spectral_radius_bound.restype = ctypes.c_double
-    return lib
 
 
 def _ptr(m: np.ndarray):
