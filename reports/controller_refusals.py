@@ -32,6 +32,7 @@ if str(ROOT) not in sys.path:  # run as a script from anywhere: the tests' FMI h
 
 from fmpy.fmi1 import FMICallException  # noqa: E402
 
+from cosim.no_follow import replacing_path  # noqa: E402
 from tests.fmi_harness import instance  # noqa: E402
 
 STEPS, STEP = 20, 1e-3
@@ -314,7 +315,9 @@ def main(argv: list[str] | None = None) -> None:
             from builders.native.build import build_all_native
             native_dir = Path(work) / "native"
             build_all_native(native_dir, names=list(CONTROLLERS), note=lambda text: None)
-        args.out.write_text(markdown(table(python_dir, native_dir)))
+        text = markdown(table(python_dir, native_dir))
+    with replacing_path(args.out) as out:  # a link planted at --out is replaced, not followed
+        out.write(text.encode("utf-8"))
     print(f"wrote {args.out}")
 
 
