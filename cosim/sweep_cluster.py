@@ -172,10 +172,13 @@ def local_cluster(workers: int, settings: dict | None = None,
     """The local cluster a sweep runs on: ``workers`` processes of one thread each, with
     single-threaded BLAS, under the Dask settings ``settings`` (default
     :data:`WORKER_SETTINGS`) for the cluster's lifetime; scheduler and workers on
-    127.0.0.1; a dashboard at ``dashboard_address`` (None: none)."""
+    127.0.0.1; a dashboard at ``dashboard_address`` (None: none). Dask's own log lines are
+    silenced below CRITICAL: a run's failure is its row, and a worker whose heartbeat finds
+    the scheduler closed as an interrupted sweep shuts down logged an ERROR with a traceback
+    (seen on a CI run), which must not reach the user's one line."""
     with dask.config.set(WORKER_SETTINGS if settings is None else settings), \
             LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                         dashboard_address=dashboard_address, silence_logs=logging.ERROR,
+                         dashboard_address=dashboard_address, silence_logs=logging.CRITICAL,
                          env={name: "1" for name in VARIABLES}) as cluster:
         yield cluster
 
